@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# meshgrasp setup: installs the Debian packages that are missing, configures and builds (Release),
+# then runs what was asked for.
+#
+#   ./setup.sh run [ARGS...]   set up, build, run the main job on the built-in defaults
+#                              (ARGS, if given, replace the default job's arguments)
+#   ./setup.sh test            set up, build, run the whole test suite (what .ci/run calls)
+#   ./setup.sh build           set up and build only
+#
+# Environment: BUILD_DIR (default: build), JOBS (default: number of cores).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")"
+
+mode="${1:-run}"
+[ $# -gt 0 ] && shift
+BUILD_DIR="${BUILD_DIR:-build}"
+JOBS="${JOBS:-$(nproc)}"
+
+PACKAGES=(
+  cmake make g++ pkg-config
+  libeigen3-dev libassimp-dev nlohmann-json3-dev libcli11-dev
+  libbullet-dev libbullet-extras-dev
+  libpcl-dev libopencv-dev
+  libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
+  libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for package in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$package")
+  fi
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}" >&2
+  sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$BUILD_DIR" -j "$JOBS"
+
+case "$mode" in
+  run)
+    if [ $# -gt 0 ]; then
+      exec "$BUILD_DIR/bin/meshgrasp" "$@"
+    fi
+    # The main job on built-in defaults: the most complete job so far.
+    exec "$BUILD_DIR/bin/meshgrasp" objects
+    ;;
+  test)
+    exec ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    ;;
+  build)
+    ;;
+  *)
+    echo "usage: ./setup.sh [run [ARGS...]|test|build]" >&2
+    exit 2
+    ;;
+esac
