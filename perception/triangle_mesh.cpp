@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <random>
 #include <tuple>
 #include <unordered_map>
 
 #include "perception/error.h"
+#include "perception/random.h"
 
 namespace meshgrasp {
 
@@ -98,12 +98,8 @@ std::vector<SurfaceSample> SampleSurfaceUniform(const TriangleMesh& mesh, int co
   std::vector<SurfaceSample> samples;
   if (total <= 0.0) return samples;
   samples.reserve(count);
-  // std::mt19937_64 is fully specified by the standard, so the samples are the same on every
-  // platform; the distributions are not, so uniform draws are made by hand from the raw bits.
-  std::mt19937_64 generator(seed);
-  const auto uniform01 = [&generator]() {
-    return static_cast<double>(generator() >> 11) * (1.0 / 9007199254740992.0);
-  };
+  Random random(seed);
+  const auto uniform01 = [&random]() { return random.Uniform(); };
   for (int i = 0; i < count; ++i) {
     const double pick = uniform01() * total;
     const int index = static_cast<int>(

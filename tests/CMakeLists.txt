@@ -6,6 +6,22 @@ meshgrasp_add_test(mesh_io_test SOURCES perception/mesh_io_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(object_model_test SOURCES perception/object_model_test.cpp
   LIBS meshgrasp_perception nlohmann_json::nlohmann_json)
+meshgrasp_add_test(pose_error_test SOURCES perception/pose_error_test.cpp
+  LIBS meshgrasp_perception)
+meshgrasp_add_test(grasp_region_transfer_test SOURCES perception/grasp_region_transfer_test.cpp
+  LIBS meshgrasp_perception)
+meshgrasp_add_test(depth_segmentation_test SOURCES perception/depth_segmentation_test.cpp
+  LIBS meshgrasp_perception)
+meshgrasp_add_test(point_cloud_test SOURCES perception/point_cloud_test.cpp
+  LIBS meshgrasp_perception)
+meshgrasp_add_test(fpfh_features_test SOURCES perception/fpfh_features_test.cpp
+  LIBS meshgrasp_perception)
+meshgrasp_add_test(icp_refinement_test SOURCES perception/icp_refinement_test.cpp
+  LIBS meshgrasp_perception)
+meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/hog_svm_classifier_test.cpp
+  LIBS meshgrasp_perception)
+meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/fpfh_ransac_registration_test.cpp
+  LIBS meshgrasp_perception)
 
 meshgrasp_add_test(teapot_test SOURCES tools/teapot_test.cpp LIBS meshgrasp_objectgen)
 meshgrasp_add_test(objects_test SOURCES tools/objects_test.cpp LIBS meshgrasp_objectgen)
@@ -19,3 +35,51 @@ meshgrasp_add_test(dependency_stack_test SOURCES dependency_stack_test.cpp
   LIBS PkgConfig::BULLET ${PCL_LIBRARIES} opencv_core opencv_imgcodecs OpenGL::EGL
        assimp::assimp)
 target_include_directories(dependency_stack_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+# sim
+meshgrasp_add_test(depth_sensor_model_test SOURCES sim/depth_sensor_model_test.cpp
+  LIBS meshgrasp_sim)
+meshgrasp_add_test(camera_presets_test SOURCES sim/camera_presets_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(scene_test SOURCES sim/scene_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(rgbd_renderer_test SOURCES sim/rgbd_renderer_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(physics_world_test SOURCES sim/physics_world_test.cpp
+  LIBS meshgrasp_sim meshgrasp_objectgen)
+meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset_generation_test.cpp
+  LIBS meshgrasp_sim nlohmann_json::nlohmann_json)
+meshgrasp_add_test(classifier_training_test SOURCES sim/classifier_training_test.cpp
+  LIBS meshgrasp_sim meshgrasp_perception TIMEOUT 900)
+meshgrasp_add_test(scene_simulation_test SOURCES sim/scene_simulation_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(detection_pipeline_test SOURCES perception/detection_pipeline_test.cpp
+  LIBS meshgrasp_perception meshgrasp_sim TIMEOUT 900)
+meshgrasp_add_test(cli_render_test SOURCES tools/cli_render_test.cpp
+  LIBS meshgrasp_perception nlohmann_json::nlohmann_json LABELS cli)
+target_compile_definitions(cli_render_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_render_test meshgrasp)
+
+meshgrasp_add_test(cli_detect_test SOURCES tools/cli_detect_test.cpp
+  LIBS meshgrasp_perception nlohmann_json::nlohmann_json LABELS cli)
+target_compile_definitions(cli_detect_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_detect_test meshgrasp)
+
+meshgrasp_add_test(cli_classifier_test SOURCES tools/cli_classifier_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 900)
+target_compile_definitions(cli_classifier_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_classifier_test meshgrasp)
+
+# Benchmarks (figures to report, never timed tests): build only.
+if(MESHGRASP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  function(meshgrasp_add_benchmark name)
+    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark_main)
+    meshgrasp_set_warnings(${name})
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  endfunction()
+  meshgrasp_add_benchmark(rgbd_renderer_benchmark SOURCES sim/rgbd_renderer_benchmark.cpp
+    LIBS meshgrasp_sim)
+  meshgrasp_add_benchmark(registration_benchmark SOURCES perception/registration_benchmark.cpp
+    LIBS meshgrasp_perception meshgrasp_sim)
+  meshgrasp_add_benchmark(physics_world_benchmark SOURCES sim/physics_world_benchmark.cpp
+    LIBS meshgrasp_sim meshgrasp_objectgen)
+endif()

@@ -1,13 +1,13 @@
 # Object generator: the five models of the paper from parameters (writes scenes/objects).
 meshgrasp_add_library(meshgrasp_objectgen
   SOURCES
-    objectgen/primitives.cpp
     objectgen/teapot.cpp
     objectgen/objects.cpp
   PUBLIC_LIBS meshgrasp_perception)
 
 # The command-line tool, built as bin/meshgrasp.
-add_executable(meshgrasp meshgrasp_main.cpp commands_objects.cpp)
+add_executable(meshgrasp meshgrasp_main.cpp commands_objects.cpp commands_render.cpp
+  commands_detect.cpp commands_dataset.cpp)
 target_link_libraries(meshgrasp PRIVATE meshgrasp_objectgen meshgrasp_perception
   meshgrasp_sim meshgrasp_grasp CLI11::CLI11 nlohmann_json::nlohmann_json)
 meshgrasp_set_warnings(meshgrasp)

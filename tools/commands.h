@@ -3,10 +3,43 @@
 // it parses flags into options, calls the library and prints the result.
 
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "perception/detection_pipeline.h"
+#include "perception/object_library.h"
+#include "sim/scene_simulation.h"
 
 namespace meshgrasp::tools {
 
 void RegisterObjectsCommand(CLI::App& app);
 void RegisterGenerateObjectsCommand(CLI::App& app);
+void RegisterRenderCommand(CLI::App& app);
+void RegisterDetectCommand(CLI::App& app);
+void RegisterDatagenCommand(CLI::App& app);
+void RegisterTrainCommand(CLI::App& app);
+
+/// Progress of a long run on stderr: a redrawn bar on a terminal, a line per tenth otherwise.
+class ProgressReporter {
+ public:
+  explicit ProgressReporter(std::string label);
+  void Update(int done, int total);
+
+ private:
+  std::string label_;
+  bool terminal_ = false;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_;
+};
+
+/// The `detect` JSON list of detections (class, score, status, cam_R_m2c, cam_t_m2c in mm, ...).
+nlohmann::json DetectionsJson(const FrameDetections& detections);
+
+/// Writes one rendered frame to `out`: color.png, depth.png, depth_clean.png, mask.png,
+/// instances.png, grasp_regions.png, camera.json, scene_gt.json, scene_info.json.
+void WriteRenderedFrame(const sim::SceneDescription& scene, const sim::SettledScene& settled,
+                        const sim::SceneFrame& frame, const ObjectLibrary& library,
+                        const std::string& renderer, const std::string& out);
 
 }  // namespace meshgrasp::tools

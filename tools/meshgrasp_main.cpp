@@ -10,6 +10,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   meshgrasp::tools::RegisterObjectsCommand(app);
   meshgrasp::tools::RegisterGenerateObjectsCommand(app);
+  meshgrasp::tools::RegisterRenderCommand(app);
+  meshgrasp::tools::RegisterDetectCommand(app);
+  meshgrasp::tools::RegisterDatagenCommand(app);
+  meshgrasp::tools::RegisterTrainCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -6,7 +6,7 @@
 
 #include "perception/error.h"
 #include "perception/mesh_io.h"
-#include "tools/objectgen/primitives.h"
+#include "perception/mesh_primitives.h"
 
 namespace meshgrasp::objectgen {
 namespace {

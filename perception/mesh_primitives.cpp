@@ -1,4 +1,4 @@
-#include "tools/objectgen/primitives.h"
+#include "perception/mesh_primitives.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -6,7 +6,7 @@
 
 #include "perception/error.h"
 
-namespace meshgrasp::objectgen {
+namespace meshgrasp {
 
 void LabelledMesh::Append(const LabelledMesh& part) {
   AppendMesh(part.mesh, &mesh);
@@ -182,4 +182,4 @@ void OrientOutward(TriangleMesh* mesh) {
   for (Eigen::Vector3i& t : mesh->triangles) std::swap(t[1], t[2]);
 }
 
-}  // namespace meshgrasp::objectgen
+}  // namespace meshgrasp

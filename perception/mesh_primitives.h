@@ -7,7 +7,7 @@
 
 #include "perception/triangle_mesh.h"
 
-namespace meshgrasp::objectgen {
+namespace meshgrasp {
 
 struct LabelledMesh {
   TriangleMesh mesh;
@@ -50,4 +50,4 @@ LabelledMesh GridBox(const Eigen::Vector3d& size_m, const Eigen::Vector3d& cente
 /// Flips every triangle of the mesh if its signed volume is negative.
 void OrientOutward(TriangleMesh* mesh);
 
-}  // namespace meshgrasp::objectgen
+}  // namespace meshgrasp

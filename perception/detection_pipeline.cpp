@@ -1,0 +1,196 @@
+#include "perception/detection_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "perception/error.h"
+
+namespace meshgrasp {
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+bool BetterDetection(const Detection& a, const Detection& b) {
+  const bool a_ok = a.registration.status == RegistrationStatus::kOk;
+  const bool b_ok = b.registration.status == RegistrationStatus::kOk;
+  if (a_ok != b_ok) return a_ok;
+  if (a.score != b.score) return a.score > b.score;
+  return a.segment < b.segment;
+}
+
+// Registers `prepared` to `segment_cloud` and carries the regions over on success.
+Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                        int segment, const SegmentCloud& segment_cloud,
+                        const PreparedModel& prepared, const DetectorOptions& options,
+                        DetectionTiming* timing) {
+  Detection detection;
+  detection.class_id = prepared.model->class_id;
+  detection.class_name = prepared.model->name;
+  detection.segment = segment;
+  auto start = std::chrono::steady_clock::now();
+  detection.registration = RegisterModel(prepared, segment_cloud, options.method, options);
+  timing->register_ms += MillisecondsSince(start);
+  detection.score = detection.registration.fitness;
+  if (detection.registration.status == RegistrationStatus::kOk) {
+    start = std::chrono::steady_clock::now();
+    detection.regions = TransferGraspRegions(prepared.regions, detection.registration.X_CM, frame,
+                                             segmentation.segments[segment].mask, options.transfer);
+    timing->transfer_ms += MillisecondsSince(start);
+  }
+  return detection;
+}
+
+}  // namespace
+
+const char* ToString(RegistrationMethod method) {
+  switch (method) {
+    case RegistrationMethod::kProposed: return "proposed";
+    case RegistrationMethod::kPrerejective: return "prerejective";
+    case RegistrationMethod::kIcpClassic: return "icp-classic";
+    case RegistrationMethod::kIcpWithNormals: return "icp-withnormals";
+    case RegistrationMethod::kIcpNonLinear: return "icp-nonlinear";
+  }
+  return "unknown";
+}
+
+RegistrationMethod ParseRegistrationMethod(const std::string& name, const std::string& field) {
+  for (RegistrationMethod method :
+       {RegistrationMethod::kProposed, RegistrationMethod::kPrerejective,
+        RegistrationMethod::kIcpClassic, RegistrationMethod::kIcpWithNormals,
+        RegistrationMethod::kIcpNonLinear}) {
+    if (name == ToString(method)) return method;
+  }
+  throw InputError("", field,
+                   "unknown method '" + name +
+                       "' (known: proposed, prerejective, icp-classic, icp-withnormals, "
+                       "icp-nonlinear)");
+}
+
+void DetectorOptions::Validate() const {
+  segmentation.Validate();
+  cloud.Validate();
+  fpfh.Validate();
+  ransac.Validate();
+  icp.Validate();
+  transfer.Validate();
+  if (model_samples < 100) throw InputError("", "DetectorOptions.model_samples", "at least 100");
+  if (region_samples < 10) throw InputError("", "DetectorOptions.region_samples", "at least 10");
+  if (min_segment_points < 3) throw InputError("", "DetectorOptions.min_segment_points", "at least 3");
+}
+
+ModelDatabase::ModelDatabase(const DetectorOptions& options) : options_(options) {
+  options_.Validate();
+}
+
+const PreparedModel& ModelDatabase::Get(const ObjectModel& model) {
+  const auto found = models_.find(model.name);
+  if (found != models_.end()) return *found->second;
+  auto prepared = std::make_unique<PreparedModel>();
+  prepared->model = &model;
+  prepared->features.cloud =
+      SampleModelCloud(model.mesh, options_.cloud, options_.model_samples, options_.seed);
+  prepared->features.features = ComputeFpfh(prepared->features.cloud, options_.fpfh);
+  prepared->regions = SampleGraspRegions(model, options_.region_samples, options_.seed + 1);
+  for (const SurfaceSample& s : SampleSurfaceUniform(model.mesh, 2000, options_.seed + 2)) {
+    prepared->error_points_O.push_back(s.p_O);
+  }
+  const PreparedModel& reference = *prepared;
+  models_[model.name] = std::move(prepared);
+  return reference;
+}
+
+SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
+                              const DetectorOptions& options) {
+  SegmentCloud out;
+  const PointCloud raw = BackProjectDepth(frame, segment.mask);
+  out.cloud = EstimateNormals(VoxelDownsample(raw, options.cloud.voxel_size_m), options.cloud,
+                              Eigen::Vector3d::Zero());
+  if (static_cast<int>(out.cloud.size()) >= options.min_segment_points) {
+    out.features = ComputeFpfh(out.cloud, options.fpfh);
+  }
+  return out;
+}
+
+RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
+                                 RegistrationMethod method, const DetectorOptions& options) {
+  if (static_cast<int>(segment.cloud.size()) < options.min_segment_points ||
+      model.features.cloud.size() < 3) {
+    RegistrationResult result;
+    result.status = RegistrationStatus::kTooFewPoints;
+    return result;
+  }
+  IcpOptions icp = options.icp;
+  switch (method) {
+    case RegistrationMethod::kProposed:
+      return RegisterFpfhRansac(model.features, segment.cloud, segment.features, options.ransac, icp);
+    case RegistrationMethod::kPrerejective:
+      return RegisterPrerejective(model.features, segment.cloud, segment.features, options.ransac, icp);
+    case RegistrationMethod::kIcpClassic:
+      icp.variant = IcpOptions::Variant::kClassic;
+      break;
+    case RegistrationMethod::kIcpWithNormals:
+      icp.variant = IcpOptions::Variant::kWithNormals;
+      break;
+    case RegistrationMethod::kIcpNonLinear:
+      icp.variant = IcpOptions::Variant::kNonLinear;
+      break;
+  }
+  // The baselines of Table 1 start from the documented initial guess (identity rotation, model
+  // centroid on segment centroid) with a correspondence distance large enough to pull in from it.
+  icp.max_correspondence_distance_m = std::max(icp.max_correspondence_distance_m, 0.05);
+  return RefineIcp(model.features.cloud, segment.cloud,
+                   CentroidInitialGuess(model.features.cloud, segment.cloud), icp);
+}
+
+FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
+                             ModelDatabase* database, const DetectorOptions& options) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  FrameDetections out;
+  auto stage = std::chrono::steady_clock::now();
+  out.segmentation = SegmentDepth(frame, options.segmentation);
+  out.timing.segment_ms = MillisecondsSince(stage);
+  const PreparedModel& prepared = database->Get(model);
+  for (size_t s = 0; s < out.segmentation.segments.size(); ++s) {
+    stage = std::chrono::steady_clock::now();
+    const SegmentCloud cloud = MakeSegmentCloud(frame, out.segmentation.segments[s], options);
+    out.timing.cloud_ms += MillisecondsSince(stage);
+    out.detections.push_back(MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
+                                           prepared, options, &out.timing));
+  }
+  std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);
+  out.timing.total_ms = MillisecondsSince(start);
+  return out;
+}
+
+FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary& library,
+                                     const SegmentClassifier& classifier, ModelDatabase* database,
+                                     const DetectorOptions& options) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  FrameDetections out;
+  auto stage = std::chrono::steady_clock::now();
+  out.segmentation = SegmentDepth(frame, options.segmentation);
+  out.timing.segment_ms = MillisecondsSince(stage);
+  for (size_t s = 0; s < out.segmentation.segments.size(); ++s) {
+    stage = std::chrono::steady_clock::now();
+    const ClassScore label = classifier.Classify(frame, out.segmentation.segments[s]);
+    out.timing.classify_ms += MillisecondsSince(stage);
+    const ObjectModel* model = label.class_id > 0 ? library.FindClass(label.class_id) : nullptr;
+    if (model == nullptr) continue;
+    stage = std::chrono::steady_clock::now();
+    const SegmentCloud cloud = MakeSegmentCloud(frame, out.segmentation.segments[s], options);
+    out.timing.cloud_ms += MillisecondsSince(stage);
+    Detection detection = MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
+                                        database->Get(*model), options, &out.timing);
+    detection.score = label.score;
+    out.detections.push_back(std::move(detection));
+  }
+  std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);
+  out.timing.total_ms = MillisecondsSince(start);
+  return out;
+}
+
+}  // namespace meshgrasp

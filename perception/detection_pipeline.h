@@ -1,0 +1,120 @@
+#pragma once
+// The perception pipeline on one RGB-D frame (the paper's sections 5.1 and 5.2): segment the depth
+// image (Algorithm 1), classify each segment (or take the class given), back-project it, compute
+// FPFH, register the class's model (Algorithm 2 + ICP, or a baseline), and carry the grasp regions
+// into the image (Eq. 3). Runs on any frame: simulated or read from a real camera's files.
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "perception/depth_segmentation.h"
+#include "perception/grasp_region_transfer.h"
+#include "perception/object_library.h"
+#include "perception/registration.h"
+
+namespace meshgrasp {
+
+enum class RegistrationMethod { kProposed, kPrerejective, kIcpClassic, kIcpWithNormals, kIcpNonLinear };
+/// "proposed", "prerejective", "icp-classic", "icp-withnormals", "icp-nonlinear".
+const char* ToString(RegistrationMethod method);
+/// Throws InputError naming `field` for an unknown name.
+RegistrationMethod ParseRegistrationMethod(const std::string& name, const std::string& field);
+
+struct DetectorOptions {
+  SegmentationOptions segmentation;
+  CloudOptions cloud;
+  FpfhOptions fpfh;
+  RansacOptions ransac;
+  IcpOptions icp;
+  RegionTransferOptions transfer;
+  RegistrationMethod method = RegistrationMethod::kProposed;
+  int model_samples = 20000;   ///< surface samples before the model's voxel down-sampling
+  int region_samples = 1500;   ///< samples per grasp region for transfer and ground truth
+  int min_segment_points = 30; ///< smaller segment clouds are not registered (kTooFewPoints)
+  std::uint64_t seed = 0;      ///< model sampling and RANSAC draws
+
+  /// Throws InputError naming the field.
+  void Validate() const;
+};
+
+/// What the pipeline needs of a model, prepared once: cloud with normals, FPFH, region samples
+/// and the points pose errors are measured on.
+struct PreparedModel {
+  const ObjectModel* model = nullptr;
+  ModelFeatures features;
+  std::vector<RegionSamples> regions;
+  std::vector<Eigen::Vector3d> error_points_O;
+};
+
+/// Prepares each model on first use and keeps it (trials run by the thousand).
+class ModelDatabase {
+ public:
+  explicit ModelDatabase(const DetectorOptions& options);
+  const PreparedModel& Get(const ObjectModel& model);
+
+ private:
+  DetectorOptions options_;
+  std::map<std::string, std::unique_ptr<PreparedModel>> models_;
+};
+
+/// A segment's scene cloud, ready to register.
+struct SegmentCloud {
+  PointCloud cloud;  ///< camera frame C, down-sampled, with normals
+  std::vector<FpfhDescriptor> features;
+};
+SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
+                              const DetectorOptions& options);
+
+/// Registers a prepared model to a segment cloud with `method`.
+RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
+                                 RegistrationMethod method, const DetectorOptions& options);
+
+/// The class of a segment, as a classifier says (the classifier issue's HOG + linear SVM).
+struct ClassScore {
+  int class_id = 0;  ///< 0 = background
+  double score = 0.0;
+};
+class SegmentClassifier {
+ public:
+  virtual ~SegmentClassifier() = default;
+  virtual ClassScore Classify(const RgbdFrame& frame, const Segment& segment) const = 0;
+};
+
+struct DetectionTiming {
+  double segment_ms = 0.0;
+  double classify_ms = 0.0;
+  double cloud_ms = 0.0;     ///< back-projection, down-sampling, normals, FPFH of the segments
+  double register_ms = 0.0;
+  double transfer_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+struct Detection {
+  int class_id = 0;
+  std::string class_name;
+  double score = 0.0;        ///< the classifier's score, else the registration's fitness
+  int segment = -1;          ///< index into SegmentationResult::segments
+  RegistrationResult registration;
+  std::vector<TransferredRegion> regions;  ///< empty unless the registration succeeded
+};
+
+struct FrameDetections {
+  SegmentationResult segmentation;
+  std::vector<Detection> detections;  ///< best first: registered ones by fitness, then the rest
+  DetectionTiming timing;
+};
+
+/// With the class known (`--object`): registers `model` to every main segment and reports each,
+/// best first. An empty or all-black depth image gives no detections.
+FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
+                             ModelDatabase* database, const DetectorOptions& options);
+
+/// With a classifier: classifies every main segment and registers the model of each non-background
+/// class found in the library.
+FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary& library,
+                                     const SegmentClassifier& classifier, ModelDatabase* database,
+                                     const DetectorOptions& options);
+
+}  // namespace meshgrasp

@@ -1,0 +1,380 @@
+// The paper's Algorithm 2 (RANSAC over FPFH correspondences, then classic ICP) in its written
+// form and in a faster form, and PCL's SampleConsensusPrerejective for comparison.
+// GCC 12 reports a false -Warray-bounds inside Eigen's float Umeyama, instantiated here by PCL's
+// SampleConsensusPrerejective (an SSE load of a 3-vector); it is not in our code.
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#include <pcl/registration/sample_consensus_prerejective.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "perception/error.h"
+#include "perception/random.h"
+#include "perception/registration.h"
+#include "perception/registration_internal.h"
+
+namespace meshgrasp {
+namespace {
+
+using internal::CloudKdTree;
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Row-normalised descriptors as a matrix, so cosine similarities of all pairs are one product.
+Eigen::MatrixXf NormalisedFeatures(const std::vector<FpfhDescriptor>& features) {
+  Eigen::MatrixXf matrix(33, static_cast<Eigen::Index>(features.size()));
+  for (size_t i = 0; i < features.size(); ++i) {
+    const float norm = features[i].norm();
+    matrix.col(static_cast<Eigen::Index>(i)) =
+        norm > 0.0f ? Eigen::VectorXf(features[i] / norm) : Eigen::VectorXf::Zero(33);
+  }
+  return matrix;
+}
+
+struct Pair {
+  int model = -1;
+  int scene = -1;
+};
+
+// A hypothesis with its count of also-inliers.
+struct Hypothesis {
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+  int also_inliers = -1;
+};
+
+// Final stage shared by both variants: refine the best hypothesis with classic ICP (the paper's
+// Classic-ICP(R * Model, PointCloud); R <- R_icp R, t <- R_icp t + t_icp is the composition ICP
+// returns), then judge the result.
+RegistrationResult Finish(const CloudKdTree& model_tree, const PointCloud& scene,
+                          const Hypothesis& best, int iterations, int correspondences,
+                          double ransac_ms, const RansacOptions& ransac, const IcpOptions& icp) {
+  RegistrationResult result;
+  result.ransac_iterations = iterations;
+  result.correspondences = correspondences;
+  result.ransac_ms = ransac_ms;
+  if (best.also_inliers < 3) {
+    // No transform found: the paper's identity case, reported as such.
+    result.status = RegistrationStatus::kNeedsNewViewpoint;
+    return result;
+  }
+  IcpOptions classic = icp;
+  classic.variant = IcpOptions::Variant::kClassic;
+  const RegistrationResult refined = internal::RefineIcpWithTree(model_tree, scene, best.X_CM, classic);
+  result.status = refined.status;
+  result.X_CM = refined.X_CM;
+  result.fitness = refined.fitness;
+  result.inlier_rmse_m = refined.inlier_rmse_m;
+  result.icp_iterations = refined.icp_iterations;
+  result.icp_ms = refined.icp_ms;
+  if (result.status == RegistrationStatus::kOk && result.fitness < ransac.min_fitness) {
+    result.status = RegistrationStatus::kNeedsNewViewpoint;
+  }
+  return result;
+}
+
+// Algorithm 2 as written.
+RegistrationResult RegisterPaper(const ModelFeatures& model, const PointCloud& scene,
+                                 const std::vector<FpfhDescriptor>& scene_features,
+                                 const RansacOptions& ransac, const IcpOptions& icp) {
+  const auto start = std::chrono::steady_clock::now();
+  const CloudKdTree model_tree(model.cloud);
+  const Eigen::MatrixXf model_f = NormalisedFeatures(model.features);
+  const Eigen::MatrixXf scene_f = NormalisedFeatures(scene_features);
+  const int n_model = static_cast<int>(model.cloud.size());
+  const int n_scene = static_cast<int>(scene.size());
+  const int subset = std::min({ransac.subset_size, n_model, n_scene});
+  const int an = ransac.an > 0 ? ransac.an : std::max(3, static_cast<int>(0.3 * subset));
+  Random random(ransac.seed);
+  Hypothesis best;
+  int iteration = 0;
+  std::vector<int> mrs(subset), pcrs(subset);
+  std::vector<Eigen::Vector3d> from, to;
+  for (; iteration < ransac.mi; ++iteration) {
+    // mrs <- Random-Select(Model); pcrs <- Random-Select(PointCloud).
+    for (int& index : mrs) index = random.Index(n_model);
+    for (int& index : pcrs) index = random.Index(n_scene);
+    // similar-pairs: each model point with its most similar scene point, if above sim.
+    from.clear();
+    to.clear();
+    std::vector<char> paired(subset, 0);
+    for (int a = 0; a < subset; ++a) {
+      float best_similarity = static_cast<float>(ransac.sim);
+      int best_b = -1;
+      for (int b = 0; b < subset; ++b) {
+        const float similarity = model_f.col(mrs[a]).dot(scene_f.col(pcrs[b]));
+        if (similarity > best_similarity) {
+          best_similarity = similarity;
+          best_b = b;
+        }
+      }
+      if (best_b < 0) continue;
+      paired[a] = 1;
+      from.push_back(model.cloud.points[mrs[a]]);
+      to.push_back(scene.points[pcrs[best_b]]);
+    }
+    if (from.size() < 3) continue;
+    const Eigen::Isometry3d X_CM = EstimateRigidTransform(from, to);
+    if (!internal::IsFinite(X_CM)) continue;
+    // alsoinliers: points of mrs - inliers within mad of pcrs under (R, t).
+    int also = 0;
+    for (int a = 0; a < subset; ++a) {
+      if (paired[a]) continue;
+      const Eigen::Vector3d p = X_CM * model.cloud.points[mrs[a]];
+      for (int b = 0; b < subset; ++b) {
+        if ((p - scene.points[pcrs[b]]).squaredNorm() < ransac.mad * ransac.mad) {
+          ++also;
+          break;
+        }
+      }
+    }
+    if (also > best.also_inliers) best = {X_CM, also};
+    if (also > an) {
+      ++iteration;
+      break;
+    }
+  }
+  return Finish(model_tree, scene, best, iteration, 0, MillisecondsSince(start), ransac, icp);
+}
+
+// Indices of at most `count` points of a cloud of `size`, spread by a seeded draw (all of them
+// when the cloud is small enough). Sorted, so the subset keeps the cloud's order.
+std::vector<int> SpreadSubset(int size, int count, std::uint64_t seed) {
+  std::vector<int> indices(size);
+  for (int i = 0; i < size; ++i) indices[i] = i;
+  if (size <= count) return indices;
+  Random random(seed);
+  for (int i = 0; i < count; ++i) std::swap(indices[i], indices[i + random.Index(size - i)]);
+  indices.resize(count);
+  std::sort(indices.begin(), indices.end());
+  return indices;
+}
+
+PointCloud Select(const PointCloud& cloud, const std::vector<int>& indices) {
+  PointCloud out;
+  for (int i : indices) {
+    out.points.push_back(cloud.points[i]);
+    if (cloud.HasNormals()) out.normals.push_back(cloud.normals[i]);
+  }
+  return out;
+}
+
+// The faster form: correspondences once, 3-point samples with edge-length prerejection, and the
+// promising hypotheses judged by how much of the scene they explain.
+RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& scene,
+                                const std::vector<FpfhDescriptor>& scene_features,
+                                const RansacOptions& ransac, const IcpOptions& icp) {
+  const auto start = std::chrono::steady_clock::now();
+  const CloudKdTree model_tree(model.cloud);
+  // A large segment (a box seen close up: thousands of points) is thinned to a spread subset
+  // for correspondences and ICP; the final score uses every point.
+  const std::vector<int> subset = SpreadSubset(static_cast<int>(scene.size()),
+                                               ransac.max_scene_points, ransac.seed ^ 0x51ce);
+  const PointCloud scene_subset = Select(scene, subset);
+  std::vector<FpfhDescriptor> subset_features;
+  for (int i : subset) subset_features.push_back(scene_features[i]);
+  // Each scene point's most similar model point (one matrix product of normalised descriptors).
+  const Eigen::MatrixXf similarity =
+      NormalisedFeatures(subset_features).transpose() * NormalisedFeatures(model.features);
+  std::vector<Pair> pairs;
+  for (Eigen::Index s = 0; s < similarity.rows(); ++s) {
+    Eigen::Index m = 0;
+    const float best = similarity.row(s).maxCoeff(&m);
+    if (best > ransac.sim) pairs.push_back({static_cast<int>(m), static_cast<int>(s)});
+  }
+  const int n_pairs = static_cast<int>(pairs.size());
+  // Hypotheses that explain many pairs are then scored on a fixed spread sample of the scene:
+  // with flat or symmetric shapes (a box's faces) most pairs are wrong, and the pair count alone
+  // prefers a wrong pose that happens to agree with many of them.
+  const std::vector<int> probe = SpreadSubset(static_cast<int>(scene_subset.size()),
+                                              ransac.probe_points, ransac.seed ^ 0x9e37);
+  const auto probe_fitness = [&](const Eigen::Isometry3d& X_CM) {
+    const Eigen::Isometry3d X_MC = X_CM.inverse();
+    int inliers = 0;
+    int index = 0;
+    double squared = 0.0;
+    for (int i : probe) {
+      if (model_tree.Nearest(X_MC * scene_subset.points[i], &index, &squared) &&
+          squared < ransac.mad * ransac.mad) {
+        ++inliers;
+      }
+    }
+    return static_cast<double>(inliers) / std::max<size_t>(1, probe.size());
+  };
+  // Scene-to-model fitness alone cannot tell a segment lying on a face of the model from one that
+  // is that face: a box's narrow side fits inside its large face. So the model points that would
+  // face the camera under a hypothesis must be seen too (coverage); the score is the product.
+  const CloudKdTree scene_tree(scene_subset);
+  const std::vector<int> model_probe = SpreadSubset(static_cast<int>(model.cloud.size()),
+                                                    ransac.probe_points * 2, ransac.seed ^ 0x7f4a);
+  const auto coverage = [&](const Eigen::Isometry3d& X_CM) {
+    int facing = 0, seen = 0, index = 0;
+    double squared = 0.0;
+    for (int i : model_probe) {
+      const Eigen::Vector3d p = X_CM * model.cloud.points[i];
+      if (model.cloud.HasNormals() && (X_CM.linear() * model.cloud.normals[i]).dot(-p) <= 0.0) continue;
+      ++facing;
+      seen += scene_tree.Nearest(p, &index, &squared) && squared < 4.0 * ransac.mad * ransac.mad;
+    }
+    return facing > 0 ? static_cast<double>(seen) / facing : 0.0;
+  };
+  Hypothesis best;
+  double best_fitness = -1.0;
+  double best_score = -1.0;
+  int best_pair_inliers = 0;
+  int iteration = 0;
+  if (n_pairs >= 3) {
+    const int an = ransac.an > 0 ? ransac.an : std::max(3, static_cast<int>(0.3 * n_pairs));
+    const double mad_squared = ransac.mad * ransac.mad;
+    Random random(ransac.seed);
+    int needed = ransac.mi;  // shrinks with the standard RANSAC bound as the inlier ratio grows
+    std::vector<Eigen::Vector3d> from(3), to(3);
+    for (; iteration < std::min(ransac.mi, needed); ++iteration) {
+      const int i0 = random.Index(n_pairs), i1 = random.Index(n_pairs), i2 = random.Index(n_pairs);
+      if (i0 == i1 || i1 == i2 || i0 == i2) continue;
+      const Pair sample[3] = {pairs[i0], pairs[i1], pairs[i2]};
+      for (int a = 0; a < 3; ++a) {
+        from[a] = model.cloud.points[sample[a].model];
+        to[a] = scene_subset.points[sample[a].scene];
+      }
+      bool consistent = true;
+      for (int a = 0; a < 3 && consistent; ++a) {
+        const int b = (a + 1) % 3;
+        const double edge_model = (from[a] - from[b]).norm();
+        const double edge_scene = (to[a] - to[b]).norm();
+        const double shorter = std::min(edge_model, edge_scene);
+        const double longer = std::max(edge_model, edge_scene);
+        // A rigid motion keeps lengths; also reject nearly coincident points (no stable fit).
+        consistent = longer > 2.0 * ransac.mad && shorter >= ransac.edge_similarity * longer;
+      }
+      if (!consistent) continue;
+      const Eigen::Isometry3d X_CM = EstimateRigidTransform(from, to);
+      if (!internal::IsFinite(X_CM)) continue;
+      int also = -3;  // the three sampled pairs are inliers, not also-inliers
+      for (const Pair& pair : pairs) {
+        also += (X_CM * model.cloud.points[pair.model] - scene_subset.points[pair.scene])
+                    .squaredNorm() < mad_squared;
+      }
+      if (also < 3 || also + 3 < ransac.probe_ratio * best_pair_inliers) continue;
+      const double fitness = probe_fitness(X_CM);
+      if (also + 3 > best_pair_inliers) {
+        best_pair_inliers = also + 3;
+        const double ratio = static_cast<double>(best_pair_inliers) / n_pairs;
+        const double miss = 1.0 - ratio * ratio * ratio;
+        if (miss <= 0.0) {
+          needed = 0;
+        } else if (miss < 1.0) {
+          needed = static_cast<int>(std::ceil(std::log(1.0 - ransac.confidence) / std::log(miss)));
+        }
+      }
+      if (fitness >= ransac.probe_ratio * best_fitness) {
+        best_fitness = std::max(best_fitness, fitness);
+        const double score = fitness * coverage(X_CM);
+        if (score > best_score) {
+          best_score = score;
+          best = {X_CM, also};
+        }
+      }
+      if (also > an) {
+        ++iteration;
+        break;
+      }
+    }
+  }
+  RegistrationResult result =
+      Finish(model_tree, scene_subset, best, iteration, n_pairs, MillisecondsSince(start), ransac, icp);
+  if (result.status == RegistrationStatus::kOk || result.status == RegistrationStatus::kNeedsNewViewpoint) {
+    if (result.fitness > 0.0 && subset.size() < scene.size()) {
+      // Judge the refined pose on the whole segment.
+      const internal::AlignmentScore score =
+          internal::ScoreAlignment(model_tree, scene, result.X_CM, icp.inlier_distance_m);
+      result.fitness = score.fitness;
+      result.inlier_rmse_m = score.inlier_rmse_m;
+      result.status = result.fitness < ransac.min_fitness ? RegistrationStatus::kNeedsNewViewpoint
+                                                          : RegistrationStatus::kOk;
+    }
+  }
+  return result;
+}
+
+bool CheckInputs(const ModelFeatures& model, const PointCloud& scene,
+                 const std::vector<FpfhDescriptor>& scene_features, RegistrationResult* result) {
+  MESHGRASP_DEMAND(model.features.size() == model.cloud.size());
+  MESHGRASP_DEMAND(scene_features.size() == scene.size());
+  if (static_cast<int>(model.cloud.size()) < internal::kMinRegistrationPoints ||
+      static_cast<int>(scene.size()) < internal::kMinRegistrationPoints) {
+    result->status = RegistrationStatus::kTooFewPoints;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void RansacOptions::Validate() const {
+  const auto fail = [](const char* field, const std::string& message) {
+    throw InputError("", std::string("RansacOptions.") + field, message);
+  };
+  if (!(sim >= -1.0 && sim < 1.0)) fail("sim", "must be in [-1, 1), got " + std::to_string(sim));
+  if (!(std::isfinite(mad) && mad > 0.0)) fail("mad", "must be positive, got " + std::to_string(mad));
+  if (mi < 1) fail("mi", "must be at least 1, got " + std::to_string(mi));
+  if (an < 0) fail("an", "must not be negative, got " + std::to_string(an));
+  if (subset_size < 3) fail("subset_size", "must be at least 3");
+  if (!(edge_similarity > 0.0 && edge_similarity <= 1.0)) fail("edge_similarity", "must be in (0, 1]");
+  if (!(confidence > 0.0 && confidence < 1.0)) fail("confidence", "must be in (0, 1)");
+  if (!(min_fitness >= 0.0 && min_fitness <= 1.0)) fail("min_fitness", "must be in [0, 1]");
+  if (max_scene_points < 3) fail("max_scene_points", "must be at least 3");
+  if (probe_points < 3) fail("probe_points", "must be at least 3");
+  if (!(probe_ratio >= 0.0 && probe_ratio <= 1.0)) fail("probe_ratio", "must be in [0, 1]");
+}
+
+RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointCloud& scene,
+                                      const std::vector<FpfhDescriptor>& scene_features,
+                                      const RansacOptions& ransac, const IcpOptions& icp) {
+  ransac.Validate();
+  icp.Validate();
+  RegistrationResult result;
+  if (!CheckInputs(model, scene, scene_features, &result)) return result;
+  return ransac.variant == RansacOptions::Variant::kPaper
+             ? RegisterPaper(model, scene, scene_features, ransac, icp)
+             : RegisterFast(model, scene, scene_features, ransac, icp);
+}
+
+RegistrationResult RegisterPrerejective(const ModelFeatures& model, const PointCloud& scene,
+                                        const std::vector<FpfhDescriptor>& scene_features,
+                                        const RansacOptions& ransac, const IcpOptions& icp) {
+  ransac.Validate();
+  icp.Validate();
+  RegistrationResult result;
+  if (!CheckInputs(model, scene, scene_features, &result)) return result;
+  const auto start = std::chrono::steady_clock::now();
+  const CloudKdTree model_tree(model.cloud);
+  // Model (source) onto scene (target): the estimate is X_CM directly.
+  pcl::SampleConsensusPrerejective<internal::PclPoint, internal::PclPoint, pcl::FPFHSignature33>
+      align;
+  align.setInputSource(internal::ToPcl(model.cloud));
+  align.setSourceFeatures(internal::ToPclFeatures(model.features));
+  align.setInputTarget(internal::ToPcl(scene));
+  align.setTargetFeatures(internal::ToPclFeatures(scene_features));
+  align.setMaximumIterations(ransac.mi);
+  align.setNumberOfSamples(3);
+  align.setCorrespondenceRandomness(3);
+  align.setSimilarityThreshold(static_cast<float>(ransac.edge_similarity));
+  align.setMaxCorrespondenceDistance(ransac.mad);
+  align.setInlierFraction(0.25f);
+  internal::PclCloud aligned;
+  // PCL draws with std::rand: seed it from the caller's seed so runs repeat.
+  std::srand(static_cast<unsigned>(ransac.seed));
+  align.align(aligned);
+  Hypothesis best;
+  if (align.hasConverged()) {
+    const Eigen::Isometry3d X_CM = internal::ToIsometry(align.getFinalTransformation());
+    if (internal::IsFinite(X_CM)) best = {X_CM, static_cast<int>(align.getInliers().size())};
+  }
+  return Finish(model_tree, scene, best, ransac.mi, static_cast<int>(scene.size()),
+                MillisecondsSince(start), ransac, icp);
+}
+
+}  // namespace meshgrasp

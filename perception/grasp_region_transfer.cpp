@@ -1,0 +1,199 @@
+#include "perception/grasp_region_transfer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "perception/error.h"
+
+namespace meshgrasp {
+namespace {
+
+// A hash grid over points with cells of size d: a query looks at the 27 cells around it.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Eigen::Vector3d>& points, double cell_m)
+      : points_(points), cell_m_(cell_m) {
+    for (size_t i = 0; i < points.size(); ++i) cells_[Key(Cell(points[i]))].push_back(static_cast<int>(i));
+  }
+
+  bool AnyWithin(const Eigen::Vector3d& p, double distance_m) const {
+    const Eigen::Vector3i c = Cell(p);
+    const double squared = distance_m * distance_m;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (int i : it->second) {
+            if ((points_[i] - p).squaredNorm() <= squared) return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  Eigen::Vector3i Cell(const Eigen::Vector3d& p) const {
+    return (p / cell_m_).array().floor().cast<int>();
+  }
+  static std::int64_t Key(const Eigen::Vector3i& c) {
+    return (static_cast<std::int64_t>(c.x()) * 73856093) ^ (static_cast<std::int64_t>(c.y()) * 19349663) ^
+           (static_cast<std::int64_t>(c.z()) * 83492791);
+  }
+
+  const std::vector<Eigen::Vector3d>& points_;
+  double cell_m_;
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+};
+
+// Grows a rectangle to include pixel (u, v).
+void Include(int u, int v, int* min_u, int* min_v, int* max_u, int* max_v) {
+  *min_u = std::min(*min_u, u);
+  *min_v = std::min(*min_v, v);
+  *max_u = std::max(*max_u, u);
+  *max_v = std::max(*max_v, v);
+}
+
+PixelRect FromBounds(int min_u, int min_v, int max_u, int max_v) {
+  if (max_u < min_u || max_v < min_v) return {};
+  return {min_u, min_v, max_u - min_u + 1, max_v - min_v + 1};
+}
+
+}  // namespace
+
+double Jaccard(const PixelRect& predicted, const PixelRect& truth) {
+  if (predicted.Empty() || truth.Empty()) return 0.0;
+  const int x0 = std::max(predicted.x, truth.x);
+  const int y0 = std::max(predicted.y, truth.y);
+  const int x1 = std::min(predicted.x + predicted.w, truth.x + truth.w);
+  const int y1 = std::min(predicted.y + predicted.h, truth.y + truth.h);
+  const long intersection = (x1 > x0 && y1 > y0) ? static_cast<long>(x1 - x0) * (y1 - y0) : 0;
+  const long union_area = predicted.Area() + truth.Area() - intersection;
+  return static_cast<double>(intersection) / static_cast<double>(union_area);
+}
+
+PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, int height,
+                           std::uint16_t label) {
+  MESHGRASP_DEMAND(mask.size() == static_cast<size_t>(width) * height);
+  int min_u = width, min_v = height, max_u = -1, max_v = -1;
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      if (mask[static_cast<size_t>(v) * width + u] == label) Include(u, v, &min_u, &min_v, &max_u, &max_v);
+    }
+  }
+  return FromBounds(min_u, min_v, max_u, max_v);
+}
+
+std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int count,
+                                              std::uint64_t seed) {
+  std::vector<RegionSamples> regions;
+  for (size_t r = 0; r < model.grasp_regions.size(); ++r) {
+    TriangleMesh part;
+    part.vertices_O = model.mesh.vertices_O;
+    for (int t : model.grasp_regions[r].triangles) part.triangles.push_back(model.mesh.triangles[t]);
+    RegionSamples samples;
+    samples.name = model.grasp_regions[r].name;
+    for (const SurfaceSample& s : SampleSurfaceUniform(part, count, seed + r)) {
+      samples.points_O.push_back(s.p_O);
+    }
+    regions.push_back(std::move(samples));
+  }
+  return regions;
+}
+
+void RegionTransferOptions::Validate() const {
+  if (!(std::isfinite(d_m) && d_m > 0.0)) {
+    throw InputError("", "RegionTransferOptions.d_m", "must be positive, got " + std::to_string(d_m));
+  }
+  if (min_scene_pixels < 1) {
+    throw InputError("", "RegionTransferOptions.min_scene_pixels", "must be at least 1");
+  }
+}
+
+PixelRect ProjectedBoundingRect(const std::vector<Eigen::Vector3d>& points_C,
+                                const CameraIntrinsics& intrinsics) {
+  int min_u = intrinsics.width_px, min_v = intrinsics.height_px, max_u = -1, max_v = -1;
+  for (const Eigen::Vector3d& p : points_C) {
+    if (p.z() <= 0.0) continue;
+    const Eigen::Vector2d uv = intrinsics.Project(p);
+    const int u = static_cast<int>(std::lround(uv.x()));
+    const int v = static_cast<int>(std::lround(uv.y()));
+    if (u < 0 || v < 0 || u >= intrinsics.width_px || v >= intrinsics.height_px) continue;
+    Include(u, v, &min_u, &min_v, &max_u, &max_v);
+  }
+  return FromBounds(min_u, min_v, max_u, max_v);
+}
+
+std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamples>& regions,
+                                                    const Eigen::Isometry3d& X_CO,
+                                                    const RgbdFrame& frame,
+                                                    const std::vector<std::uint8_t>& segment_mask,
+                                                    const RegionTransferOptions& options) {
+  options.Validate();
+  const CameraIntrinsics& k = frame.intrinsics;
+  MESHGRASP_DEMAND(segment_mask.empty() ||
+                   segment_mask.size() == static_cast<size_t>(k.width_px) * k.height_px);
+  std::vector<TransferredRegion> out;
+  for (const RegionSamples& region : regions) {
+    TransferredRegion transferred;
+    transferred.region = region.name;
+    transferred.points_C.reserve(region.points_O.size());
+    for (const Eigen::Vector3d& p_O : region.points_O) transferred.points_C.push_back(X_CO * p_O);
+    // Only pixels near the region's projection can be within d of it: search that window.
+    const PixelRect window = ProjectedBoundingRect(transferred.points_C, k);
+    if (!window.Empty()) {
+      const PointGrid grid(transferred.points_C, options.d_m);
+      const int margin = 10;
+      int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
+      for (int v = std::max(0, window.y - margin); v < std::min(k.height_px, window.y + window.h + margin); ++v) {
+        for (int u = std::max(0, window.x - margin); u < std::min(k.width_px, window.x + window.w + margin); ++u) {
+          const size_t i = static_cast<size_t>(v) * k.width_px + u;
+          if (!segment_mask.empty() && segment_mask[i] == 0) continue;
+          const float z = frame.depth_m[i];
+          if (z <= 0.0f) continue;
+          if (!grid.AnyWithin(k.BackProject(u, v, z), options.d_m)) continue;
+          Include(u, v, &min_u, &min_v, &max_u, &max_v);
+          ++transferred.supporting_pixels;
+        }
+      }
+      transferred.rect = FromBounds(min_u, min_v, max_u, max_v);
+    }
+    if (transferred.supporting_pixels < options.min_scene_pixels) {
+      transferred.hidden = true;
+      transferred.rect = window;
+    }
+    out.push_back(std::move(transferred));
+  }
+  return out;
+}
+
+PixelRect GroundTruthRegionRect(const std::vector<std::uint16_t>& region_mask,
+                                const std::vector<std::uint16_t>& instance_mask,
+                                std::uint16_t instance, int region_index,
+                                const RegionSamples& samples, const Eigen::Isometry3d& X_CO_true,
+                                const CameraIntrinsics& intrinsics, int min_visible_pixels,
+                                bool* hidden) {
+  const int width = intrinsics.width_px, height = intrinsics.height_px;
+  MESHGRASP_DEMAND(region_mask.size() == static_cast<size_t>(width) * height &&
+                   instance_mask.size() == region_mask.size());
+  int min_u = width, min_v = height, max_u = -1, max_v = -1, visible = 0;
+  const std::uint16_t label = static_cast<std::uint16_t>(region_index + 1);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      const size_t i = static_cast<size_t>(v) * width + u;
+      if (instance_mask[i] != instance || region_mask[i] != label) continue;
+      Include(u, v, &min_u, &min_v, &max_u, &max_v);
+      ++visible;
+    }
+  }
+  *hidden = visible < min_visible_pixels;
+  if (!*hidden) return FromBounds(min_u, min_v, max_u, max_v);
+  std::vector<Eigen::Vector3d> points_C;
+  points_C.reserve(samples.points_O.size());
+  for (const Eigen::Vector3d& p_O : samples.points_O) points_C.push_back(X_CO_true * p_O);
+  return ProjectedBoundingRect(points_C, intrinsics);
+}
+
+}  // namespace meshgrasp

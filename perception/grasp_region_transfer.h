@@ -1,0 +1,84 @@
+#pragma once
+// Grasp regions carried from the model into the scene (the paper's Eq. 3, p_c = R p_m + t), their
+// image rectangles (Fig. 4d) and the Jaccard overlap of predicted and true rectangles (Eq. 4).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "perception/camera.h"
+#include "perception/object_model.h"
+
+namespace meshgrasp {
+
+/// An axis-aligned pixel rectangle: columns [x, x + w), rows [y, y + h).
+struct PixelRect {
+  int x = 0, y = 0, w = 0, h = 0;
+  bool Empty() const { return w <= 0 || h <= 0; }
+  long Area() const { return Empty() ? 0 : static_cast<long>(w) * h; }
+};
+
+/// Eq. 4: J = |P ∩ G| / |P ∪ G| of the rectangles' areas; 0 when either is empty.
+double Jaccard(const PixelRect& predicted, const PixelRect& truth);
+/// The common threshold for a correct grasp-region detection.
+inline constexpr double kJaccardPassThreshold = 0.25;
+
+/// Bounding rectangle of the pixels (u, v) with mask[v * width + u] == label.
+PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, int height,
+                           std::uint16_t label);
+
+/// Surface samples of one grasp region, in the object frame.
+struct RegionSamples {
+  std::string name;
+  std::vector<Eigen::Vector3d> points_O;
+};
+/// `count` area-uniform samples on each region's triangles (seeded).
+std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int count,
+                                              std::uint64_t seed);
+
+struct RegionTransferOptions {
+  double d_m = 0.01;          ///< a scene point within d of the transferred region belongs to it
+  int min_scene_pixels = 10;  ///< fewer supporting pixels: the region is hidden from the camera
+
+  void Validate() const;
+};
+
+struct TransferredRegion {
+  std::string region;
+  std::vector<Eigen::Vector3d> points_C;  ///< Eq. 3: the region's samples moved by X_CO
+  PixelRect rect;         ///< the predicted rectangle
+  int supporting_pixels = 0;
+  /// The region is hidden (fewer than min_scene_pixels scene points near it): `rect` is then the
+  /// bounding box of the transferred samples' projections instead (the rule for hidden regions,
+  /// shared with the ground truth so both sides are judged alike).
+  bool hidden = false;
+};
+
+/// Moves each region by X_CO (Eq. 3) and finds its rectangle: the image bounding box of the
+/// segment's pixels whose back-projected point lies within d of the transferred region (Fig. 4d).
+/// `segment_mask` (width * height, non-zero = in the segment) limits the pixels; empty = all.
+std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamples>& regions,
+                                                    const Eigen::Isometry3d& X_CO,
+                                                    const RgbdFrame& frame,
+                                                    const std::vector<std::uint8_t>& segment_mask,
+                                                    const RegionTransferOptions& options);
+
+/// The true rectangle of region `region_index` of an object: the bounding box of its visible
+/// pixels in the renderer's grasp-region mask (label region_index + 1, on that object's instance).
+/// A region with fewer than `min_visible_pixels` visible is hidden: its rectangle is then the
+/// bounding box of its samples projected under the true pose, and `hidden` is set.
+PixelRect GroundTruthRegionRect(const std::vector<std::uint16_t>& region_mask,
+                                const std::vector<std::uint16_t>& instance_mask,
+                                std::uint16_t instance, int region_index,
+                                const RegionSamples& samples, const Eigen::Isometry3d& X_CO_true,
+                                const CameraIntrinsics& intrinsics, int min_visible_pixels,
+                                bool* hidden);
+
+/// Bounding box of the projections of points in C (those in front of the camera), clipped to the
+/// image.
+PixelRect ProjectedBoundingRect(const std::vector<Eigen::Vector3d>& points_C,
+                                const CameraIntrinsics& intrinsics);
+
+}  // namespace meshgrasp

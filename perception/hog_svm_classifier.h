@@ -1,0 +1,99 @@
+#pragma once
+// The paper's Classifier_obj (sections 4 and 5.1): HOG features (Dalal and Triggs 2005) of a
+// segment's bounding box resized to 64 x 64, and N+1 linear SVMs one-versus-rest, the indoor
+// background being class 0. OpenCV's HOGDescriptor and ml::SVM inside the .cpp.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "perception/detection_pipeline.h"
+
+namespace meshgrasp {
+
+/// A 64 x 64 grey crop (row-major, 4096 bytes) with its class (0 = background).
+struct LabelledCrop {
+  std::vector<std::uint8_t> gray;
+  int class_id = 0;
+  std::string scene;  ///< which scene it came from, for splitting by scene
+};
+
+inline constexpr int kCropSize = 64;  ///< the paper's 64 x 64 ("according to experiments")
+
+/// The crop the classifier sees for a segment: its bounding box in the colour image, grey,
+/// resized to 64 x 64 (area interpolation when shrinking).
+std::vector<std::uint8_t> CropSegment(const RgbdFrame& frame, int x, int y, int w, int h);
+
+struct HogSvmOptions {
+  double c = 0.1;          ///< SVM soft-margin weight (linear kernel)
+  int max_iterations = 2000;
+  double epsilon = 1e-4;
+
+  void Validate() const;
+};
+
+struct ClassAccuracy {
+  int class_id = 0;
+  std::string name;
+  int samples = 0;
+  int correct = 0;
+  double Accuracy() const { return samples > 0 ? static_cast<double>(correct) / samples : 0.0; }
+};
+
+struct ClassifierEvaluation {
+  std::vector<ClassAccuracy> classes;       ///< in class-id order, background first
+  std::vector<std::vector<int>> confusion;  ///< [true][predicted], same order as `classes`
+  double overall_accuracy = 0.0;
+};
+
+class HogSvmClassifier : public SegmentClassifier {
+ public:
+  /// Trains one linear SVM per class (one versus rest) on `crops`. `class_ids` lists the classes
+  /// with 0 (background) first, `class_names` their names. Throws InputError when a class has no
+  /// samples.
+  static HogSvmClassifier Train(const std::vector<LabelledCrop>& crops,
+                                const std::vector<int>& class_ids,
+                                const std::vector<std::string>& class_names,
+                                const HogSvmOptions& options = {});
+
+  /// Loads a model file written by Save. Throws InputError naming the file (and the field) for a
+  /// missing, corrupt or foreign file.
+  static HogSvmClassifier Load(const std::string& path);
+  /// Writes the model (classes, HOG parameters, the SVMs) to one YAML file, atomically.
+  void Save(const std::string& path) const;
+
+  /// Refuses (InputError naming the model file) a model trained for other classes than the
+  /// library's objects: every class of the model must be in the library under the same id and
+  /// name, and every library object must be a class of the model.
+  void CheckClassesMatch(const ObjectLibrary& library) const;
+
+  /// The class with the largest SVM decision value, and that value as the score.
+  ClassScore ClassifyCrop(const std::vector<std::uint8_t>& gray) const;
+  ClassScore Classify(const RgbdFrame& frame, const Segment& segment) const override;
+
+  ClassifierEvaluation Evaluate(const std::vector<LabelledCrop>& crops) const;
+
+  const std::vector<int>& class_ids() const { return class_ids_; }
+  const std::vector<std::string>& class_names() const { return class_names_; }
+  const std::string& path() const { return path_; }
+
+  HogSvmClassifier(HogSvmClassifier&&) noexcept;
+  HogSvmClassifier& operator=(HogSvmClassifier&&) noexcept;
+  ~HogSvmClassifier() override;
+
+ private:
+  HogSvmClassifier();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<int> class_ids_;
+  std::vector<std::string> class_names_;
+  std::string path_;
+};
+
+/// Splits crops by scene: a seeded draw puts about `test_fraction` of the scenes (never fewer
+/// than one when there are two or more) in the test part; no scene is in both.
+void SplitByScene(const std::vector<LabelledCrop>& crops, double test_fraction, std::uint64_t seed,
+                  std::vector<LabelledCrop>* train, std::vector<LabelledCrop>* test);
+
+}  // namespace meshgrasp

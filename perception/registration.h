@@ -1,0 +1,113 @@
+#pragma once
+// Registration of an object model to a scene segment: the paper's Algorithm 2 (RANSAC over FPFH
+// correspondences, then classic ICP), PCL's SampleConsensusPrerejective as an alternative, and the
+// three ICP baselines of Table 1. Every result says what happened (status), never a silent
+// identity.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "perception/fpfh_features.h"
+#include "perception/point_cloud.h"
+
+namespace meshgrasp {
+
+enum class RegistrationStatus {
+  kOk,
+  kNeedsNewViewpoint,    ///< no transform found (the paper's identity case): move the camera
+  kTooFewPoints,         ///< the segment or model has too few points to register
+  kDiverged,             ///< the estimate became non-finite (kept as a result, not a crash)
+};
+const char* ToString(RegistrationStatus status);  ///< "ok", "needs_new_viewpoint", ...
+
+struct RegistrationResult {
+  RegistrationStatus status = RegistrationStatus::kNeedsNewViewpoint;
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();  ///< model frame M in camera frame C
+  double fitness = 0.0;      ///< fraction of scene points with a model point within the inlier distance
+  double inlier_rmse_m = 0.0;
+  int ransac_iterations = 0;
+  int icp_iterations = 0;
+  int correspondences = 0;   ///< feature correspondences RANSAC drew from
+  double ransac_ms = 0.0;
+  double icp_ms = 0.0;
+};
+
+/// The paper's Algorithm 2 parameters, by its symbols, plus the implementation's own.
+struct RansacOptions {
+  double sim = 0.7;        ///< min cosine similarity of FPFH descriptors for a pair
+  double mad = 0.01;       ///< max acceptable distance (m) for an also-inlier
+  int mi = 20000;          ///< max iterations
+  /// Acceptable number of also-inliers: stop once an iteration has more. 0 = automatic: 30% of
+  /// the subset (kPaper) or of the correspondences (kFast).
+  int an = 0;
+  /// kPaper: each iteration draws random subsets mrs (model) and pcrs (scene) of `subset_size`
+  /// points, pairs each model point with its most similar scene point when the similarity exceeds
+  /// `sim`, fits all pairs by least squares (Umeyama), and counts the also-inliers among the rest
+  /// of mrs, exactly as Algorithm 2 is written (keeping the best iteration, not the last).
+  /// kFast (default): the pairs are each scene point's most similar model point above `sim`
+  /// (computed once); each iteration draws 3 of them, prerejects them by edge-length consistency
+  /// (as Open3D's CorrespondenceCheckerBasedOnEdgeLength), fits them, and counts the also-inliers
+  /// among all pairs; it stops at the same `an` criterion or when the standard RANSAC bound
+  /// (`confidence`) says a better sample is unlikely. Both run side by side in the benchmarks.
+  enum class Variant { kPaper, kFast };
+  Variant variant = Variant::kFast;
+  int subset_size = 100;         ///< kPaper: |mrs| = |pcrs|
+  double edge_similarity = 0.9;  ///< kFast: min ratio of corresponding edge lengths
+  double confidence = 0.999;     ///< kFast: probability of having drawn one all-inlier sample
+  int max_scene_points = 500;    ///< kFast: larger segments are thinned to this for RANSAC and ICP
+  int probe_points = 150;        ///< kFast: scene points a promising hypothesis is scored on
+  /// kFast: a hypothesis is scored on the probe points when it explains at least this share of
+  /// the best pair count so far (cheap pairs filter, then the scene decides).
+  double probe_ratio = 0.5;
+  /// After ICP, a fitness below this means the model does not explain the segment: the result is
+  /// kNeedsNewViewpoint (the paper's identity case), with the estimate kept for inspection.
+  double min_fitness = 0.3;
+  std::uint64_t seed = 0;        ///< the caller's seed: the same seed gives the same result
+
+  void Validate() const;
+};
+
+struct IcpOptions {
+  enum class Variant { kClassic, kWithNormals, kNonLinear };  ///< Table 1's three baselines
+  Variant variant = Variant::kClassic;
+  double max_correspondence_distance_m = 0.02;
+  int max_iterations = 50;
+  double transformation_epsilon = 1e-8;
+  double euclidean_fitness_epsilon = 1e-10;
+  double inlier_distance_m = 0.005;  ///< for fitness and RMSE of the result
+
+  void Validate() const;
+};
+
+/// A model prepared once (cloud and features), reused for every frame.
+struct ModelFeatures {
+  PointCloud cloud;  ///< model frame M, with outward normals
+  std::vector<FpfhDescriptor> features;
+};
+
+/// Algorithm 2: RANSAC over FPFH correspondences, then classic ICP on the result. The scene
+/// cloud must have normals and features from the same options as the model's.
+RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointCloud& scene,
+                                      const std::vector<FpfhDescriptor>& scene_features,
+                                      const RansacOptions& ransac, const IcpOptions& icp);
+
+/// PCL's SampleConsensusPrerejective (Buch et al. 2013) then classic ICP, for comparison.
+RegistrationResult RegisterPrerejective(const ModelFeatures& model, const PointCloud& scene,
+                                        const std::vector<FpfhDescriptor>& scene_features,
+                                        const RansacOptions& ransac, const IcpOptions& icp);
+
+/// ICP alone from `X_CM_initial` (PCL's IterativeClosestPoint, ...WithNormals, ...NonLinear).
+RegistrationResult RefineIcp(const PointCloud& model, const PointCloud& scene,
+                             const Eigen::Isometry3d& X_CM_initial, const IcpOptions& options);
+
+/// The baselines' initial guess: identity rotation, model centroid on the segment centroid.
+Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud& scene);
+
+/// Least-squares rigid transform (Umeyama 1991 without scale) taking `from` onto `to`.
+Eigen::Isometry3d EstimateRigidTransform(const std::vector<Eigen::Vector3d>& from,
+                                         const std::vector<Eigen::Vector3d>& to);
+
+}  // namespace meshgrasp

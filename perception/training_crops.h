@@ -1,0 +1,30 @@
+#pragma once
+// The classifier's training crops from a BOP-format dataset: the crops `meshgrasp datagen` wrote
+// (train/SCENE/crops.json + crops/*.png), or, for a dataset without them (a real capture), crops
+// made here the same way: Algorithm 1's segments of each depth image, labelled by the object whose
+// visible mask (mask_visib) covers them.
+
+#include <string>
+#include <vector>
+
+#include "perception/depth_segmentation.h"
+#include "perception/hog_svm_classifier.h"
+
+namespace meshgrasp {
+
+struct TrainingCropOptions {
+  SegmentationOptions segmentation;
+  double label_fraction = 0.5;  ///< share of a segment an object must cover to label it
+};
+
+struct TrainingCrops {
+  std::vector<LabelledCrop> crops;
+  int scenes = 0;
+  int scenes_with_made_crops = 0;  ///< scenes that had no crops.json and were segmented here
+};
+
+/// Throws InputError naming the file and field for a directory that is not a BOP dataset (no
+/// train/ or train_pbr/ scenes), a broken JSON file, or an unreadable image.
+TrainingCrops LoadTrainingCrops(const std::string& dataset_dir, const TrainingCropOptions& options);
+
+}  // namespace meshgrasp

@@ -1,0 +1,283 @@
+#include "sim/dataset_generation.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "perception/error.h"
+#include "perception/frame_io.h"
+#include "perception/hog_svm_classifier.h"
+#include "perception/mesh_io.h"
+#include "perception/random.h"
+#include "sim/bop_format.h"
+#include "sim/scene_simulation.h"
+
+namespace meshgrasp::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kFormat = "meshgrasp-bop-1";
+
+std::string SixDigits(int value) {
+  char text[16];
+  std::snprintf(text, sizeof(text), "%06d", value);
+  return text;
+}
+
+json RowMajor(const Eigen::Matrix3d& R) {
+  json rows = json::array();
+  for (int k = 0; k < 9; ++k) rows.push_back(R(k / 3, k % 3));
+  return rows;
+}
+
+json Box(const PixelRect& rect) {
+  if (rect.Empty()) return json::array({-1, -1, 0, 0});  // BOP's convention for "not visible"
+  return json::array({rect.x, rect.y, rect.w, rect.h});
+}
+
+// What identifies a dataset: a rerun must match it (the scene count may grow).
+json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
+                   const CameraPreset& camera) {
+  json objects = json::array();
+  for (const ObjectModel& model : library.objects()) {
+    objects.push_back({{"name", model.name}, {"obj_id", model.class_id}});
+  }
+  const SegmentationOptions& s = options.segmentation;
+  return {{"format", kFormat},
+          {"seed", options.seed},
+          {"camera", camera.name},
+          {"views_per_scene", options.views_per_scene},
+          {"max_objects", options.max_objects},
+          {"max_distractors", options.max_distractors},
+          {"crop_label_fraction", options.crop_label_fraction},
+          {"objects", objects},
+          {"segmentation", {{"topk", s.topk}, {"depth_jump_m", s.depth_jump_m},
+                            {"remove_support_plane", s.remove_support_plane}}}};
+}
+
+void WriteJson(const fs::path& path, const json& value) {
+  WriteTextFileAtomically(path.string(), value.dump(2) + "\n");
+}
+
+// The dataset-level files: camera, models in millimetres, models_info.
+void WriteDatasetFiles(const ObjectLibrary& library, const CameraPreset& camera, const fs::path& out) {
+  const CameraFile file{camera.intrinsics, camera.sensor.depth_unit_m * 1000.0};
+  WriteCameraFile(file, (out / "camera.json").string());
+  fs::create_directories(out / "models");
+  json info = json::object();
+  for (const ObjectModel& model : library.objects()) {
+    TriangleMesh millimetres = model.mesh;
+    for (Eigen::Vector3d& v : millimetres.vertices_O) v *= 1000.0;
+    SaveMesh(millimetres, (out / "models" / ("obj_" + SixDigits(model.class_id) + ".ply")).string());
+    const AxisAlignedBox box = ComputeBoundingBox(millimetres);
+    info[std::to_string(model.class_id)] = {
+        {"diameter", model.diameter_m * 1000.0}, {"min_x", box.min.x()}, {"min_y", box.min.y()},
+        {"min_z", box.min.z()},                  {"size_x", box.Size().x()},
+        {"size_y", box.Size().y()},              {"size_z", box.Size().z()}};
+  }
+  WriteJson(out / "models" / "models_info.json", info);
+}
+
+struct SceneCounts {
+  int images = 0;
+  int crops = 0;
+};
+
+SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& options,
+                       const CameraPreset& camera, int index, SceneRenderer* renderer,
+                       const fs::path& folder) {
+  Random random(SceneSeed(options.seed, index));
+  // Which objects: 1..max_objects distinct library objects, and 0..max_distractors primitives.
+  std::vector<std::string> names;
+  for (const ObjectModel& model : library.objects()) names.push_back(model.name);
+  for (size_t i = names.size(); i > 1; --i) std::swap(names[i - 1], names[random.Index(static_cast<int>(i))]);
+  const int object_count = 1 + random.Index(std::min<int>(options.max_objects, names.size()));
+  SceneRandomization randomization;
+  randomization.objects.assign(names.begin(), names.begin() + object_count);
+  randomization.distractors = random.Index(options.max_distractors + 1);
+  SceneDescription scene = RandomScene(library, randomization, camera, random.Fork());
+  SettledScene settled = SettleScene(scene, library);
+
+  for (const char* sub : {"rgb", "depth", "mask", "mask_visib", "crops"}) {
+    fs::create_directories(folder / sub);
+  }
+  const CameraIntrinsics& k = camera.intrinsics;
+  const int w = k.width_px, h = k.height_px;
+  const double depth_scale = camera.sensor.depth_unit_m * 1000.0;
+  json scene_camera = json::object(), scene_gt_info = json::object(), crops = json::object();
+  std::vector<std::vector<BopObjectPose>> gt;
+  SceneCounts counts;
+  const ObjectModel& target = ModelOf(scene.objects.front(), library);
+  const Eigen::Vector3d center_W = settled.X_WO.front() * ComputeBoundingBox(target.mesh).Center();
+  for (int view = 0; view < options.views_per_scene; ++view) {
+    if (view > 0) {
+      // Another camera around the same settled scene, from the same ranges.
+      CameraPlacement& placement = scene.camera_placement;
+      placement.distance_m = random.Uniform(randomization.camera_distance_min_m,
+                                            randomization.camera_distance_max_m);
+      placement.elevation_rad = random.Uniform(randomization.camera_elevation_min_rad,
+                                               randomization.camera_elevation_max_rad);
+      placement.azimuth_rad = random.Uniform(0.0, 2.0 * M_PI);
+      settled.X_WC = CameraPoseLookingAt(placement, center_W);
+    }
+    scene.seed = SceneSeed(options.seed, index) + static_cast<std::uint64_t>(view);  // noise draw
+    const SceneFrame frame = renderer->Render(scene, settled, library);
+    const std::string image = SixDigits(view);
+    WriteColorPng((folder / "rgb" / (image + ".png")).string(), w, h, frame.frame.color_rgb);
+    WriteDepthPng((folder / "depth" / (image + ".png")).string(), w, h, frame.frame.depth_m, depth_scale);
+    const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
+    scene_camera[std::to_string(view)] = {
+        {"cam_K", {k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0}},
+        {"depth_scale", depth_scale},
+        {"cam_R_w2c", RowMajor(X_CW.linear())},
+        {"cam_t_w2c", {X_CW.translation().x() * 1000.0, X_CW.translation().y() * 1000.0,
+                       X_CW.translation().z() * 1000.0}}};
+    const std::vector<BopObjectPose> poses = LibraryObjectPoses(scene, frame, library);
+    json info = json::array();
+    for (size_t g = 0; g < poses.size(); ++g) {
+      const std::uint16_t label = static_cast<std::uint16_t>(poses[g].instance);
+      const std::vector<std::uint16_t> silhouette =
+          renderer->RenderSilhouette(scene, settled, library, poses[g].instance - 1);
+      std::vector<std::uint16_t> all(silhouette.size()), visible(silhouette.size());
+      int count_all = 0, count_valid = 0, count_visible = 0;
+      for (size_t p = 0; p < silhouette.size(); ++p) {
+        all[p] = silhouette[p] == label ? 255 : 0;
+        visible[p] = frame.instance[p] == label ? 255 : 0;
+        count_all += all[p] != 0;
+        count_valid += all[p] != 0 && frame.frame.depth_m[p] > 0.0f;
+        count_visible += visible[p] != 0;
+      }
+      const std::string name = image + "_" + SixDigits(static_cast<int>(g));
+      WriteLabelPng((folder / "mask" / (name + ".png")).string(), w, h, all);
+      WriteLabelPng((folder / "mask_visib" / (name + ".png")).string(), w, h, visible);
+      info.push_back({{"bbox_obj", Box(MaskBoundingRect(all, w, h, 255))},
+                      {"bbox_visib", Box(MaskBoundingRect(visible, w, h, 255))},
+                      {"px_count_all", count_all},
+                      {"px_count_valid", count_valid},
+                      {"px_count_visib", count_visible},
+                      {"visib_fract", count_all > 0 ? static_cast<double>(count_visible) / count_all : 0.0}});
+    }
+    scene_gt_info[std::to_string(view)] = info;
+    gt.push_back(poses);
+
+    // The classifier's crops: Algorithm 1's segments, labelled by the object covering them.
+    SegmentationOptions segmentation = options.segmentation;
+    segmentation.seed = scene.seed;
+    const SegmentationResult segments = SegmentDepth(frame.frame, segmentation);
+    for (size_t s = 0; s < segments.segments.size(); ++s) {
+      const Segment& segment = segments.segments[s];
+      std::vector<int> cover(scene.objects.size() + 1, 0);
+      for (size_t p = 0; p < segment.mask.size(); ++p) {
+        if (segment.mask[p]) ++cover[frame.instance[p]];
+      }
+      int class_id = 0;
+      for (const BopObjectPose& pose : poses) {
+        if (cover[pose.instance] >= options.crop_label_fraction * segment.pixel_count) {
+          class_id = pose.obj_id;
+        }
+      }
+      const std::string name = image + "_" + SixDigits(static_cast<int>(s));
+      WriteLabelPng((folder / "crops" / (name + ".png")).string(), kCropSize, kCropSize,
+                    [&] {
+                      const std::vector<std::uint8_t> gray =
+                          CropSegment(frame.frame, segment.x, segment.y, segment.w, segment.h);
+                      return std::vector<std::uint16_t>(gray.begin(), gray.end());
+                    }());
+      crops[name] = {{"obj_id", class_id},
+                     {"image", view},
+                     {"bbox", {segment.x, segment.y, segment.w, segment.h}}};
+      ++counts.crops;
+    }
+    ++counts.images;
+  }
+  WriteJson(folder / "scene_camera.json", scene_camera);
+  WriteTextFileAtomically((folder / "scene_gt.json").string(), BopSceneGtJson(gt));
+  WriteJson(folder / "scene_gt_info.json", scene_gt_info);
+  WriteJson(folder / "crops.json", crops);
+  return counts;
+}
+
+}  // namespace
+
+std::uint64_t SceneSeed(std::uint64_t seed, int index) {
+  // SplitMix64 of (seed, index): neighbouring indices give unrelated seeds.
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (static_cast<std::uint64_t>(index) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+void DatasetOptions::Validate() const {
+  if (out.empty()) throw InputError("", "--out", "an output directory is needed");
+  if (scenes < 1) throw InputError("", "--scenes", "must be at least 1");
+  if (views_per_scene < 1) throw InputError("", "DatasetOptions.views_per_scene", "at least 1");
+  if (max_objects < 1) throw InputError("", "DatasetOptions.max_objects", "at least 1");
+  if (max_distractors < 0) throw InputError("", "DatasetOptions.max_distractors", "at least 0");
+  if (!(crop_label_fraction > 0.0 && crop_label_fraction <= 1.0)) {
+    throw InputError("", "DatasetOptions.crop_label_fraction", "must be in (0, 1]");
+  }
+  segmentation.Validate();
+}
+
+DatasetReport GenerateDataset(const ObjectLibrary& library, const DatasetOptions& options,
+                              const std::function<void(int, int)>& progress) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  const CameraPreset camera = LoadCameraPreset(options.camera);
+  const fs::path out(options.out);
+  const json configuration = Configuration(library, options, camera);
+  const fs::path config_path = out / "datagen_config.json";
+  if (fs::exists(out) && !fs::is_directory(out)) {
+    throw InputError(options.out, "--out", "exists and is not a directory");
+  }
+  if (fs::exists(out) && !fs::is_empty(out)) {
+    if (!fs::exists(config_path)) {
+      throw InputError(options.out, "--out",
+                       "directory is not empty and was not made by meshgrasp datagen");
+    }
+    json existing;
+    try {
+      std::ifstream stream(config_path);
+      existing = json::parse(stream);
+    } catch (const json::exception& error) {
+      throw InputError(config_path.string(), "", std::string("not valid JSON: ") + error.what());
+    }
+    if (existing != configuration) {
+      throw InputError(config_path.string(), "",
+                       "the dataset in " + options.out +
+                           " was made with another configuration (seed, camera, objects or "
+                           "scene settings); use a new directory");
+    }
+  }
+  fs::create_directories(out / "train");
+  WriteJson(config_path, configuration);
+  WriteDatasetFiles(library, camera, out);
+
+  DatasetReport report;
+  SceneRenderer renderer;
+  for (int index = 0; index < options.scenes; ++index) {
+    const fs::path folder = out / "train" / SixDigits(index);
+    if (fs::exists(folder)) {
+      ++report.scenes_skipped;
+    } else {
+      // Staged in a hidden folder, renamed when complete: an interrupted run leaves no half scene.
+      const fs::path staging = out / "train" / ("." + SixDigits(index) + ".partial");
+      fs::remove_all(staging);
+      fs::create_directories(staging);
+      const SceneCounts counts = WriteScene(library, options, camera, index, &renderer, staging);
+      fs::rename(staging, folder);
+      ++report.scenes_written;
+      report.images += counts.images;
+      report.crops += counts.crops;
+    }
+    if (progress) progress(index + 1, options.scenes);
+  }
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace meshgrasp::sim

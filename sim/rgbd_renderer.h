@@ -1,0 +1,87 @@
+#pragma once
+// Headless OpenGL renderer of RGB-D frames with ground truth: shaded colour, metric depth, the
+// instance shown at each pixel, the grasp region shown at each pixel, and the incidence angle
+// (for the depth-sensor model). The GL context (EGL, no X server) is an implementation detail
+// behind the factory: Mesa's surfaceless platform (llvmpipe) where there is no GPU, the EGL device
+// platform on an NVIDIA machine, chosen at run time.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "perception/camera.h"
+#include "perception/triangle_mesh.h"
+
+namespace meshgrasp::sim {
+
+struct RendererOptions {
+  /// "auto" tries the EGL device platform (GPU) first, then Mesa's surfaceless platform;
+  /// "device" or "surfaceless" forces one. Overridden by $MESHGRASP_EGL_PLATFORM when set.
+  std::string egl_platform = "auto";
+};
+
+/// One mesh instance in the scene.
+struct RenderInstance {
+  int mesh = -1;                                    ///< id returned by RgbdRenderer::AddMesh
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};   ///< albedo, 0..1
+  std::uint16_t instance_id = 0;                    ///< written to the instance mask; 0 = none
+};
+
+struct RenderLight {
+  Eigen::Vector3d direction_W = Eigen::Vector3d(-0.3, 0.2, -1.0);  ///< towards which light travels
+  double intensity = 0.8;                                          ///< diffuse, 0..1+
+  double ambient = 0.3;                                            ///< 0..1
+};
+
+struct RenderScene {
+  std::vector<RenderInstance> instances;
+  RenderLight light;
+  CameraIntrinsics intrinsics;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< camera C in world W (OpenCV axes)
+  double near_m = 0.05;
+  double far_m = 10.0;
+  Eigen::Vector3f background_rgb = {0.0f, 0.0f, 0.0f};
+};
+
+/// Row-major, width * height (* 3 for colour), top row first, pixel (u, v) at index v*width + u.
+struct RenderOutput {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<std::uint8_t> color_rgb;
+  std::vector<float> depth_m;         ///< z along the optical axis; 0 where nothing was hit
+  std::vector<std::uint16_t> instance;///< RenderInstance::instance_id; 0 = background/none
+  std::vector<std::uint16_t> region;  ///< the triangle's region label (see AddMesh); 0 = none
+  std::vector<float> cos_incidence;   ///< |cos| of angle between surface normal and the ray; 0 = none
+};
+
+class RgbdRenderer {
+ public:
+  virtual ~RgbdRenderer() = default;
+
+  /// Creates a renderer with its own GL context. Throws std::runtime_error with a clear message
+  /// naming what was tried when no EGL platform works.
+  static std::unique_ptr<RgbdRenderer> Create(const RendererOptions& options = {});
+
+  /// Uploads a mesh (metres, its own frame); `triangle_labels` gives each triangle's region label
+  /// for the region mask (empty = all 0). Returns the mesh id.
+  virtual int AddMesh(const TriangleMesh& mesh, const std::vector<std::uint16_t>& triangle_labels) = 0;
+
+  /// Renders all outputs at the scene's intrinsics. Deterministic: the same scene gives the same
+  /// bytes.
+  virtual RenderOutput Render(const RenderScene& scene) = 0;
+
+  /// Same as Render, into `output`, reusing its buffers when the size is unchanged: rendering frame
+  /// after frame this way avoids allocating (and page-faulting) ~5 MB per 640x480 frame.
+  virtual void RenderInto(const RenderScene& scene, RenderOutput* output) {
+    *output = Render(scene);
+  }
+
+  /// Which EGL platform and GL renderer are in use, e.g. "surfaceless: llvmpipe (LLVM 15.0.6)".
+  virtual std::string Description() const = 0;
+};
+
+}  // namespace meshgrasp::sim

@@ -1,0 +1,167 @@
+#include "sim/scene.h"
+
+#include <cmath>
+
+#include "perception/error.h"
+#include "perception/mesh_primitives.h"
+#include "perception/random.h"
+
+namespace meshgrasp::sim {
+namespace {
+
+// Gap kept between the bounding circles of objects dropped side by side.
+constexpr double kPlacementGapM = 0.01;
+// Released this far above the table, so settling is a short drop rather than a fall.
+constexpr double kDropHeightM = 0.005;
+
+Eigen::Vector3f RandomColor(Random* random) {
+  return {static_cast<float>(random->Uniform(0.15, 0.95)),
+          static_cast<float>(random->Uniform(0.15, 0.95)),
+          static_cast<float>(random->Uniform(0.15, 0.95))};
+}
+
+ObjectModel MakeDistractor(int index, Random* random) {
+  ObjectModel model;
+  model.name = "distractor_" + std::to_string(index);
+  model.class_id = 0;
+  model.mass_kg = random->Uniform(0.08, 0.3);
+  model.friction = 0.6;
+  if (random->Uniform() < 0.5) {
+    const Eigen::Vector3d size(random->Uniform(0.03, 0.08), random->Uniform(0.03, 0.08),
+                               random->Uniform(0.02, 0.08));
+    model.mesh = GridBox(size, {0.0, 0.0, 0.5 * size.z()}, 0.01).mesh;
+  } else {
+    const double radius = random->Uniform(0.015, 0.04);
+    const double height = random->Uniform(0.02, 0.1);
+    std::vector<ProfilePoint> profile{{0.0, 0.0}, {radius, 0.0}, {radius, height}, {0.0, height}};
+    std::vector<int> labels{0, 0, 0};
+    RefineProfile(0.01, &profile, &labels);
+    model.mesh = RevolveProfile(profile, labels, 32).mesh;
+  }
+  model.diameter_m = ComputeDiameter(model.mesh);
+  return model;
+}
+
+// Radius of the object's footprint about its origin, and its lowest point, in orientation R_WO.
+void Footprint(const ObjectModel& model, const Eigen::Matrix3d& R_WO, double* radius_m,
+               double* min_z_m) {
+  *radius_m = 0.0;
+  *min_z_m = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p_O : model.mesh.vertices_O) {
+    const Eigen::Vector3d p = R_WO * p_O;
+    *radius_m = std::max(*radius_m, p.head<2>().norm());
+    *min_z_m = std::min(*min_z_m, p.z());
+  }
+}
+
+}  // namespace
+
+void SceneRandomization::Validate(const ObjectLibrary& library) const {
+  if (objects.empty()) throw InputError("", "--object", "at least one object is needed");
+  for (const std::string& name : objects) library.Get(name, "--object");
+  if (distractors < 0 || distractors > 20) {
+    throw InputError("", "--distractors", "must be 0..20, got " + std::to_string(distractors));
+  }
+  if (!(camera_distance_min_m > 0.0 && camera_distance_min_m <= camera_distance_max_m)) {
+    throw InputError("", "SceneRandomization.camera_distance_min_m", "invalid distance range");
+  }
+  if (!(camera_elevation_min_rad > 0.0 && camera_elevation_min_rad <= camera_elevation_max_rad &&
+        camera_elevation_max_rad < M_PI / 2)) {
+    throw InputError("", "SceneRandomization.camera_elevation_min_rad", "invalid elevation range");
+  }
+}
+
+std::vector<Eigen::Matrix3d> RestingPoses(const ObjectModel& model) {
+  std::vector<Eigen::Matrix3d> poses{Eigen::Matrix3d::Identity()};
+  if (model.symmetry.type != Symmetry::Type::kNone) {
+    poses.push_back(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix());
+  }
+  return poses;
+}
+
+const ObjectModel& ModelOf(const SceneObject& object, const ObjectLibrary& library) {
+  if (object.distractor) return object.distractor_model;
+  const ObjectModel* model = library.Find(object.name);
+  MESHGRASP_DEMAND(model != nullptr);
+  return *model;
+}
+
+SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomization& options,
+                             const CameraPreset& camera, std::uint64_t seed) {
+  options.Validate(library);
+  Random random(seed);
+  SceneDescription scene;
+  scene.seed = seed;
+  scene.camera = camera;
+
+  std::vector<SceneObject> objects;
+  for (const std::string& name : options.objects) {
+    SceneObject object;
+    object.name = name;
+    objects.push_back(object);
+  }
+  for (int k = 0; k < options.distractors; ++k) {
+    SceneObject object;
+    object.name = "distractor_" + std::to_string(k);
+    object.distractor = true;
+    object.distractor_model = MakeDistractor(k, &random);
+    objects.push_back(std::move(object));
+  }
+
+  std::vector<Eigen::Vector3d> placed;  // x, y, footprint radius
+  for (size_t i = 0; i < objects.size(); ++i) {
+    SceneObject& object = objects[i];
+    const ObjectModel& model = ModelOf(object, library);
+    const std::vector<Eigen::Matrix3d> resting = RestingPoses(model);
+    const Eigen::Matrix3d R_rest =
+        options.allow_lying ? resting[random.Index(static_cast<int>(resting.size()))]
+                            : resting.front();
+    const Eigen::Matrix3d R_WO =
+        Eigen::AngleAxisd(random.Uniform(0.0, 2.0 * M_PI), Eigen::Vector3d::UnitZ()) * R_rest;
+    double radius = 0.0, min_z = 0.0;
+    Footprint(model, R_WO, &radius, &min_z);
+    // The target lands near the table centre; the others around it without overlapping. The
+    // search widens its ring as attempts fail, so it always ends.
+    Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+    for (int attempt = 0;; ++attempt) {
+      const double reach =
+          (i == 0 ? 0.05 : options.placement_radius_m) * (1.0 + 0.02 * attempt);
+      const double angle = random.Uniform(0.0, 2.0 * M_PI);
+      const double r = reach * std::sqrt(random.Uniform());
+      xy = Eigen::Vector2d(r * std::cos(angle), r * std::sin(angle));
+      bool clear = true;
+      for (const Eigen::Vector3d& other : placed) {
+        if ((xy - other.head<2>()).norm() < radius + other.z() + kPlacementGapM) clear = false;
+      }
+      if (clear) break;
+    }
+    placed.emplace_back(xy.x(), xy.y(), radius);
+    object.X_WO_drop.linear() = R_WO;
+    object.X_WO_drop.translation() =
+        Eigen::Vector3d(xy.x(), xy.y(), scene.table.top_z_m - min_z + kDropHeightM);
+    object.color_rgb = RandomColor(&random);
+  }
+  scene.objects = std::move(objects);
+
+  scene.table_color_rgb = RandomColor(&random);
+  const double light_azimuth = random.Uniform(0.0, 2.0 * M_PI);
+  const double light_elevation = random.Uniform(30.0, 90.0) * M_PI / 180.0;
+  scene.light.direction_W = -Eigen::Vector3d(std::cos(light_elevation) * std::cos(light_azimuth),
+                                             std::cos(light_elevation) * std::sin(light_azimuth),
+                                             std::sin(light_elevation));
+  scene.light.intensity = random.Uniform(0.5, 1.0);
+  scene.light.ambient = random.Uniform(0.2, 0.4);
+
+  CameraPlacement& placement = scene.camera_placement;
+  placement.distance_m = random.Uniform(options.camera_distance_min_m, options.camera_distance_max_m);
+  placement.elevation_rad =
+      random.Uniform(options.camera_elevation_min_rad, options.camera_elevation_max_rad);
+  placement.azimuth_rad = random.Uniform(0.0, 2.0 * M_PI);
+  placement.look_at_offset_m =
+      Eigen::Vector3d(random.Uniform(-0.01, 0.01), random.Uniform(-0.01, 0.01),
+                      random.Uniform(-0.01, 0.01));
+  placement.roll_rad = random.Uniform(-5.0, 5.0) * M_PI / 180.0;
+  return scene;
+}
+
+}  // namespace meshgrasp::sim

@@ -1,0 +1,75 @@
+#pragma once
+// A scene as a plain value: which objects, how they are dropped onto the table, colours, light,
+// camera. Randomised from a seed; a Bullet world is built from it per trial (scene_simulation.h).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "perception/object_library.h"
+#include "sim/camera_presets.h"
+#include "sim/physics_world.h"
+#include "sim/rgbd_renderer.h"
+
+namespace meshgrasp::sim {
+
+/// One object in the scene: a library object, or a distractor primitive (not in the library,
+/// labelled background for training and scoring).
+struct SceneObject {
+  std::string name;                  ///< library name, or "distractor_K"
+  bool distractor = false;
+  ObjectModel distractor_model;      ///< the primitive, when `distractor`
+  Eigen::Isometry3d X_WO_drop = Eigen::Isometry3d::Identity();  ///< pose released above the table
+  Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};
+};
+
+/// The camera looks at the first object's settled centre from a point on a sphere around it.
+struct CameraPlacement {
+  double distance_m = 0.6;        ///< from the look-at point
+  double elevation_rad = 0.7;     ///< above the table plane
+  double azimuth_rad = 0.0;       ///< about the world z axis
+  Eigen::Vector3d look_at_offset_m = Eigen::Vector3d::Zero();  ///< jitter of the look-at point
+  double roll_rad = 0.0;          ///< about the optical axis
+};
+
+struct SceneDescription {
+  std::uint64_t seed = 0;
+  std::vector<SceneObject> objects;  ///< the first is the target the camera looks at
+  TableDescription table;
+  Eigen::Vector3f table_color_rgb = {0.55f, 0.45f, 0.35f};
+  RenderLight light;
+  CameraPreset camera;
+  CameraPlacement camera_placement;
+  bool sensor_noise = true;
+};
+
+struct SceneRandomization {
+  std::vector<std::string> objects;  ///< library names; the first is the target
+  int distractors = 0;               ///< extra primitives
+  double camera_distance_min_m = 0.35;
+  double camera_distance_max_m = 1.0;
+  double camera_elevation_min_rad = 20.0 * M_PI / 180.0;
+  double camera_elevation_max_rad = 80.0 * M_PI / 180.0;
+  double placement_radius_m = 0.25;  ///< objects start within this radius of the table centre
+  bool allow_lying = true;           ///< lying poses for objects that can lie (see RestingPoses)
+
+  /// Throws InputError naming the field.
+  void Validate(const ObjectLibrary& library) const;
+};
+
+/// The orientations R_WO an object may rest in: upright always; lying on its side for objects
+/// with a symmetry (the can and bottle on their curved side, the box on a narrow side, which keeps
+/// its 60 mm thickness horizontal and so graspable).
+std::vector<Eigen::Matrix3d> RestingPoses(const ObjectModel& model);
+
+/// Draws a scene from `seed`: object poses and yaw, resting pose, colours, table colour, light
+/// direction and intensity, camera placement, distractors. Same seed, same scene.
+SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomization& options,
+                             const CameraPreset& camera, std::uint64_t seed);
+
+/// The model behind a scene object (the library's, or the distractor's own).
+const ObjectModel& ModelOf(const SceneObject& object, const ObjectLibrary& library);
+
+}  // namespace meshgrasp::sim

@@ -1,0 +1,154 @@
+#include "sim/scene_simulation.h"
+
+#include <cmath>
+
+#include "perception/error.h"
+#include "perception/mesh_primitives.h"
+#include "sim/depth_sensor_model.h"
+
+namespace meshgrasp::sim {
+namespace {
+
+// A key for a distractor mesh: its size and a coordinate sum identify the primitive well enough
+// to reuse an upload across scenes (distractor models are made per scene).
+std::string DistractorKey(const ObjectModel& model) {
+  double sum = 0.0;
+  for (const Eigen::Vector3d& v : model.mesh.vertices_O) sum += v.x() + 3.0 * v.y() + 7.0 * v.z();
+  char key[96];
+  std::snprintf(key, sizeof(key), "#%zu/%zu/%.12g", model.mesh.vertices_O.size(),
+                model.mesh.triangles.size(), sum);
+  return key;
+}
+
+}  // namespace
+
+Eigen::Isometry3d CameraPoseLookingAt(const CameraPlacement& placement,
+                                      const Eigen::Vector3d& look_at_W) {
+  const double c = std::cos(placement.elevation_rad);
+  const Eigen::Vector3d target = look_at_W + placement.look_at_offset_m;
+  const Eigen::Vector3d p_WC =
+      target + placement.distance_m * Eigen::Vector3d(c * std::cos(placement.azimuth_rad),
+                                                      c * std::sin(placement.azimuth_rad),
+                                                      std::sin(placement.elevation_rad));
+  const Eigen::Vector3d z_C = (target - p_WC).normalized();
+  const Eigen::Vector3d x_C = z_C.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d y_C = z_C.cross(x_C);
+  Eigen::Matrix3d R_WC;
+  R_WC << x_C, y_C, z_C;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = R_WC * Eigen::AngleAxisd(placement.roll_rad, Eigen::Vector3d::UnitZ());
+  X_WC.translation() = p_WC;
+  return X_WC;
+}
+
+SettledScene SettleScene(const SceneDescription& scene, const ObjectLibrary& library,
+                         const PhysicsOptions& options) {
+  MESHGRASP_DEMAND(!scene.objects.empty());
+  PhysicsWorld world(scene.table, options);
+  for (const SceneObject& object : scene.objects) {
+    world.AddObject(ModelOf(object, library), object.X_WO_drop);
+  }
+  SettledScene settled;
+  settled.settle = SettleObjects(&world);
+  for (int i = 0; i < world.object_count(); ++i) settled.X_WO.push_back(world.Pose(i));
+  const ObjectModel& target = ModelOf(scene.objects.front(), library);
+  const Eigen::Vector3d center_W = settled.X_WO.front() * ComputeBoundingBox(target.mesh).Center();
+  settled.X_WC = CameraPoseLookingAt(scene.camera_placement, center_W);
+  return settled;
+}
+
+SceneRenderer::SceneRenderer(const RendererOptions& options)
+    : renderer_(RgbdRenderer::Create(options)) {}
+
+SceneRenderer::~SceneRenderer() = default;
+
+std::string SceneRenderer::Description() const { return renderer_->Description(); }
+
+int SceneRenderer::MeshFor(const ObjectModel& model, bool distractor) {
+  const std::string key = distractor ? DistractorKey(model) : model.name;
+  const auto found = mesh_ids_.find(key);
+  if (found != mesh_ids_.end()) return found->second;
+  std::vector<std::uint16_t> labels(model.mesh.triangles.size(), 0);
+  // Region index + 1 per triangle; where regions overlap, the first listed wins.
+  for (size_t r = model.grasp_regions.size(); r-- > 0;) {
+    for (int t : model.grasp_regions[r].triangles) labels[t] = static_cast<std::uint16_t>(r + 1);
+  }
+  const int id = renderer_->AddMesh(model.mesh, labels);
+  mesh_ids_[key] = id;
+  return id;
+}
+
+RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
+                                           const SettledScene& settled,
+                                           const ObjectLibrary& library, bool with_table,
+                                           int only) {
+  MESHGRASP_DEMAND(settled.X_WO.size() == scene.objects.size());
+  RenderScene render;
+  render.intrinsics = scene.camera.intrinsics;
+  render.X_WC = settled.X_WC;
+  render.light = scene.light;
+  if (with_table) {
+    if (table_mesh_ < 0 || table_size_m_ != scene.table.size_m ||
+        table_thickness_m_ != scene.table.thickness_m) {
+      const Eigen::Vector3d size(scene.table.size_m.x(), scene.table.size_m.y(),
+                                 scene.table.thickness_m);
+      table_mesh_ = renderer_->AddMesh(
+          GridBox(size, Eigen::Vector3d(0, 0, -0.5 * scene.table.thickness_m), 0.1).mesh, {});
+      table_size_m_ = scene.table.size_m;
+      table_thickness_m_ = scene.table.thickness_m;
+    }
+    RenderInstance table;
+    table.mesh = table_mesh_;
+    table.X_WO.translation() = Eigen::Vector3d(0, 0, scene.table.top_z_m);
+    table.color_rgb = scene.table_color_rgb;
+    table.instance_id = 0;
+    render.instances.push_back(table);
+  }
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    if (only >= 0 && static_cast<int>(i) != only) continue;
+    const SceneObject& object = scene.objects[i];
+    RenderInstance instance;
+    instance.mesh = MeshFor(ModelOf(object, library), object.distractor);
+    instance.X_WO = settled.X_WO[i];
+    instance.color_rgb = object.color_rgb;
+    instance.instance_id = static_cast<std::uint16_t>(i + 1);
+    render.instances.push_back(instance);
+  }
+  return render;
+}
+
+std::vector<std::uint16_t> SceneRenderer::RenderSilhouette(const SceneDescription& scene,
+                                                           const SettledScene& settled,
+                                                           const ObjectLibrary& library,
+                                                           int index) {
+  MESHGRASP_DEMAND(index >= 0 && index < static_cast<int>(scene.objects.size()));
+  return renderer_->Render(MakeRenderScene(scene, settled, library, false, index)).instance;
+}
+
+SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledScene& settled,
+                                 const ObjectLibrary& library) {
+  const RenderScene render = MakeRenderScene(scene, settled, library, true, -1);
+  RenderOutput output = renderer_->Render(render);
+
+  SceneFrame frame;
+  frame.frame.intrinsics = scene.camera.intrinsics;
+  frame.frame.color_rgb = std::move(output.color_rgb);
+  DepthSensorOptions sensor;
+  sensor.noise = scene.sensor_noise;
+  sensor.seed = scene.seed ^ 0x5eed5e75ULL;
+  frame.frame.depth_m = ApplyDepthSensorModel(scene.camera.sensor, scene.camera.intrinsics,
+                                              output.depth_m, output.cos_incidence, sensor);
+  frame.clean_depth_m = std::move(output.depth_m);
+  frame.instance = std::move(output.instance);
+  frame.region = std::move(output.region);
+  // Region labels are per mesh; a pixel of the table or a distractor has none.
+  for (size_t p = 0; p < frame.region.size(); ++p) {
+    const int instance = frame.instance[p];
+    if (instance == 0 || scene.objects[instance - 1].distractor) frame.region[p] = 0;
+  }
+  frame.X_WC = settled.X_WC;
+  for (const Eigen::Isometry3d& X_WO : settled.X_WO) frame.X_CO.push_back(settled.X_WC.inverse() * X_WO);
+  return frame;
+}
+
+}  // namespace meshgrasp::sim

@@ -1,0 +1,71 @@
+#pragma once
+// Runs a scene description: builds the Bullet world, drops and settles the objects, places the
+// camera, and renders what the sensor sees with the ground truth that scoring needs.
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/scene.h"
+
+namespace meshgrasp::sim {
+
+struct SettledScene {
+  std::vector<Eigen::Isometry3d> X_WO;  ///< per scene object, at rest
+  SettleReport settle;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< camera, placed after settling
+};
+
+/// Pose of a camera at `placement` around `look_at_W`, looking at it, OpenCV axes (x right,
+/// y down, z forward), image "up" towards world +z before the roll.
+Eigen::Isometry3d CameraPoseLookingAt(const CameraPlacement& placement,
+                                      const Eigen::Vector3d& look_at_W);
+
+/// Builds a physics world from the scene, drops and settles the objects, then places the camera
+/// at the scene's placement around the target's (the first object's) settled centre.
+SettledScene SettleScene(const SceneDescription& scene, const ObjectLibrary& library,
+                         const PhysicsOptions& options = {});
+
+/// One rendered frame with its ground truth.
+struct SceneFrame {
+  RgbdFrame frame;                     ///< what the sensor measures: colour and noisy depth
+  std::vector<float> clean_depth_m;    ///< the true depth (0 = nothing hit), for ground truth
+  std::vector<std::uint16_t> instance; ///< scene object index + 1 at each pixel; 0 = table/none
+  std::vector<std::uint16_t> region;   ///< grasp region index + 1 of the object shown; 0 = none
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Isometry3d> X_CO; ///< per scene object
+};
+
+/// Renders scenes, keeping the GL context and uploaded meshes between frames.
+class SceneRenderer {
+ public:
+  explicit SceneRenderer(const RendererOptions& options = {});
+  ~SceneRenderer();
+
+  SceneFrame Render(const SceneDescription& scene, const SettledScene& settled,
+                    const ObjectLibrary& library);
+
+  /// The full silhouette of scene object `index` alone (no table, no other object): its
+  /// instance mask, label index + 1, for BOP's amodal masks.
+  std::vector<std::uint16_t> RenderSilhouette(const SceneDescription& scene,
+                                              const SettledScene& settled,
+                                              const ObjectLibrary& library, int index);
+
+  std::string Description() const;
+
+ private:
+  int MeshFor(const ObjectModel& model, bool distractor);
+  /// The renderer's scene: the table (when `with_table`) and the objects selected by `only`
+  /// (-1 = all).
+  RenderScene MakeRenderScene(const SceneDescription& scene, const SettledScene& settled,
+                              const ObjectLibrary& library, bool with_table, int only);
+
+  std::unique_ptr<RgbdRenderer> renderer_;
+  std::map<std::string, int> mesh_ids_;
+  int table_mesh_ = -1;
+  Eigen::Vector2d table_size_m_ = Eigen::Vector2d::Zero();
+  double table_thickness_m_ = 0.0;
+};
+
+}  // namespace meshgrasp::sim

@@ -1,0 +1,123 @@
+// The perception pipeline on rendered, noisy partial views from the simulator (tests may use sim;
+// perception itself never does).
+#include "perception/detection_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "perception/pose_error.h"
+#include "sim/scene_simulation.h"
+
+namespace meshgrasp {
+namespace {
+
+class DetectionPipelineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    library_ = new ObjectLibrary(LoadDefaultObjectLibrary());
+    renderer_ = new sim::SceneRenderer();
+    database_ = new ModelDatabase(DetectorOptions{});
+  }
+  static void TearDownTestSuite() {
+    delete database_;
+    delete renderer_;
+    delete library_;
+  }
+
+  struct RenderedView {
+    sim::SceneDescription scene;
+    sim::SceneFrame frame;
+  };
+  static RenderedView Render(const std::vector<std::string>& objects, std::uint64_t seed) {
+    sim::SceneRandomization options;
+    options.objects = objects;
+    RenderedView view;
+    view.scene = sim::RandomScene(*library_, options,
+                                  sim::LoadCameraPreset(sim::kDefaultCameraPreset), seed);
+    view.frame = renderer_->Render(view.scene, sim::SettleScene(view.scene, *library_), *library_);
+    return view;
+  }
+
+  static ObjectLibrary* library_;
+  static sim::SceneRenderer* renderer_;
+  static ModelDatabase* database_;
+};
+ObjectLibrary* DetectionPipelineTest::library_ = nullptr;
+sim::SceneRenderer* DetectionPipelineTest::renderer_ = nullptr;
+ModelDatabase* DetectionPipelineTest::database_ = nullptr;
+
+// The figure: on 20 seeded noisy partial views of each object, the proposed method's
+// ADD-S is under 0.1 x diameter for at least 90%. The three ICP baselines run on the same frames
+// and are reported beside it.
+TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews) {
+  const int views = 20;
+  for (const ObjectModel& object : library_->objects()) {
+    int passed[5] = {0, 0, 0, 0, 0};
+    const RegistrationMethod methods[5] = {
+        RegistrationMethod::kProposed, RegistrationMethod::kIcpClassic,
+        RegistrationMethod::kIcpWithNormals, RegistrationMethod::kIcpNonLinear,
+        RegistrationMethod::kPrerejective};
+    const int method_count = 4;  // prerejective is slow (no early stop); run in the benchmark
+    for (int k = 0; k < views; ++k) {
+      const RenderedView view = Render({object.name}, 1000 + k);
+      for (int m = 0; m < method_count; ++m) {
+        DetectorOptions options;
+        options.method = methods[m];
+        options.ransac.seed = k;
+        const FrameDetections result = DetectObject(view.frame.frame, object, database_, options);
+        if (result.detections.empty()) continue;
+        const Detection& best = result.detections.front();
+        if (best.registration.status != RegistrationStatus::kOk) continue;
+        const PoseError error = ComputePoseError(object, database_->Get(object).error_points_O,
+                                                 best.registration.X_CM, view.frame.X_CO[0]);
+        passed[m] += error.add_s_pass;
+      }
+    }
+    std::printf("[ figures  ] %-7s ADD-S<0.1d in %d views: proposed %d, icp-classic %d, "
+                "icp-withnormals %d, icp-nonlinear %d\n",
+                object.name.c_str(), views, passed[0], passed[1], passed[2], passed[3]);
+    EXPECT_GE(passed[0], 18) << object.name;
+  }
+}
+
+TEST_F(DetectionPipelineTest, SegmentationSeparatesThreeObjectsOnATable) {
+  const RenderedView view = Render({"can", "box", "bottle"}, 5);
+  const SegmentationResult segmentation = SegmentDepth(view.frame.frame, SegmentationOptions{});
+  // Each object's visible pixels lie mostly (>= 80%) in one segment, and no two objects share it.
+  std::vector<int> owner;
+  for (int instance = 1; instance <= 3; ++instance) {
+    int best_segment = -1, best_count = 0, total = 0;
+    for (size_t i = 0; i < view.frame.instance.size(); ++i) {
+      total += view.frame.instance[i] == instance && view.frame.frame.depth_m[i] > 0.0f;
+    }
+    for (size_t s = 0; s < segmentation.segments.size(); ++s) {
+      int count = 0;
+      for (size_t i = 0; i < view.frame.instance.size(); ++i) {
+        count += view.frame.instance[i] == instance && segmentation.segments[s].mask[i] &&
+                 view.frame.frame.depth_m[i] > 0.0f;
+      }
+      if (count > best_count) {
+        best_count = count;
+        best_segment = static_cast<int>(s);
+      }
+    }
+    ASSERT_GT(total, 0) << "object " << instance << " not in view";
+    EXPECT_GE(best_count, 0.8 * total) << "object " << instance;
+    for (int other : owner) EXPECT_NE(other, best_segment) << "objects share a segment";
+    owner.push_back(best_segment);
+  }
+}
+
+TEST_F(DetectionPipelineTest, BlackDepthGivesNoDetections) {
+  RgbdFrame frame;
+  frame.intrinsics = sim::LoadCameraPreset(sim::kDefaultCameraPreset).intrinsics;
+  frame.color_rgb.assign(640 * 480 * 3, 0);
+  frame.depth_m.assign(640 * 480, 0.0f);
+  const FrameDetections result =
+      DetectObject(frame, *library_->Find("can"), database_, DetectorOptions{});
+  EXPECT_TRUE(result.detections.empty());
+}
+
+}  // namespace
+}  // namespace meshgrasp

@@ -1,0 +1,136 @@
+#include "perception/fpfh_features.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <limits>
+#include <vector>
+
+#include "perception/error.h"
+#include "perception/mesh_primitives.h"
+#include "perception/point_cloud.h"
+
+namespace meshgrasp {
+namespace {
+
+// A box and a small block 2 cm beside it: corners, edges and faces give varied histograms.
+PointCloud VariedModel() {
+  LabelledMesh mesh = GridBox({0.08, 0.05, 0.12}, {0.0, 0.0, 0.06}, 0.01);
+  mesh.Append(GridBox({0.02, 0.02, 0.05}, {0.07, 0.0, 0.08}, 0.01));
+  return SampleModelCloud(mesh.mesh, CloudOptions(), 20000, 9);
+}
+
+TEST(FpfhFeaturesTest, DescriptorsAreInvariantToARigidTransform) {
+  const PointCloud model = VariedModel();
+  ASSERT_GT(model.size(), 500u);
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+  X_CM.linear() =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -0.8, 0.5).normalized()).toRotationMatrix();
+  X_CM.translation() = Eigen::Vector3d(0.1, -0.05, 0.7);
+  PointCloud moved;
+  for (size_t i = 0; i < model.size(); ++i) {
+    moved.points.push_back(X_CM * model.points[i]);
+    moved.normals.push_back(X_CM.linear() * model.normals[i]);
+  }
+  const FpfhOptions options;
+  const std::vector<FpfhDescriptor> a = ComputeFpfh(model, options);
+  const std::vector<FpfhDescriptor> b = ComputeFpfh(moved, options);
+  ASSERT_EQ(a.size(), model.size());
+  ASSERT_EQ(b.size(), model.size());
+  int non_zero = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_TRUE(a[i].allFinite()) << i;
+    ASSERT_TRUE(b[i].allFinite()) << i;
+    if (a[i].isZero()) continue;
+    ++non_zero;
+    // FPFH depends only on distances and angles between points and normals; only float
+    // rounding of the moved coordinates differs (neighbourhoods at the radius boundary may
+    // gain or lose a point), so 0.99 leaves room for that.
+    EXPECT_GT(CosineSimilarity(a[i], b[i]), 0.99) << i;
+  }
+  EXPECT_EQ(non_zero, static_cast<int>(a.size()));  // every model point has neighbours
+  // Histograms are percentages: each of the three 11-bin sub-histograms sums to 100.
+  EXPECT_NEAR(a[0].sum(), 300.0, 1e-2);
+}
+
+TEST(FpfhFeaturesTest, DistinctGeometryGivesDistinctDescriptors) {
+  const PointCloud model = VariedModel();
+  const std::vector<FpfhDescriptor> features = ComputeFpfh(model, FpfhOptions());
+  // A face centre against a box corner: (0, 0.025, 0.06) is mid-face, (-0.04, -0.025, 0) a corner.
+  const auto closest = [&model](const Eigen::Vector3d& p) {
+    size_t best = 0;
+    for (size_t i = 0; i < model.size(); ++i) {
+      if ((model.points[i] - p).squaredNorm() < (model.points[best] - p).squaredNorm()) best = i;
+    }
+    return best;
+  };
+  const size_t face = closest({-0.02, 0.025, 0.04});
+  const size_t corner = closest({-0.04, -0.025, 0.0});
+  EXPECT_LT(CosineSimilarity(features[face], features[corner]), 0.95);
+  EXPECT_NEAR(CosineSimilarity(features[face], features[face]), 1.0, 1e-12);
+}
+
+TEST(FpfhFeaturesTest, IsolatedAndNonFinitePointsGetZeroDescriptors) {
+  PointCloud cloud = VariedModel();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  cloud.points.emplace_back(1.0, 1.0, 1.0);  // far from everything
+  cloud.normals.emplace_back(0.0, 0.0, 1.0);
+  cloud.points.emplace_back(nan, 0.0, 0.0);
+  cloud.normals.emplace_back(0.0, 0.0, 1.0);
+  cloud.points.emplace_back(0.0, 0.0, 0.0);
+  cloud.normals.emplace_back(nan, 0.0, 1.0);
+  const std::vector<FpfhDescriptor> features = ComputeFpfh(cloud, FpfhOptions());
+  ASSERT_EQ(features.size(), cloud.size());
+  for (const FpfhDescriptor& f : features) ASSERT_TRUE(f.allFinite());
+  const size_t n = cloud.size();
+  EXPECT_TRUE(features[n - 3].isZero());
+  EXPECT_TRUE(features[n - 2].isZero());
+  EXPECT_TRUE(features[n - 1].isZero());
+  EXPECT_EQ(CosineSimilarity(features[n - 3], features[0]), 0.0);
+}
+
+TEST(FpfhFeaturesTest, InputsAreChecked) {
+  PointCloud no_normals;
+  no_normals.points = {{0, 0, 0}, {0.01, 0, 0}};
+  EXPECT_THROW(ComputeFpfh(no_normals, FpfhOptions()), InputError);
+  FpfhOptions options;
+  options.feature_radius_m = 0.0;
+  try {
+    options.Validate();
+    FAIL() << "no throw";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "FpfhOptions.feature_radius_m");
+  }
+  EXPECT_TRUE(ComputeFpfh(PointCloud(), FpfhOptions()).empty());
+}
+
+// A figure to report, not a timed assertion: 500 points of a scene-like partial view.
+TEST(FpfhFeaturesTest, ReportsTimePer500Points) {
+  const PointCloud model = VariedModel();
+  PointCloud view;  // the side facing -y and -x: a partial view as a camera would see it
+  for (size_t i = 0; i < model.size() && view.size() < 500; ++i) {
+    if (model.normals[i].dot(Eigen::Vector3d(-1, -1, 0.3).normalized()) > 0.0) {
+      view.points.push_back(model.points[i]);
+      view.normals.push_back(model.normals[i]);
+    }
+  }
+  const int repeats = 20;
+  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
+  std::vector<FpfhDescriptor> features;
+  for (int r = 0; r < repeats; ++r) features = ComputeFpfh(view, FpfhOptions());
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() /
+      repeats;
+  const double cpu_ms = 1e3 * (std::clock() - cpu_start) / CLOCKS_PER_SEC / repeats;
+  std::printf("  FPFH of %zu points (radius 25 mm, 5 mm voxels): %.2f ms wall, %.2f ms CPU\n",
+              view.size(), ms, cpu_ms);
+  EXPECT_EQ(features.size(), view.size());
+}
+
+}  // namespace
+}  // namespace meshgrasp

@@ -1,0 +1,148 @@
+// Algorithm 2 on synthetic partial views made in the test: the model's own surface seen from one
+// side, moved by a known pose, with noise.
+#include <gtest/gtest.h>
+
+#include "perception/object_library.h"
+#include "perception/pose_error.h"
+#include "perception/random.h"
+#include "perception/registration.h"
+
+namespace meshgrasp {
+namespace {
+
+class RegistrationTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { library_ = new ObjectLibrary(LoadDefaultObjectLibrary()); }
+  static void TearDownTestSuite() { delete library_; }
+
+  static ModelFeatures Model(const ObjectModel& object) {
+    ModelFeatures model;
+    model.cloud = SampleModelCloud(object.mesh, CloudOptions{}, 20000, 1);
+    model.features = ComputeFpfh(model.cloud, FpfhOptions{});
+    return model;
+  }
+
+  // The surface samples facing a camera at the origin, under X_CM, with 1 mm noise; then the
+  // same down-sampling, normals and features as a real segment gets.
+  static PointCloud PartialView(const ObjectModel& object, const Eigen::Isometry3d& X_CM,
+                                std::uint64_t seed) {
+    Random random(seed);
+    PointCloud view;
+    for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 30000, seed)) {
+      const Eigen::Vector3d p = X_CM * s.p_O;
+      const Eigen::Vector3d n = X_CM.linear() * s.n_O;
+      if (n.dot(-p) <= 0.0) continue;
+      view.points.push_back(p + 0.001 * Eigen::Vector3d(random.Normal(), random.Normal(), random.Normal()));
+    }
+    const CloudOptions options;
+    return EstimateNormals(VoxelDownsample(view, options.voxel_size_m), options);
+  }
+
+  static Eigen::Isometry3d Pose(std::uint64_t seed) {
+    Random random(seed);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d axis(random.Normal(), random.Normal(), random.Normal());
+    X.linear() = Eigen::AngleAxisd(random.Uniform(0.0, M_PI), axis.normalized()).toRotationMatrix();
+    X.translation() = Eigen::Vector3d(random.Uniform(-0.1, 0.1), random.Uniform(-0.1, 0.1),
+                                      random.Uniform(0.5, 0.8));
+    return X;
+  }
+
+  static ObjectLibrary* library_;
+};
+ObjectLibrary* RegistrationTest::library_ = nullptr;
+
+TEST_F(RegistrationTest, FastVariantRecoversKnownPoses) {
+  for (const char* name : {"can", "bottle", "teapot"}) {
+    const ObjectModel& object = *library_->Find(name);
+    const ModelFeatures model = Model(object);
+    std::vector<Eigen::Vector3d> points;
+    for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 1000, 5)) points.push_back(s.p_O);
+    int passed = 0;
+    const int views = 6;
+    for (int k = 0; k < views; ++k) {
+      const Eigen::Isometry3d X_CM = Pose(100 + k);
+      const PointCloud scene = PartialView(object, X_CM, 200 + k);
+      RansacOptions ransac;
+      ransac.seed = k;
+      const RegistrationResult result =
+          RegisterFpfhRansac(model, scene, ComputeFpfh(scene, FpfhOptions{}), ransac, IcpOptions{});
+      if (result.status == RegistrationStatus::kOk &&
+          ComputePoseError(object, points, result.X_CM, X_CM).add_s_pass) {
+        ++passed;
+      }
+    }
+    // Clean synthetic views: all but at most one must register (the full-scale figure is
+    // measured on rendered frames in detection_pipeline_test).
+    EXPECT_GE(passed, views - 1) << name;
+  }
+}
+
+TEST_F(RegistrationTest, SameSeedSameResult) {
+  const ObjectModel& object = *library_->Find("box");
+  const ModelFeatures model = Model(object);
+  const PointCloud scene = PartialView(object, Pose(3), 4);
+  const auto features = ComputeFpfh(scene, FpfhOptions{});
+  RansacOptions ransac;
+  ransac.seed = 9;
+  const RegistrationResult a = RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
+  const RegistrationResult b = RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
+  EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 0.0));
+  EXPECT_EQ(a.ransac_iterations, b.ransac_iterations);
+}
+
+TEST_F(RegistrationTest, PureNoiseNeedsANewViewpoint) {
+  const ObjectModel& object = *library_->Find("can");
+  const ModelFeatures model = Model(object);
+  Random random(77);
+  PointCloud noise;
+  for (int i = 0; i < 3000; ++i) {
+    noise.points.emplace_back(random.Uniform(-0.1, 0.1), random.Uniform(-0.1, 0.1),
+                              random.Uniform(0.5, 0.7));
+  }
+  const CloudOptions options;
+  const PointCloud scene = EstimateNormals(VoxelDownsample(noise, options.voxel_size_m), options);
+  ASSERT_GT(scene.size(), 30u);
+  const auto features = ComputeFpfh(scene, FpfhOptions{});
+  for (auto variant : {RansacOptions::Variant::kFast, RansacOptions::Variant::kPaper}) {
+    RansacOptions ransac;
+    ransac.variant = variant;
+    ransac.mi = 2000;
+    const RegistrationResult result = RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
+    EXPECT_EQ(result.status, RegistrationStatus::kNeedsNewViewpoint) << ToString(result.status);
+  }
+}
+
+TEST_F(RegistrationTest, PaperVariantAndPrerejectiveRunAndReport) {
+  const ObjectModel& object = *library_->Find("bottle");
+  const ModelFeatures model = Model(object);
+  const PointCloud scene = PartialView(object, Pose(8), 9);
+  const auto features = ComputeFpfh(scene, FpfhOptions{});
+  RansacOptions paper;
+  paper.variant = RansacOptions::Variant::kPaper;
+  paper.mi = 3000;
+  const RegistrationResult a = RegisterFpfhRansac(model, scene, features, paper, IcpOptions{});
+  EXPECT_GT(a.ransac_iterations, 0);
+  RansacOptions prerejective;
+  prerejective.mi = 3000;
+  const RegistrationResult b = RegisterPrerejective(model, scene, features, prerejective, IcpOptions{});
+  EXPECT_TRUE(b.X_CM.matrix().allFinite());
+  for (const RegistrationResult* r : {&a, &b}) {
+    if (r->status == RegistrationStatus::kOk) {
+      EXPECT_GE(r->fitness, paper.min_fitness);
+    }
+  }
+}
+
+TEST_F(RegistrationTest, TooFewPointsIsAResult) {
+  const ObjectModel& object = *library_->Find("can");
+  const ModelFeatures model = Model(object);
+  PointCloud tiny;
+  tiny.points = {{0, 0, 0.5}, {0.01, 0, 0.5}};
+  tiny.normals = {{0, 0, -1}, {0, 0, -1}};
+  const std::vector<FpfhDescriptor> features(2, FpfhDescriptor::Zero());
+  EXPECT_EQ(RegisterFpfhRansac(model, tiny, features, {}, {}).status, RegistrationStatus::kTooFewPoints);
+}
+
+}  // namespace
+}  // namespace meshgrasp

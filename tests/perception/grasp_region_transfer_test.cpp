@@ -1,0 +1,67 @@
+#include "perception/grasp_region_transfer.h"
+
+#include <gtest/gtest.h>
+
+namespace meshgrasp {
+namespace {
+
+TEST(JaccardTest, HandComputedCases) {
+  // 10x10 and 10x10 overlapping in a 5x10 strip: 50 / (100 + 100 - 50) = 1/3.
+  EXPECT_NEAR(Jaccard({0, 0, 10, 10}, {5, 0, 10, 10}), 1.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(Jaccard({3, 4, 7, 9}, {3, 4, 7, 9}), 1.0);
+  EXPECT_DOUBLE_EQ(Jaccard({0, 0, 10, 10}, {10, 10, 5, 5}), 0.0);  // touching corners
+  // Nested: 4x4 inside 8x8 -> 16 / 64.
+  EXPECT_DOUBLE_EQ(Jaccard({2, 2, 4, 4}, {0, 0, 8, 8}), 0.25);
+  EXPECT_DOUBLE_EQ(Jaccard({}, {0, 0, 8, 8}), 0.0);
+}
+
+TEST(JaccardTest, MaskBoundingRect) {
+  std::vector<std::uint16_t> mask(20 * 10, 0);
+  mask[3 * 20 + 4] = 2;
+  mask[7 * 20 + 11] = 2;
+  const PixelRect rect = MaskBoundingRect(mask, 20, 10, 2);
+  EXPECT_EQ(rect.x, 4);
+  EXPECT_EQ(rect.y, 3);
+  EXPECT_EQ(rect.w, 8);
+  EXPECT_EQ(rect.h, 5);
+  EXPECT_TRUE(MaskBoundingRect(mask, 20, 10, 5).Empty());
+}
+
+// A fronto-parallel plane at 0.5 m whose "region" is the square x, y in [0, 0.05] m: under the
+// true pose the predicted rectangle is that square's projection, fx * 0.05 / 0.5 = 50 px wide.
+TEST(GraspRegionTransferTest, RectangleOfTheSceneNearTheTransferredRegion) {
+  RgbdFrame frame;
+  frame.intrinsics.fx_px = frame.intrinsics.fy_px = 500.0;
+  frame.intrinsics.cx_px = 319.5;
+  frame.intrinsics.cy_px = 239.5;
+  frame.depth_m.assign(640 * 480, 0.5f);
+  RegionSamples region;
+  region.name = "square";
+  for (int i = 0; i <= 50; ++i) {
+    for (int j = 0; j <= 50; ++j) region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.0);
+  }
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  X_CO.translation() = Eigen::Vector3d(0, 0, 0.5);
+  RegionTransferOptions options;
+  options.d_m = 0.002;
+  const auto transferred = TransferGraspRegions({region}, X_CO, frame, {}, options);
+  ASSERT_EQ(transferred.size(), 1u);
+  EXPECT_FALSE(transferred[0].hidden);
+  const PixelRect& rect = transferred[0].rect;
+  // Pixels within 2 mm (2 px at 0.5 m) of the square: columns 320-2 .. 369+2 (+-1 rounding).
+  EXPECT_NEAR(rect.x, 318, 1);
+  EXPECT_NEAR(rect.w, 54, 2);
+  EXPECT_NEAR(rect.y, 238, 1);
+  EXPECT_NEAR(rect.h, 54, 2);
+  EXPECT_GT(Jaccard(rect, ProjectedBoundingRect(transferred[0].points_C, frame.intrinsics)), 0.85);
+
+  // Moved 30 cm away from the camera: no scene point is near, so it is hidden and its rectangle
+  // is the projection instead.
+  X_CO.translation().z() = 0.8;
+  const auto hidden = TransferGraspRegions({region}, X_CO, frame, {}, options);
+  EXPECT_TRUE(hidden[0].hidden);
+  EXPECT_NEAR(hidden[0].rect.w, 500.0 * 0.05 / 0.8, 2.0);
+}
+
+}  // namespace
+}  // namespace meshgrasp

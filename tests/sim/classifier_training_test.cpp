@@ -1,0 +1,52 @@
+// The paper's classifier trained on a small generated dataset: HOG + linear SVMs over the five
+// classes and background, held-out scenes.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "perception/hog_svm_classifier.h"
+#include "perception/training_crops.h"
+#include "sim/dataset_generation.h"
+#include "tests/support/temp_dir.h"
+
+namespace meshgrasp {
+namespace {
+
+TEST(ClassifierTrainingTest, SeparatesTheFiveClassesAndBackground) {
+  testing::TempDir dir;
+  const ObjectLibrary library = LoadDefaultObjectLibrary();
+  sim::DatasetOptions options;
+  options.out = dir.File("data");
+  options.scenes = 30;
+  options.views_per_scene = 3;
+  options.seed = 8;
+  sim::GenerateDataset(library, options);
+  const TrainingCrops data = LoadTrainingCrops(options.out, TrainingCropOptions{});
+  std::vector<LabelledCrop> train, test;
+  SplitByScene(data.crops, 0.33, 2, &train, &test);
+  std::vector<int> ids{0};
+  std::vector<std::string> names{"background"};
+  for (const ObjectModel& model : library.objects()) {
+    ids.push_back(model.class_id);
+    names.push_back(model.name);
+  }
+  const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names);
+  const ClassifierEvaluation evaluation = classifier.Evaluate(test);
+  for (const ClassAccuracy& c : evaluation.classes) {
+    std::printf("[ figures  ] %-10s %3d held-out crops, accuracy %.1f%%\n", c.name.c_str(),
+                c.samples, 100.0 * c.Accuracy());
+  }
+  std::printf("[ figures  ] overall %.1f%% on %zu held-out crops (%zu training)\n",
+              100.0 * evaluation.overall_accuracy, test.size(), train.size());
+  // A small dataset (30 scenes): the gate is well below the 97% goal for the full-size
+  // benchmark, but far above chance (1/6).
+  EXPECT_GE(evaluation.overall_accuracy, 0.75);
+  for (const ClassAccuracy& c : evaluation.classes) {
+    if (c.samples >= 5) {
+      EXPECT_GE(c.Accuracy(), 0.5) << c.name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace meshgrasp

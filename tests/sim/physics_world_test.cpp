@@ -1,0 +1,557 @@
+// The Bullet world on the five built-in objects: collision geometry fit for grasping (boxes as
+// boxes, convex objects as hulls, the cup and the teapot as convex decompositions with the cup's
+// cavity and handle hole left open), drops that settle on the table, determinism.
+#include "sim/physics_world.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "perception/error.h"
+#include "perception/object_library.h"
+#include "sim/collision_shapes.h"
+#include "tools/objectgen/objects.h"
+
+namespace meshgrasp::sim {
+namespace {
+
+constexpr double kTolerance = 0.002;  // penetration and contact tolerance of the brief, m
+
+// The committed library when scenes/objects holds it, else the same five generated in memory.
+const std::vector<ObjectModel>& Objects() {
+  static const std::vector<ObjectModel>* objects = [] {
+    auto* result = new std::vector<ObjectModel>();
+    bool committed = false;
+    const std::filesystem::path directory = DefaultObjectsDirectory();
+    if (std::filesystem::is_directory(directory)) {
+      for (const auto& entry : std::filesystem::directory_iterator(directory)) {
+        committed = committed || entry.path().extension() == ".json";
+      }
+    }
+    if (committed) {
+      *result = LoadDefaultObjectLibrary().objects();
+    } else {
+      for (objectgen::GeneratedObject& object : objectgen::MakeAllObjects()) {
+        result->push_back(std::move(object.model));
+      }
+    }
+    return result;
+  }();
+  return *objects;
+}
+
+const ObjectModel& Object(const std::string& name) {
+  for (const ObjectModel& object : Objects()) {
+    if (object.name == name) return object;
+  }
+  ADD_FAILURE() << "no object " << name;
+  return Objects().front();
+}
+
+double MinZ(const ObjectModel& model, const Eigen::Isometry3d& X_WO) {
+  double z = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p_O : model.mesh.vertices_O) z = std::min(z, (X_WO * p_O).z());
+  return z;
+}
+
+// Orientation R_WO, then lifted so that the lowest vertex is `height_m` above the table top.
+Eigen::Isometry3d Above(const ObjectModel& model, const Eigen::Matrix3d& R_WO,
+                        const Eigen::Vector2d& xy_m, double height_m, double table_top_z_m = 0.0) {
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = R_WO;
+  X_WO.translation() << xy_m, 0.0;
+  X_WO.translation().z() = table_top_z_m + height_m - MinZ(model, X_WO);
+  return X_WO;
+}
+
+double AngleDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+// Whether p_O lies inside part `part` (its margin-inflated hull), by the hull's face planes.
+double OutsideDistance(const CollisionGeometry& geometry, int part, const Eigen::Vector3d& p_O,
+                       const std::vector<Eigen::Vector4d>& planes) {
+  const Eigen::Vector3d p_B = geometry.X_OB.inverse() * p_O;
+  double outside = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector4d& plane : planes) {
+    outside = std::max(outside, plane.head<3>().dot(p_B) - plane[3]);
+  }
+  return outside - geometry.parts[part].surface_offset_m;
+}
+
+// A UV sphere, closed and outward-oriented, base on z = 0 (its centre at z = radius).
+ObjectModel Sphere(double radius_m, double mass_kg) {
+  ObjectModel sphere;
+  sphere.name = "sphere";
+  sphere.mass_kg = mass_kg;
+  sphere.friction = 0.5;
+  const int rings = 12, segments = 24;
+  TriangleMesh& mesh = sphere.mesh;
+  mesh.vertices_O.emplace_back(0.0, 0.0, 0.0);
+  for (int r = 1; r < rings; ++r) {
+    const double polar = M_PI * r / rings;
+    for (int s = 0; s < segments; ++s) {
+      const double azimuth = 2.0 * M_PI * s / segments;
+      mesh.vertices_O.emplace_back(radius_m * std::sin(polar) * std::cos(azimuth),
+                                   radius_m * std::sin(polar) * std::sin(azimuth),
+                                   radius_m * (1.0 - std::cos(polar)));
+    }
+  }
+  mesh.vertices_O.emplace_back(0.0, 0.0, 2.0 * radius_m);
+  const int top = static_cast<int>(mesh.vertices_O.size()) - 1;
+  const auto ring = [&](int r, int s) { return 1 + (r - 1) * segments + (s % segments); };
+  for (int s = 0; s < segments; ++s) mesh.triangles.emplace_back(0, ring(1, s + 1), ring(1, s));
+  for (int r = 1; r + 1 < rings; ++r) {
+    for (int s = 0; s < segments; ++s) {
+      mesh.triangles.emplace_back(ring(r, s), ring(r, s + 1), ring(r + 1, s + 1));
+      mesh.triangles.emplace_back(ring(r, s), ring(r + 1, s + 1), ring(r + 1, s));
+    }
+  }
+  for (int s = 0; s < segments; ++s) {
+    mesh.triangles.emplace_back(top, ring(rings - 1, s), ring(rings - 1, s + 1));
+  }
+  return sphere;
+}
+
+// ------------------------------------------------------------------------------------------
+// Options.
+
+TEST(PhysicsOptionsTest, DefaultsAreValid) { EXPECT_NO_THROW(PhysicsOptions().Validate()); }
+
+TEST(PhysicsOptionsTest, BadValuesNameTheirField) {
+  const auto expect_field = [](PhysicsOptions options, const std::string& field) {
+    try {
+      options.Validate();
+      ADD_FAILURE() << field << " was accepted";
+    } catch (const InputError& error) {
+      EXPECT_EQ(error.field(), field);
+      EXPECT_EQ(error.file(), "");
+    }
+  };
+  PhysicsOptions options;
+  options.time_step_s = 0.0;
+  expect_field(options, "PhysicsOptions.time_step_s");
+  options = PhysicsOptions();
+  options.time_step_s = std::nan("");
+  expect_field(options, "PhysicsOptions.time_step_s");
+  options = PhysicsOptions();
+  options.collision_margin_m = -0.001;
+  expect_field(options, "PhysicsOptions.collision_margin_m");
+  options = PhysicsOptions();
+  options.collision_margin_m = 0.04;  // Bullet's default: half a cup
+  expect_field(options, "PhysicsOptions.collision_margin_m");
+  options = PhysicsOptions();
+  options.solver_iterations = 0;
+  expect_field(options, "PhysicsOptions.solver_iterations");
+  options = PhysicsOptions();
+  options.rolling_friction_m = -0.001;
+  expect_field(options, "PhysicsOptions.rolling_friction_m");
+  options = PhysicsOptions();
+  options.gravity_mps2 = std::numeric_limits<double>::infinity();
+  expect_field(options, "PhysicsOptions.gravity_mps2");
+  options = PhysicsOptions();
+  options.settle_speed_mps = 0.0;
+  expect_field(options, "PhysicsOptions.settle_speed_mps");
+  options = PhysicsOptions();
+  options.settle_angular_speed_radps = -1.0;
+  expect_field(options, "PhysicsOptions.settle_angular_speed_radps");
+  options = PhysicsOptions();
+  options.settle_hold_s = -0.1;
+  expect_field(options, "PhysicsOptions.settle_hold_s");
+  options = PhysicsOptions();
+  options.max_settle_time_s = -1.0;
+  expect_field(options, "PhysicsOptions.max_settle_time_s");
+}
+
+TEST(PhysicsWorldTest, ConstructorValidatesOptionsAndTable) {
+  PhysicsOptions options;
+  options.time_step_s = -1.0;
+  EXPECT_THROW(PhysicsWorld(TableDescription(), options), InputError);
+  TableDescription table;
+  table.thickness_m = 0.0;
+  try {
+    PhysicsWorld world{table, PhysicsOptions()};
+    ADD_FAILURE() << "a table without thickness was accepted";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "TableDescription.thickness_m");
+  }
+}
+
+TEST(PhysicsWorldTest, ObjectWithoutMassIsRefused) {
+  ObjectModel model = Object("can");
+  model.mass_kg = 0.0;
+  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  try {
+    world.AddObject(model, Eigen::Isometry3d::Identity());
+    ADD_FAILURE() << "a massless object was accepted";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "mass_kg");
+  }
+  EXPECT_EQ(world.object_count(), 0);
+}
+
+// ------------------------------------------------------------------------------------------
+// Collision geometry.
+
+TEST(CollisionGeometryTest, ShapeKindsFitTheObjects) {
+  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  std::map<std::string, int> body;
+  for (const ObjectModel& object : Objects()) {
+    body[object.name] =
+        world.AddObject(object, Above(object, Eigen::Matrix3d::Identity(), {0, 0}, 0.5));
+  }
+  EXPECT_EQ(world.ShapeKind(body["box"]), CollisionShapeKind::kBox);
+  EXPECT_EQ(world.ConvexPartCount(body["box"]), 1);
+  for (const char* name : {"can", "bottle"}) {
+    EXPECT_EQ(world.ShapeKind(body[name]), CollisionShapeKind::kConvexHull) << name;
+    EXPECT_EQ(world.ConvexPartCount(body[name]), 1) << name;
+  }
+  for (const char* name : {"cup", "teapot"}) {
+    EXPECT_EQ(world.ShapeKind(body[name]), CollisionShapeKind::kConvexDecomposition) << name;
+    EXPECT_GT(world.ConvexPartCount(body[name]), 1) << name;
+    EXPECT_LE(world.ConvexPartCount(body[name]), CollisionShapeOptions().max_parts) << name;
+  }
+  for (const ObjectModel& object : Objects()) {
+    const auto geometry = GetCollisionGeometry(object.mesh, CollisionShapeOptions());
+    std::cout << object.name << ": kind " << static_cast<int>(geometry->kind) << ", "
+              << geometry->parts.size() << " parts, built in " << geometry->build_time_s
+              << " s, worst gap " << 1e3 * geometry->max_concavity_m << " mm\n";
+  }
+}
+
+// Every convex part inside the real surface plus its margin, and the surface covered: the
+// collision shape is the object, to within a millimetre, for the gripper's pads.
+TEST(CollisionGeometryTest, PartsCoverTheSurfaceWithinAMillimetre) {
+  for (const ObjectModel& object : Objects()) {
+    const auto geometry = GetCollisionGeometry(object.mesh, CollisionShapeOptions());
+    if (geometry->kind == CollisionShapeKind::kBox) continue;  // exact by construction
+    std::vector<std::vector<Eigen::Vector4d>> planes;
+    for (const ConvexPart& part : geometry->parts)
+      planes.push_back(ConvexHullPlanes(part.vertices_B));
+    double worst = 0.0;
+    for (const SurfaceSample& sample : SampleSurfaceUniform(object.mesh, 5000, 7)) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (size_t part = 0; part < planes.size(); ++part) {
+        nearest = std::min(
+            nearest, OutsideDistance(*geometry, static_cast<int>(part), sample.p_O, planes[part]));
+      }
+      worst = std::max(worst, nearest);
+    }
+    EXPECT_LT(worst, 0.001) << object.name;
+  }
+}
+
+TEST(CollisionGeometryTest, CupCavityAndHandleHoleStayOpen) {
+  const objectgen::CupParams cup;
+  const auto geometry = GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions());
+  std::vector<Eigen::Vector3d> empty_O;
+  // The cavity, from just above the floor to the rim, on the axis and halfway to the wall.
+  for (double z = cup.bottom_m + 0.003; z < cup.height_m; z += 0.005) {
+    empty_O.emplace_back(0.0, 0.0, z);
+    empty_O.emplace_back(-0.5 * cup.outer_radius_bottom_m, 0.0, z);
+    empty_O.emplace_back(0.0, 0.5 * cup.outer_radius_bottom_m, z);
+  }
+  // The handle's hole: midway between the wall and the handle's inner side.
+  const double wall_x =
+      cup.outer_radius_bottom_m +
+      (cup.outer_radius_top_m - cup.outer_radius_bottom_m) * cup.handle_center_z_m / cup.height_m;
+  const double handle_inner_x = wall_x + cup.handle_outreach_m - cup.handle_tube_radius_m;
+  empty_O.emplace_back(0.5 * (wall_x + handle_inner_x), 0.0, cup.handle_center_z_m);
+  for (size_t part = 0; part < geometry->parts.size(); ++part) {
+    const auto planes = ConvexHullPlanes(geometry->parts[part].vertices_B);
+    for (const Eigen::Vector3d& p_O : empty_O) {
+      EXPECT_GT(OutsideDistance(*geometry, static_cast<int>(part), p_O, planes), 0.001)
+          << "part " << part << " fills (" << p_O.transpose() << ")";
+    }
+  }
+}
+
+TEST(CollisionGeometryTest, BodyFrameIsAtTheMeshCentreOfMass) {
+  for (const ObjectModel& object : Objects()) {
+    const auto geometry = GetCollisionGeometry(object.mesh, CollisionShapeOptions());
+    const MeshMassProperties mass = ComputeMeshMassProperties(object.mesh);
+    EXPECT_LT((geometry->X_OB.translation() - mass.p_OC).norm(), 1e-6) << object.name;
+    // Principal moments per kg: positive, and obeying the triangle inequality.
+    const Eigen::Vector3d& I = geometry->unit_inertia_B;
+    EXPECT_GT(I.minCoeff(), 0.0) << object.name;
+    EXPECT_LE(I.maxCoeff(), I.sum() - I.maxCoeff() + 1e-12) << object.name;
+    // Rotation of the inertia tensor into B diagonalises it.
+    const Eigen::Matrix3d R_OB = geometry->X_OB.linear();
+    const Eigen::Matrix3d I_B = R_OB.transpose() * mass.unit_inertia_O * R_OB;
+    if (geometry->kind != CollisionShapeKind::kBox) {
+      EXPECT_LT((I_B - Eigen::Matrix3d(I.asDiagonal())).norm(), 1e-9 * I.norm()) << object.name;
+    }
+  }
+}
+
+TEST(CollisionGeometryTest, MassPropertiesOfABoxAreAnalytic) {
+  const TriangleMesh& box = Object("box").mesh;
+  const MeshMassProperties mass = ComputeMeshMassProperties(box);
+  const AxisAlignedBox bounds = ComputeBoundingBox(box);
+  const Eigen::Vector3d size = bounds.Size();
+  EXPECT_NEAR(mass.volume_m3, size.prod(), 1e-9);
+  EXPECT_LT((mass.p_OC - bounds.Center()).norm(), 1e-9);
+  EXPECT_NEAR(mass.unit_inertia_O(0, 0), (size.y() * size.y() + size.z() * size.z()) / 12, 1e-9);
+  EXPECT_NEAR(mass.unit_inertia_O(2, 2), (size.x() * size.x() + size.y() * size.y()) / 12, 1e-9);
+  EXPECT_NEAR(mass.unit_inertia_O(0, 1), 0.0, 1e-9);
+}
+
+TEST(PhysicsWorldTest, ObjectWithoutVolumeIsRefused) {
+  ObjectModel flat = Object("box");
+  for (Eigen::Vector3d& p_O : flat.mesh.vertices_O) p_O.z() = 0.0;
+  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  try {
+    world.AddObject(flat, Eigen::Isometry3d::Identity());
+    ADD_FAILURE() << "a flat object was accepted";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "mesh");
+  }
+}
+
+TEST(CollisionGeometryTest, CacheSharesOneGeometryPerMeshAcrossThreads) {
+  // A cup moved by a millimetre: not in the cache yet, so the threads race to build it.
+  TriangleMesh mesh = Object("cup").mesh;
+  for (Eigen::Vector3d& p_O : mesh.vertices_O) p_O.x() += 0.001;
+  std::vector<std::shared_ptr<const CollisionGeometry>> results(4);
+  std::vector<std::thread> threads;
+  for (size_t t = 0; t < results.size(); ++t) {
+    threads.emplace_back(
+        [&, t] { results[t] = GetCollisionGeometry(mesh, CollisionShapeOptions()); });
+  }
+  for (std::thread& thread : threads) thread.join();
+  for (const auto& result : results) EXPECT_EQ(result.get(), results.front().get());
+  // A different margin is a different geometry; a copy of the mesh is the same one.
+  CollisionShapeOptions other;
+  other.collision_margin_m = 0.002;
+  EXPECT_NE(GetCollisionGeometry(Object("can").mesh, other).get(),
+            GetCollisionGeometry(Object("can").mesh, CollisionShapeOptions()).get());
+  const TriangleMesh copy = mesh;
+  EXPECT_EQ(GetCollisionGeometry(copy, CollisionShapeOptions()).get(), results.front().get());
+  EXPECT_NE(GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions()).get(),
+            results.front().get());
+}
+
+TEST(CollisionGeometryTest, CacheForgetsTheLeastRecentlyUsed) {
+  const auto cup = GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions());
+  const auto box = [](int k) {
+    TriangleMesh mesh = Object("box").mesh;
+    for (Eigen::Vector3d& p_O : mesh.vertices_O) p_O.x() *= 1.0 + 0.001 * (k + 1);
+    return mesh;
+  };
+  std::vector<std::shared_ptr<const CollisionGeometry>> boxes;
+  for (int k = 0; k < 100; ++k) {
+    boxes.push_back(GetCollisionGeometry(box(k), CollisionShapeOptions()));
+    if (k % 10 == 0) {  // the library objects in use all along stay cached
+      EXPECT_EQ(GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions()).get(),
+                cup.get());
+      for (const ObjectModel& object : Objects()) {
+        GetCollisionGeometry(object.mesh, CollisionShapeOptions());
+      }
+    }
+  }
+  EXPECT_EQ(GetCollisionGeometry(box(99), CollisionShapeOptions()).get(), boxes[99].get());
+  EXPECT_NE(GetCollisionGeometry(box(0), CollisionShapeOptions()).get(), boxes[0].get());
+  EXPECT_EQ(boxes[0]->kind, CollisionShapeKind::kBox);  // still alive for its holder
+}
+
+TEST(CollisionGeometryTest, RebuildingGivesBitIdenticalGeometry) {
+  const TriangleMesh& mesh = Object("cup").mesh;
+  const auto cached = GetCollisionGeometry(mesh, CollisionShapeOptions());
+  const CollisionGeometry rebuilt = BuildCollisionGeometry(mesh, CollisionShapeOptions());
+  ASSERT_EQ(rebuilt.parts.size(), cached->parts.size());
+  for (size_t part = 0; part < rebuilt.parts.size(); ++part) {
+    EXPECT_EQ(rebuilt.parts[part].vertices_B, cached->parts[part].vertices_B) << "part " << part;
+    EXPECT_EQ(rebuilt.parts[part].margin_m, cached->parts[part].margin_m);
+  }
+  EXPECT_TRUE(rebuilt.X_OB.isApprox(cached->X_OB, 0.0));
+}
+
+// ------------------------------------------------------------------------------------------
+// Settling.
+
+struct Rest {
+  SettleReport report;
+  Eigen::Isometry3d X_WO;
+};
+
+Rest Drop(const ObjectModel& model, const Eigen::Matrix3d& R_WO) {
+  const TableDescription table;
+  PhysicsWorld world{table, PhysicsOptions()};
+  world.AddObject(model, Above(model, R_WO, {0.0, 0.0}, 0.05, table.top_z_m));
+  Rest rest;
+  rest.report = SettleObjects(&world);
+  rest.X_WO = world.Pose(0);
+  std::cout << model.name << ": settled " << rest.report.settled << " after " << rest.report.time_s
+            << " s simulated (" << rest.report.steps << " steps)\n";
+  return rest;
+}
+
+void ExpectOnTable(const ObjectModel& model, const Eigen::Isometry3d& X_WO) {
+  const TableDescription table;
+  const double min_z = MinZ(model, X_WO) - table.top_z_m;
+  EXPECT_GE(min_z, -kTolerance) << model.name << " sinks into the table";
+  EXPECT_LE(min_z, kTolerance) << model.name << " does not touch the table";
+  EXPECT_LT(std::abs(X_WO.translation().x()), 0.5 * table.size_m.x()) << model.name;
+  EXPECT_LT(std::abs(X_WO.translation().y()), 0.5 * table.size_m.y()) << model.name;
+}
+
+class UprightDropTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(UprightDropTest, SettlesUprightOnTheTable) {
+  const ObjectModel& model = Object(GetParam());
+  const Rest rest = Drop(model, Eigen::Matrix3d::Identity());
+  EXPECT_TRUE(rest.report.settled);
+  EXPECT_LT(rest.report.max_linear_speed_mps, PhysicsOptions().settle_speed_mps);
+  ExpectOnTable(model, rest.X_WO);
+  // The teapot rocks on its slightly domed bottom: a degree or two.
+  EXPECT_LT(AngleDegrees(rest.X_WO.linear().col(2), Eigen::Vector3d::UnitZ()), 3.0);
+  EXPECT_LT(rest.X_WO.translation().head<2>().norm(), 0.01) << "it slid";
+}
+
+INSTANTIATE_TEST_SUITE_P(FiveObjects, UprightDropTest,
+                         ::testing::Values("cup", "can", "teapot", "box", "bottle"));
+
+class SideDropTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SideDropTest, SettlesLyingOnItsSide) {
+  const ObjectModel& model = Object(GetParam());
+  // Long axis (z) horizontal; the box lies on a large face (its x axis up).
+  const Eigen::Matrix3d R_WO =
+      (GetParam() == "box" ? Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())
+                           : Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  const Rest rest = Drop(model, R_WO);
+  EXPECT_TRUE(rest.report.settled);
+  ExpectOnTable(model, rest.X_WO);
+  EXPECT_LT(std::abs(rest.X_WO.linear().col(2).z()), std::sin(3.0 * M_PI / 180.0))
+      << "its axis is no longer horizontal";
+  EXPECT_LT(rest.X_WO.translation().head<2>().norm(), 0.02) << "it rolled away";
+}
+
+INSTANTIATE_TEST_SUITE_P(LongObjects, SideDropTest, ::testing::Values("can", "bottle", "box"));
+
+// The five side by side with a centimetre between them, tilted so that some fall against their
+// neighbours.
+std::vector<Eigen::Isometry3d> CrowdedScene() {
+  std::vector<Eigen::Isometry3d> poses;
+  double x = -0.25;
+  int k = 0;
+  for (const ObjectModel& object : Objects()) {
+    const Eigen::Matrix3d R_WO =
+        (Eigen::AngleAxisd(0.4 * k, Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(k % 2 == 0 ? 0.15 : -0.15, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+    Eigen::Isometry3d X_WO = Above(object, R_WO, {0.0, 0.0}, 0.05);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Eigen::Vector3d& p_O : object.mesh.vertices_O) {
+      lo = std::min(lo, (X_WO * p_O).x());
+      hi = std::max(hi, (X_WO * p_O).x());
+    }
+    X_WO.translation().x() += x - lo;
+    x += (hi - lo) + 0.01;
+    poses.push_back(X_WO);
+    ++k;
+  }
+  return poses;
+}
+
+TEST(PhysicsWorldTest, FiveObjectsTogetherSettleWithoutOverlapping) {
+  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  const std::vector<Eigen::Isometry3d> poses = CrowdedScene();
+  for (size_t i = 0; i < Objects().size(); ++i) world.AddObject(Objects()[i], poses[i]);
+  const SettleReport report = SettleObjects(&world);
+  std::cout << "five objects: settled " << report.settled << " after " << report.time_s
+            << " s simulated\n";
+  EXPECT_TRUE(report.settled);
+  for (int a = 0; a < world.object_count(); ++a) {
+    const ObjectModel& model = Objects()[a];
+    EXPECT_GE(MinZ(model, world.Pose(a)), -kTolerance) << model.name;
+    EXPECT_LT(world.Pose(a).translation().head<2>().norm(), 0.5) << model.name << " fell off";
+    EXPECT_LE(world.MaxPenetration(a, -1), kTolerance) << model.name << " in the table";
+    for (int b = a + 1; b < world.object_count(); ++b) {
+      EXPECT_LE(world.MaxPenetration(a, b), kTolerance)
+          << model.name << " and " << Objects()[b].name << " overlap";
+    }
+  }
+}
+
+TEST(PhysicsWorldTest, SphereDroppedIntoTheCupStaysInsideBelowTheRim) {
+  const objectgen::CupParams cup;
+  const ObjectModel& cup_model = Object("cup");
+  const ObjectModel sphere = Sphere(0.012, 0.02);
+  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  const Eigen::Isometry3d X_WC = Above(cup_model, Eigen::Matrix3d::Identity(), {0.1, 0.05}, 0.0);
+  const int cup_body = world.AddObject(cup_model, X_WC);
+  // From 3 cm above the rim, a little off the axis so it hits the floor and rolls.
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  X_WS.translation() = X_WC * Eigen::Vector3d(0.005, 0.003, cup.height_m + 0.03);
+  const int sphere_body = world.AddObject(sphere, X_WS);
+  const SettleReport report = SettleObjects(&world);
+  EXPECT_TRUE(report.settled);
+  // The sphere's centre in the cup's frame.
+  const Eigen::Vector3d p_CS =
+      world.Pose(cup_body).inverse() * (world.Pose(sphere_body) * Eigen::Vector3d(0, 0, 0.012));
+  EXPECT_LT(p_CS.z(), cup.height_m - 0.012) << "the sphere did not go in";
+  EXPECT_NEAR(p_CS.z(), cup.bottom_m + 0.012, kTolerance) << "it does not rest on the floor";
+  EXPECT_LT(p_CS.head<2>().norm(), cup.outer_radius_bottom_m - cup.wall_m) << "outside the wall";
+  EXPECT_LE(world.MaxPenetration(cup_body, sphere_body), kTolerance);
+  EXPECT_LT(AngleDegrees(world.Pose(cup_body).linear().col(2), Eigen::Vector3d::UnitZ()), 2.0);
+}
+
+TEST(PhysicsWorldTest, SameDropTwiceGivesBitIdenticalPoses) {
+  const auto run = [] {
+    PhysicsWorld world{TableDescription(), PhysicsOptions()};
+    const std::vector<Eigen::Isometry3d> poses = CrowdedScene();
+    for (size_t i = 0; i < Objects().size(); ++i) world.AddObject(Objects()[i], poses[i]);
+    world.Step(240);
+    std::vector<Eigen::Matrix4d> result;
+    for (int body = 0; body < world.object_count(); ++body) {
+      result.push_back(world.Pose(body).matrix());
+    }
+    return result;
+  };
+  const std::vector<Eigen::Matrix4d> first = run();
+  const std::vector<Eigen::Matrix4d> second = run();
+  ASSERT_EQ(first.size(), second.size());
+  for (size_t body = 0; body < first.size(); ++body) {
+    EXPECT_TRUE((first[body].array() == second[body].array()).all()) << "body " << body;
+  }
+}
+
+TEST(PhysicsWorldTest, PoseRoundTripsThroughTheBodyFrame) {
+  // Placing at X_WO and reading back before any step returns X_WO (the centre-of-mass offset
+  // and principal axes are undone exactly, up to rounding).
+  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  for (const ObjectModel& object : Objects()) {
+    const Eigen::Isometry3d X_WO = Eigen::Translation3d(0.1, -0.2, 0.3) *
+                                   Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
+    const int body = world.AddObject(object, X_WO);
+    EXPECT_TRUE(world.Pose(body).isApprox(X_WO, 1e-12)) << object.name;
+  }
+  EXPECT_EQ(world.time_s(), 0.0);
+  world.Step(3);
+  EXPECT_DOUBLE_EQ(world.time_s(), 3 * PhysicsOptions().time_step_s);
+}
+
+TEST(PhysicsWorldTest, SettleGivesUpAtTheTimeLimit) {
+  PhysicsOptions options;
+  options.max_settle_time_s = 0.05;  // not enough to fall 5 cm
+  PhysicsWorld world(TableDescription(), options);
+  world.AddObject(Object("can"), Above(Object("can"), Eigen::Matrix3d::Identity(), {0, 0}, 0.05));
+  const SettleReport report = SettleObjects(&world);
+  EXPECT_FALSE(report.settled);
+  EXPECT_EQ(report.steps, 12);
+  EXPECT_GT(report.max_linear_speed_mps, options.settle_speed_mps);
+}
+
+}  // namespace
+}  // namespace meshgrasp::sim

@@ -1,0 +1,235 @@
+// Frames per second of a full RgbdRenderer frame (draw + readback of all five outputs) at 640x480:
+// a 1.2 x 0.8 x 0.04 m table and five objects of 5-9k triangles each, seen from about 45 degrees
+// above the table. The meshes are generated here so the number does not depend on which object files are
+// committed. Goal on the 2-core CPU-only machine (llvmpipe): >= 100 frames/s.
+
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <utility>
+#include <vector>
+#ifdef __GLIBC__
+#include <malloc.h>  // mallopt
+#endif
+
+#include "sim/rgbd_renderer.h"
+
+namespace meshgrasp::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Closed box of `size`, centred, each face an n x n grid of quads (12 n^2 triangles), outward.
+TriangleMesh SubdividedBox(const Eigen::Vector3d& size, int n) {
+  TriangleMesh mesh;
+  const Eigen::Vector3d h = size / 2.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const double sign : {-1.0, 1.0}) {
+      // (a, b, axis) right-handed when sign > 0; swap a and b for the negative face.
+      int a = (axis + 1) % 3;
+      int b = (axis + 2) % 3;
+      if (sign < 0) std::swap(a, b);
+      const int first = static_cast<int>(mesh.vertices_O.size());
+      for (int i = 0; i <= n; ++i) {
+        for (int j = 0; j <= n; ++j) {
+          Eigen::Vector3d p;
+          p[axis] = sign * h[axis];
+          p[a] = h[a] * (2.0 * i / n - 1.0);
+          p[b] = h[b] * (2.0 * j / n - 1.0);
+          mesh.vertices_O.push_back(p);
+        }
+      }
+      const auto at = [&](int i, int j) { return first + i * (n + 1) + j; };
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          mesh.triangles.emplace_back(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+          mesh.triangles.emplace_back(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+        }
+      }
+    }
+  }
+  // Join the faces' shared edge vertices so the box is closed, as loaded meshes are.
+  WeldVertices(&mesh, 1e-9);
+  return mesh;
+}
+
+// Icosphere of 20 * 4^levels triangles scaled to an ellipsoid of semi-axes `radii`.
+TriangleMesh Ellipsoid(const Eigen::Vector3d& radii, int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriangleMesh mesh;
+  mesh.vertices_O = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  mesh.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (Eigen::Vector3d& v : mesh.vertices_O) v.normalize();
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> midpoints;
+    const auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto found = midpoints.find(key);
+      if (found != midpoints.end()) return found->second;
+      mesh.vertices_O.push_back((mesh.vertices_O[a] + mesh.vertices_O[b]).normalized());
+      return midpoints[key] = static_cast<int>(mesh.vertices_O.size()) - 1;
+    };
+    std::vector<Eigen::Vector3i> finer;
+    for (const Eigen::Vector3i& tri : mesh.triangles) {
+      const int ab = midpoint(tri[0], tri[1]);
+      const int bc = midpoint(tri[1], tri[2]);
+      const int ca = midpoint(tri[2], tri[0]);
+      finer.insert(finer.end(), {{tri[0], ab, ca}, {tri[1], bc, ab}, {tri[2], ca, bc}, {ab, bc, ca}});
+    }
+    mesh.triangles = std::move(finer);
+  }
+  for (Eigen::Vector3d& v : mesh.vertices_O) v = v.cwiseProduct(radii);
+  return mesh;
+}
+
+// Torus around z: 2 * major * minor triangles.
+TriangleMesh Torus(double major_radius, double minor_radius, int major, int minor) {
+  TriangleMesh mesh;
+  for (int i = 0; i < major; ++i) {
+    const double phi = 2.0 * kPi * i / major;
+    for (int j = 0; j < minor; ++j) {
+      const double theta = 2.0 * kPi * j / minor;
+      const double r = major_radius + minor_radius * std::cos(theta);
+      mesh.vertices_O.emplace_back(r * std::cos(phi), r * std::sin(phi),
+                                   minor_radius * std::sin(theta));
+    }
+  }
+  const auto at = [&](int i, int j) { return (i % major) * minor + (j % minor); };
+  for (int i = 0; i < major; ++i) {
+    for (int j = 0; j < minor; ++j) {
+      mesh.triangles.emplace_back(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+      mesh.triangles.emplace_back(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+    }
+  }
+  return mesh;
+}
+
+// Camera at `eye` looking at `target`, image x along the world horizon, y down (OpenCV axes).
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear().col(0) = x;
+  X_WC.linear().col(1) = z.cross(x);
+  X_WC.linear().col(2) = z;
+  X_WC.translation() = eye;
+  return X_WC;
+}
+
+// The table scene at 640x480, its meshes added to `renderer`; `triangles` receives their count.
+RenderScene MakeTableScene(RgbdRenderer* renderer, long* triangles) {
+  const std::vector<TriangleMesh> objects = {
+      Ellipsoid({0.04, 0.04, 0.04}, 4),       // 5120 triangles
+      SubdividedBox({0.06, 0.05, 0.12}, 25),  // 7500
+      Torus(0.05, 0.018, 96, 48),             // 9216
+      Ellipsoid({0.06, 0.035, 0.03}, 4),      // 5120
+      SubdividedBox({0.1, 0.1, 0.03}, 21),    // 5292
+  };
+  RenderScene scene;
+  scene.intrinsics.width_px = 640;
+  scene.intrinsics.height_px = 480;
+  scene.intrinsics.fx_px = 540.0;
+  scene.intrinsics.fy_px = 540.0;
+  scene.intrinsics.cx_px = 319.5;
+  scene.intrinsics.cy_px = 239.5;
+  scene.X_WC = LookAt({0.0, -0.6, 0.6}, {0.0, 0.0, 0.03});
+  scene.background_rgb = {0.1f, 0.1f, 0.12f};
+
+  RenderInstance table;
+  table.mesh = renderer->AddMesh(SubdividedBox({1.2, 0.8, 0.04}, 1), {});
+  table.X_WO.translation() = Eigen::Vector3d(0, 0, -0.02);  // top face at z = 0
+  table.color_rgb = {0.55f, 0.4f, 0.25f};
+  table.instance_id = 1;
+  scene.instances.push_back(table);
+  const Eigen::Vector3d positions_W[] = {
+      {-0.2, 0.05, 0.04}, {0.05, 0.12, 0.06}, {0.2, -0.05, 0.018}, {-0.05, -0.12, 0.03},
+      {0.22, 0.18, 0.015}};
+  *triangles = 12;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    RenderInstance object;
+    object.mesh = renderer->AddMesh(objects[i], std::vector<std::uint16_t>(
+                                                    objects[i].triangles.size(),
+                                                    static_cast<std::uint16_t>(i + 1)));
+    object.X_WO = Eigen::Translation3d(positions_W[i]) *
+                  Eigen::AngleAxisd(0.7 * static_cast<double>(i), Eigen::Vector3d::UnitZ());
+    object.color_rgb = {0.2f + 0.15f * i, 0.8f - 0.1f * i, 0.5f};
+    object.instance_id = static_cast<std::uint16_t>(i + 2);
+    scene.instances.push_back(object);
+    *triangles += static_cast<long>(objects[i].triangles.size());
+  }
+  return scene;
+}
+
+// glibc gives free memory at the top of its heap back to the kernel as soon as more than
+// M_TRIM_THRESHOLD (128 KiB) is free, and llvmpipe frees its per-frame binning memory (about
+// 4.5 MB in 64 KiB blocks for this scene) after every frame, so every frame faults those pages in
+// again: on this VM that costs more than the rendering itself (strace: ~34 brk calls per frame).
+// A process that renders many frames should keep them, with this or, without code,
+// MALLOC_TRIM_THRESHOLD_=67108864 MALLOC_MMAP_THRESHOLD_=33554432 in the environment. The
+// renderer does not change process-wide allocator settings behind its caller's back.
+bool KeepHeapPages() {
+#ifdef __GLIBC__
+  // Setting the trim threshold also freezes glibc's dynamic mmap threshold at 128 KiB, after which
+  // every large allocation (a fresh RenderOutput's 1.2 MB images) would be a fresh mmap; 32 MiB is
+  // the largest mmap threshold glibc accepts.
+  return mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 64 << 20) == 1;
+#else
+  return false;
+#endif
+}
+
+// Arguments: fresh_output 1 renders with Render (a new RenderOutput per frame) instead of
+// RenderInto (one reused output); keep_heap 1 applies KeepHeapPages() first. The allocator setting
+// cannot be undone within the process, so the keep_heap:0 cases are registered (and run) first.
+void BM_RenderTableWithFiveObjects(benchmark::State& state) {
+  const bool fresh_output = state.range(0) == 1;
+  const bool keep_heap = state.range(1) == 1;
+  static bool heap_kept = false;
+  if (keep_heap && !heap_kept) {
+    if (!KeepHeapPages()) {
+      state.SkipWithError("mallopt failed or not glibc");
+      return;
+    }
+    heap_kept = true;
+  }
+  if (!keep_heap && heap_kept) {
+    state.SkipWithError("keep_heap:0 must run before any keep_heap:1 case in the same process");
+    return;
+  }
+  const std::unique_ptr<RgbdRenderer> renderer = RgbdRenderer::Create();
+  long triangles = 0;
+  const RenderScene scene = MakeTableScene(renderer.get(), &triangles);
+  RenderOutput output;
+  for (auto _ : state) {
+    if (fresh_output) {
+      output = renderer->Render(scene);
+    } else {
+      renderer->RenderInto(scene, &output);
+    }
+    benchmark::DoNotOptimize(output.depth_m.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["frames_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["triangles"] = static_cast<double>(triangles);
+  state.SetLabel(renderer->Description());
+}
+BENCHMARK(BM_RenderTableWithFiveObjects)
+    ->ArgNames({"fresh_output", "keep_heap"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace meshgrasp::sim

@@ -1,0 +1,574 @@
+#include "sim/rgbd_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "perception/error.h"
+
+namespace meshgrasp::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Off-centre, non-square intrinsics so that a swapped axis or a half-pixel shift shows up.
+CameraIntrinsics TestIntrinsics() {
+  CameraIntrinsics k;
+  k.width_px = 640;
+  k.height_px = 480;
+  k.fx_px = 500.0;
+  k.fy_px = 520.0;
+  k.cx_px = 310.25;
+  k.cy_px = 250.75;
+  return k;
+}
+
+// Rectangle in the plane z = 0 of its frame, centred, normal +z, two triangles (0: lower-right
+// half below the diagonal from (-x,-y) to (+x,+y), 1: the upper-left half).
+TriangleMesh Rectangle(double size_x, double size_y) {
+  const double hx = size_x / 2.0;
+  const double hy = size_y / 2.0;
+  TriangleMesh mesh;
+  mesh.vertices_O = {{-hx, -hy, 0}, {hx, -hy, 0}, {hx, hy, 0}, {-hx, hy, 0}};
+  mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  return mesh;
+}
+
+// Axis-aligned box centred on its frame, outward counter-clockwise faces in the order
+// -x, +x, -y, +y, -z, +z (two triangles each).
+TriangleMesh Box(const Eigen::Vector3d& size) {
+  const Eigen::Vector3d h = size / 2.0;
+  TriangleMesh mesh;
+  for (int i = 0; i < 8; ++i) {
+    mesh.vertices_O.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
+                                 (i & 4) ? h.z() : -h.z());
+  }
+  const int quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (const auto& q : quads) {
+    mesh.triangles.emplace_back(q[0], q[1], q[2]);
+    mesh.triangles.emplace_back(q[0], q[2], q[3]);
+  }
+  return mesh;
+}
+
+// Icosphere of `levels` subdivisions (20 * 4^levels triangles), vertices on the sphere.
+TriangleMesh Icosphere(double radius, int levels) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriangleMesh mesh;
+  mesh.vertices_O = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  mesh.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (Eigen::Vector3d& v : mesh.vertices_O) v.normalize();
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> midpoints;
+    const auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto found = midpoints.find(key);
+      if (found != midpoints.end()) return found->second;
+      mesh.vertices_O.push_back((mesh.vertices_O[a] + mesh.vertices_O[b]).normalized());
+      const int index = static_cast<int>(mesh.vertices_O.size()) - 1;
+      midpoints[key] = index;
+      return index;
+    };
+    std::vector<Eigen::Vector3i> finer;
+    for (const Eigen::Vector3i& tri : mesh.triangles) {
+      const int ab = midpoint(tri[0], tri[1]);
+      const int bc = midpoint(tri[1], tri[2]);
+      const int ca = midpoint(tri[2], tri[0]);
+      finer.emplace_back(tri[0], ab, ca);
+      finer.emplace_back(tri[1], bc, ab);
+      finer.emplace_back(tri[2], ca, bc);
+      finer.emplace_back(ab, bc, ca);
+    }
+    mesh.triangles = std::move(finer);
+  }
+  for (Eigen::Vector3d& v : mesh.vertices_O) v *= radius;
+  return mesh;
+}
+
+// The unit ray direction's un-normalised form d with d.z = 1 through pixel (u, v).
+Eigen::Vector3d PixelRay(const CameraIntrinsics& k, int u, int v) {
+  return k.BackProject(u, v, 1.0);
+}
+
+size_t Index(const RenderOutput& out, int u, int v) {
+  return static_cast<size_t>(v) * out.width_px + u;
+}
+
+class RgbdRendererTest : public ::testing::Test {
+ protected:
+  // One context for the suite: creating one compiles the shaders (tens of ms on llvmpipe).
+  static void SetUpTestSuite() { renderer_ = RgbdRenderer::Create().release(); }
+  static void TearDownTestSuite() {
+    delete renderer_;
+    renderer_ = nullptr;
+  }
+
+  RenderScene SceneWith(std::vector<RenderInstance> instances) const {
+    RenderScene scene;
+    scene.intrinsics = TestIntrinsics();
+    scene.instances = std::move(instances);
+    return scene;
+  }
+
+  static RgbdRenderer* renderer_;
+};
+RgbdRenderer* RgbdRendererTest::renderer_ = nullptr;
+
+TEST_F(RgbdRendererTest, DescribesPlatformAndRenderer) {
+  const std::string description = renderer_->Description();
+  EXPECT_TRUE(description.rfind("surfaceless: ", 0) == 0 || description.rfind("device ", 0) == 0)
+      << description;
+  EXPECT_NE(description.find("OpenGL"), std::string::npos) << description;
+}
+
+TEST_F(RgbdRendererTest, FrontoParallelPlaneDepthAndCosineAreExact) {
+  const int plane = renderer_->AddMesh(Rectangle(20.0, 20.0), {});
+  RenderInstance instance;
+  instance.mesh = plane;
+  instance.instance_id = 7;
+  instance.X_WO.translation() = Eigen::Vector3d(0.3, -0.2, 1.25);  // camera at the world origin
+  const RenderScene scene = SceneWith({instance});
+  const RenderOutput out = renderer_->Render(scene);
+  ASSERT_EQ(out.width_px, 640);
+  ASSERT_EQ(out.height_px, 480);
+  ASSERT_EQ(out.depth_m.size(), 640u * 480u);
+  ASSERT_EQ(out.color_rgb.size(), 3u * 640u * 480u);
+  double worst_depth = 0.0;
+  double worst_cosine = 0.0;
+  for (int v = 0; v < out.height_px; ++v) {
+    for (int u = 0; u < out.width_px; ++u) {
+      const size_t i = Index(out, u, v);
+      ASSERT_EQ(out.instance[i], 7) << u << "," << v;
+      worst_depth = std::max(worst_depth, std::abs(out.depth_m[i] - 1.25));
+      // The normal is the optical axis, so cos = 1 / |ray|.
+      const double cosine = 1.0 / PixelRay(scene.intrinsics, u, v).norm();
+      worst_cosine = std::max(worst_cosine, std::abs(out.cos_incidence[i] - cosine));
+    }
+  }
+  EXPECT_LT(worst_depth, 0.0005);
+  EXPECT_LT(worst_cosine, 1e-4);
+  const size_t centre = Index(out, 310, 251);
+  EXPECT_NEAR(out.cos_incidence[centre], 1.0, 1e-4);
+}
+
+TEST_F(RgbdRendererTest, PlaneTiltedSixtyDegreesMatchesRayIntersection) {
+  const int plane = renderer_->AddMesh(Rectangle(60.0, 60.0), {});
+  RenderInstance instance;
+  instance.mesh = plane;
+  instance.instance_id = 3;
+  // Camera in a general pose; the plane passes through the point 1.5 m along the optical axis and
+  // its normal makes 60 degrees with the axis.
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 1.0, -0.5).normalized()).matrix();
+  X_WC.translation() = Eigen::Vector3d(0.5, -1.0, 0.8);
+  const double tilt = 60.0 * kPi / 180.0;
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  X_CO.linear() = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX()).matrix();
+  X_CO.translation() = Eigen::Vector3d(0, 0, 1.5);
+  instance.X_WO = X_WC * X_CO;
+  RenderScene scene = SceneWith({instance});
+  scene.X_WC = X_WC;
+  scene.far_m = 20.0;
+  const RenderOutput out = renderer_->Render(scene);
+
+  const Eigen::Vector3d n_C = X_CO.linear().col(2);
+  const Eigen::Vector3d p0_C = X_CO.translation();
+  int hits = 0;
+  double worst_depth = 0.0;
+  double worst_cosine = 0.0;
+  for (int v = 0; v < out.height_px; ++v) {
+    for (int u = 0; u < out.width_px; ++u) {
+      const size_t i = Index(out, u, v);
+      const Eigen::Vector3d ray = PixelRay(scene.intrinsics, u, v);
+      const double z = n_C.dot(p0_C) / n_C.dot(ray);  // ray has z = 1, so t = z
+      if (out.instance[i] == 0) {
+        // Only rays that meet the plane beyond the far plane may miss.
+        EXPECT_TRUE(z <= 0.0 || z > scene.far_m) << u << "," << v;
+        EXPECT_EQ(out.depth_m[i], 0.0f);
+        continue;
+      }
+      ++hits;
+      ASSERT_EQ(out.instance[i], 3);
+      worst_depth = std::max(worst_depth, std::abs(out.depth_m[i] - z));
+      worst_cosine =
+          std::max(worst_cosine, std::abs(out.cos_incidence[i] - std::abs(n_C.dot(ray.normalized()))));
+    }
+  }
+  EXPECT_GT(hits, 640 * 400);
+  EXPECT_LT(worst_depth, 0.0005);
+  EXPECT_LT(worst_cosine, 1e-4);
+  // On the optical axis the ray meets the plane at exactly 60 degrees.
+  const int u0 = static_cast<int>(std::lround(scene.intrinsics.cx_px));
+  const int v0 = static_cast<int>(std::lround(scene.intrinsics.cy_px));
+  EXPECT_NEAR(out.cos_incidence[Index(out, u0, v0)], std::cos(tilt), 2e-3);
+}
+
+TEST_F(RgbdRendererTest, SquareCoversItsProjectedRectangleAndNothingElse) {
+  const double side = 0.2;
+  const double distance = 0.8;
+  const int square = renderer_->AddMesh(Rectangle(side, side), {});
+  RenderInstance instance;
+  instance.mesh = square;
+  instance.instance_id = 42;
+  const Eigen::Vector3d centre_C(0.05, -0.03, distance);
+  instance.X_WO.translation() = centre_C;
+  RenderScene scene = SceneWith({instance});
+  scene.background_rgb = {0.2f, 0.4f, 0.6f};
+  const RenderOutput out = renderer_->Render(scene);
+  const CameraIntrinsics& k = scene.intrinsics;
+  // Pixel centres strictly inside the projected square; a pixel centre on an edge may go either
+  // way, so the bounds are checked to +-1 px.
+  const double u_lo = k.fx_px * (centre_C.x() - side / 2) / distance + k.cx_px;
+  const double u_hi = k.fx_px * (centre_C.x() + side / 2) / distance + k.cx_px;
+  const double v_lo = k.fy_px * (centre_C.y() - side / 2) / distance + k.cy_px;
+  const double v_hi = k.fy_px * (centre_C.y() + side / 2) / distance + k.cy_px;
+  int min_u = out.width_px, max_u = -1, min_v = out.height_px, max_v = -1;
+  for (int v = 0; v < out.height_px; ++v) {
+    for (int u = 0; u < out.width_px; ++u) {
+      const size_t i = Index(out, u, v);
+      const bool inside = u > u_lo + 1 && u < u_hi - 1 && v > v_lo + 1 && v < v_hi - 1;
+      const bool outside = u < u_lo - 1 || u > u_hi + 1 || v < v_lo - 1 || v > v_hi + 1;
+      if (inside) {
+        ASSERT_EQ(out.instance[i], 42) << u << "," << v;
+        ASSERT_NEAR(out.depth_m[i], distance, 0.0005);
+      }
+      if (outside) {
+        ASSERT_EQ(out.instance[i], 0) << u << "," << v;
+        ASSERT_EQ(out.region[i], 0);
+        ASSERT_EQ(out.depth_m[i], 0.0f);
+        ASSERT_EQ(out.cos_incidence[i], 0.0f);
+        ASSERT_EQ(out.color_rgb[3 * i + 0], 51);  // 0.2 * 255
+        ASSERT_EQ(out.color_rgb[3 * i + 1], 102);
+        ASSERT_EQ(out.color_rgb[3 * i + 2], 153);
+      }
+      if (out.instance[i] == 42) {
+        min_u = std::min(min_u, u);
+        max_u = std::max(max_u, u);
+        min_v = std::min(min_v, v);
+        max_v = std::max(max_v, v);
+      }
+    }
+  }
+  EXPECT_NEAR(min_u, std::ceil(u_lo), 1);
+  EXPECT_NEAR(max_u, std::floor(u_hi), 1);
+  // Rows: the top row of the image (v = 0) is first, so a square above the axis (y < 0) has
+  // small v.
+  EXPECT_NEAR(min_v, std::ceil(v_lo), 1);
+  EXPECT_NEAR(max_v, std::floor(v_hi), 1);
+  EXPECT_LT(min_v, k.cy_px);
+}
+
+TEST_F(RgbdRendererTest, BoxFrontFaceDepthAndPerFaceRegions) {
+  const Eigen::Vector3d size(0.3, 0.2, 0.1);
+  std::vector<std::uint16_t> labels;
+  for (std::uint16_t face = 1; face <= 6; ++face) labels.insert(labels.end(), {face, face});
+  const int box = renderer_->AddMesh(Box(size), labels);
+  RenderInstance instance;
+  instance.mesh = box;
+  instance.instance_id = 5;
+  instance.X_WO.translation() = Eigen::Vector3d(0, 0, 1.0);  // -z face at z = 0.95 faces us
+  const RenderScene scene = SceneWith({instance});
+  const RenderOutput out = renderer_->Render(scene);
+  const CameraIntrinsics& k = scene.intrinsics;
+  const double z_face = 1.0 - size.z() / 2;
+  int pixels = 0;
+  for (int v = 0; v < out.height_px; ++v) {
+    for (int u = 0; u < out.width_px; ++u) {
+      const size_t i = Index(out, u, v);
+      if (out.instance[i] == 0) {
+        EXPECT_EQ(out.region[i], 0);
+        continue;
+      }
+      ++pixels;
+      ASSERT_EQ(out.instance[i], 5);
+      // Side faces are hidden behind the front face from a camera on the box's axis.
+      ASSERT_EQ(out.region[i], 5) << u << "," << v;  // the -z face
+      ASSERT_NEAR(out.depth_m[i], z_face, 0.0005);
+    }
+  }
+  const double expected = (k.fx_px * size.x() / z_face) * (k.fy_px * size.y() / z_face);
+  EXPECT_NEAR(pixels, expected, 0.02 * expected);
+}
+
+TEST_F(RgbdRendererTest, RegionLabelsArePerTriangle) {
+  // One label per triangle of a rectangle: the diagonal separates them, nothing is interpolated.
+  const int square = renderer_->AddMesh(Rectangle(0.4, 0.4), {11, 22});
+  RenderInstance instance;
+  instance.mesh = square;
+  instance.instance_id = 1;
+  instance.X_WO.translation() = Eigen::Vector3d(0, 0, 1.0);
+  const RenderScene scene = SceneWith({instance});
+  const RenderOutput out = renderer_->Render(scene);
+  const CameraIntrinsics& k = scene.intrinsics;
+  int counts[2] = {0, 0};
+  for (int v = 0; v < out.height_px; ++v) {
+    for (int u = 0; u < out.width_px; ++u) {
+      const size_t i = Index(out, u, v);
+      if (out.instance[i] == 0) continue;
+      const Eigen::Vector3d p = k.BackProject(u, v, 1.0);
+      // Triangle 0 is below the diagonal y = x of the rectangle's frame.
+      const double side = p.y() - p.x();
+      if (std::abs(side) * k.fx_px < 1.5) continue;  // within ~1 px of the diagonal
+      ASSERT_EQ(out.region[i], side < 0 ? 11 : 22) << u << "," << v;
+      ++counts[side < 0 ? 0 : 1];
+    }
+  }
+  EXPECT_GT(counts[0], 10000);
+  EXPECT_GT(counts[1], 10000);
+}
+
+TEST_F(RgbdRendererTest, ShadesAlbedoWithAmbientAndDiffuse) {
+  const int plane = renderer_->AddMesh(Rectangle(10.0, 10.0), {});
+  RenderInstance instance;
+  instance.mesh = plane;
+  instance.instance_id = 1;
+  instance.color_rgb = {0.5f, 0.25f, 1.0f};
+  instance.X_WO.translation() = Eigen::Vector3d(0, 0, 2.0);
+  RenderScene scene = SceneWith({instance});
+  scene.light.direction_W = Eigen::Vector3d(0, 0, 1);  // along the view: full diffuse
+  scene.light.ambient = 0.3;
+  scene.light.intensity = 0.5;
+  RenderOutput out = renderer_->Render(scene);
+  const size_t i = Index(out, 100, 400);
+  EXPECT_NEAR(out.color_rgb[3 * i + 0], 0.5 * 0.8 * 255, 1.0);
+  EXPECT_NEAR(out.color_rgb[3 * i + 1], 0.25 * 0.8 * 255, 1.0);
+  EXPECT_NEAR(out.color_rgb[3 * i + 2], 0.8 * 255, 1.0);
+
+  // Light at 60 degrees to the normal: ambient + intensity * cos(60) = 0.55.
+  scene.light.direction_W = Eigen::Vector3d(std::sin(kPi / 3), 0, std::cos(kPi / 3));
+  out = renderer_->Render(scene);
+  EXPECT_NEAR(out.color_rgb[3 * i + 2], 0.55 * 255, 1.0);
+  // Light from behind the plane: ambient only.
+  scene.light.direction_W = Eigen::Vector3d(0, 0, -1);
+  out = renderer_->Render(scene);
+  EXPECT_NEAR(out.color_rgb[3 * i + 2], 0.3 * 255, 1.0);
+}
+
+// Distance from p to the surface of an axis-aligned box of half-size h centred at the origin.
+double DistanceToBoxSurface(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+  const Eigen::Vector3d q = p.cwiseAbs() - h;
+  const double outside = q.cwiseMax(0.0).norm();
+  const double inside = std::min(0.0, q.maxCoeff());
+  return std::abs(outside + inside);
+}
+
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+TEST_F(RgbdRendererTest, BackProjectedDepthLiesOnTheSurface) {
+  const Eigen::Vector3d box_size(0.15, 0.1, 0.08);
+  const double sphere_radius = 0.06;
+  const int box = renderer_->AddMesh(Box(box_size), {});
+  const int sphere = renderer_->AddMesh(Icosphere(sphere_radius, 4), {});
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = Eigen::AngleAxisd(2.5, Eigen::Vector3d(1.0, 0.3, 0.1).normalized()).matrix();
+  X_WC.translation() = Eigen::Vector3d(0.2, 0.4, 0.9);
+  RenderInstance box_instance;
+  box_instance.mesh = box;
+  box_instance.instance_id = 1;
+  Eigen::Isometry3d X_CB = Eigen::Isometry3d::Identity();
+  X_CB.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX()))
+                      .matrix();
+  X_CB.translation() = Eigen::Vector3d(-0.1, 0.02, 0.7);
+  box_instance.X_WO = X_WC * X_CB;
+  RenderInstance sphere_instance;
+  sphere_instance.mesh = sphere;
+  sphere_instance.instance_id = 2;
+  sphere_instance.X_WO = X_WC * Eigen::Translation3d(0.12, -0.04, 0.6);
+  RenderScene scene = SceneWith({box_instance, sphere_instance});
+  scene.X_WC = X_WC;
+  const RenderOutput out = renderer_->Render(scene);
+
+  std::vector<double> box_errors;
+  std::vector<double> sphere_errors;
+  for (int v = 0; v < out.height_px; ++v) {
+    for (int u = 0; u < out.width_px; ++u) {
+      const size_t i = Index(out, u, v);
+      if (out.instance[i] == 0) continue;
+      ASSERT_GT(out.depth_m[i], 0.0f);
+      const Eigen::Vector3d p_C = scene.intrinsics.BackProject(u, v, out.depth_m[i]);
+      const Eigen::Vector3d p_W = X_WC * p_C;
+      if (out.instance[i] == 1) {
+        box_errors.push_back(DistanceToBoxSurface(box_instance.X_WO.inverse() * p_W, box_size / 2));
+      } else {
+        // The facets of a 5120-triangle sphere lie within 0.1 mm of the true sphere.
+        const Eigen::Vector3d p_O = sphere_instance.X_WO.inverse() * p_W;
+        sphere_errors.push_back(std::abs(p_O.norm() - sphere_radius));
+      }
+    }
+  }
+  ASSERT_GT(box_errors.size(), 5000u);
+  ASSERT_GT(sphere_errors.size(), 5000u);
+  EXPECT_LT(Median(box_errors), 0.001);
+  EXPECT_LT(Median(sphere_errors), 0.001);
+  // Without antialiasing every pixel is a surface point, edges included.
+  EXPECT_LT(*std::max_element(box_errors.begin(), box_errors.end()), 0.001);
+  EXPECT_LT(*std::max_element(sphere_errors.begin(), sphere_errors.end()), 0.001);
+}
+
+TEST_F(RgbdRendererTest, NearerSurfaceOccludes) {
+  const int square = renderer_->AddMesh(Rectangle(0.5, 0.5), {});
+  RenderInstance far_instance;
+  far_instance.mesh = square;
+  far_instance.instance_id = 1;
+  far_instance.X_WO.translation() = Eigen::Vector3d(0, 0, 1.0);
+  RenderInstance near_instance = far_instance;
+  near_instance.instance_id = 2;
+  near_instance.X_WO.translation() = Eigen::Vector3d(0.1, 0, 0.999);  // 1 mm in front
+  // Both draw orders: the depth test decides, not the order.
+  for (const auto& instances : {std::vector<RenderInstance>{far_instance, near_instance},
+                                std::vector<RenderInstance>{near_instance, far_instance}}) {
+    const RenderOutput out = renderer_->Render(SceneWith(instances));
+    const size_t overlap = Index(out, 330, 250);
+    EXPECT_EQ(out.instance[overlap], 2);
+    EXPECT_NEAR(out.depth_m[overlap], 0.999, 0.0001);
+    const size_t far_only = Index(out, 200, 250);
+    EXPECT_EQ(out.instance[far_only], 1);
+    EXPECT_NEAR(out.depth_m[far_only], 1.0, 0.0001);
+  }
+}
+
+TEST_F(RgbdRendererTest, SameSceneGivesIdenticalBytesAcrossSizes) {
+  const int sphere = renderer_->AddMesh(Icosphere(0.1, 3), {});
+  const int box = renderer_->AddMesh(Box({0.2, 0.1, 0.05}), {});
+  RenderInstance a;
+  a.mesh = sphere;
+  a.instance_id = 9;
+  a.X_WO.translation() = Eigen::Vector3d(0.05, 0, 0.6);
+  RenderInstance b;
+  b.mesh = box;
+  b.instance_id = 4;
+  b.color_rgb = {0.9f, 0.1f, 0.3f};
+  b.X_WO = Eigen::Translation3d(-0.1, 0.05, 0.55) * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY());
+  const RenderScene scene = SceneWith({a, b});
+  const RenderOutput first = renderer_->Render(scene);
+  // A different size in between recreates the framebuffer.
+  RenderScene small = scene;
+  small.intrinsics.width_px = 320;
+  small.intrinsics.height_px = 240;
+  small.intrinsics.cx_px /= 2;
+  small.intrinsics.cy_px /= 2;
+  const RenderOutput other = renderer_->Render(small);
+  EXPECT_EQ(other.width_px, 320);
+  EXPECT_EQ(other.depth_m.size(), 320u * 240u);
+  EXPECT_EQ(other.color_rgb.size(), 3u * 320u * 240u);
+  const RenderOutput second = renderer_->Render(scene);
+  EXPECT_EQ(first.color_rgb, second.color_rgb);
+  EXPECT_EQ(first.depth_m, second.depth_m);
+  EXPECT_EQ(first.instance, second.instance);
+  EXPECT_EQ(first.region, second.region);
+  EXPECT_EQ(first.cos_incidence, second.cos_incidence);
+  EXPECT_GT(std::count(first.instance.begin(), first.instance.end(), 9), 1000);
+  EXPECT_GT(std::count(first.instance.begin(), first.instance.end(), 4), 1000);
+}
+
+TEST_F(RgbdRendererTest, RejectsBadInput) {
+  const int square = renderer_->AddMesh(Rectangle(0.1, 0.1), {});
+  EXPECT_THROW(renderer_->AddMesh(Rectangle(0.1, 0.1), {1, 2, 3}), InputError);
+  TriangleMesh broken = Rectangle(0.1, 0.1);
+  broken.triangles.push_back({0, 1, 9});
+  EXPECT_THROW(renderer_->AddMesh(broken, {}), InputError);
+
+  RenderInstance instance;
+  instance.mesh = square + 1000;
+  EXPECT_THROW(renderer_->Render(SceneWith({instance})), InputError);
+  instance.mesh = square;
+  RenderScene scene = SceneWith({instance});
+  scene.intrinsics.fx_px = 0.0;
+  EXPECT_THROW(renderer_->Render(scene), InputError);
+  scene = SceneWith({instance});
+  scene.near_m = 0.0;
+  EXPECT_THROW(renderer_->Render(scene), InputError);
+  // Still usable after the errors.
+  EXPECT_EQ(renderer_->Render(SceneWith({instance})).width_px, 640);
+}
+
+// Restores an environment variable on scope exit.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
+    setenv(name, value, 1);
+  }
+  ~ScopedEnv() {
+    if (had_) {
+      setenv(name_, old_.c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  std::string old_;
+  bool had_ = false;
+};
+
+TEST(RgbdRendererPlatformTest, EnvironmentOverridesAndIsValidated) {
+  {
+    ScopedEnv env("MESHGRASP_EGL_PLATFORM", "bogus");
+    EXPECT_THROW(RgbdRenderer::Create(), InputError);
+  }
+  {
+    ScopedEnv env("MESHGRASP_EGL_PLATFORM", "");  // empty: the option decides
+    RendererOptions options;
+    options.egl_platform = "nonsense";
+    EXPECT_THROW(RgbdRenderer::Create(options), InputError);
+  }
+}
+
+TEST(RgbdRendererPlatformTest, ForcedPlatformsWorkOrExplainWhy) {
+  ScopedEnv env("MESHGRASP_EGL_PLATFORM", "");
+  for (const std::string platform : {"surfaceless", "device"}) {
+    RendererOptions options;
+    options.egl_platform = platform;
+    try {
+      const auto renderer = RgbdRenderer::Create(options);
+      EXPECT_EQ(renderer->Description().rfind(platform, 0), 0u) << renderer->Description();
+    } catch (const std::runtime_error& error) {
+      // Machines differ (no Mesa, no GPU); the failure must say what was tried.
+      const std::string message = error.what();
+      EXPECT_NE(message.find("tried"), std::string::npos) << message;
+      EXPECT_NE(message.find(platform), std::string::npos) << message;
+    }
+  }
+}
+
+TEST(RgbdRendererPlatformTest, TwoRenderersShareADisplaySafely) {
+  auto first = RgbdRenderer::Create();
+  auto second = RgbdRenderer::Create();
+  RenderScene scene;
+  scene.intrinsics = TestIntrinsics();
+  RenderInstance instance;
+  instance.mesh = first->AddMesh(Rectangle(0.2, 0.2), {});
+  instance.instance_id = 1;
+  instance.X_WO.translation() = Eigen::Vector3d(0, 0, 1);
+  scene.instances = {instance};
+  EXPECT_EQ(second->AddMesh(Box({0.1, 0.1, 0.1}), {}), 0);
+  const RenderOutput from_first = first->Render(scene);
+  const RenderOutput from_second = second->Render(scene);  // mesh 0 is its box
+  EXPECT_NE(from_first.depth_m, from_second.depth_m);
+  // Destroying one renderer (and with it a display user) leaves the other working.
+  first.reset();
+  const RenderOutput again = second->Render(scene);
+  EXPECT_EQ(again.depth_m, from_second.depth_m);
+}
+
+}  // namespace
+}  // namespace meshgrasp::sim

@@ -1,0 +1,91 @@
+#include "sim/scene.h"
+
+#include <gtest/gtest.h>
+
+#include "perception/error.h"
+
+namespace meshgrasp::sim {
+namespace {
+
+class SceneTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { library_ = new ObjectLibrary(LoadDefaultObjectLibrary()); }
+  static void TearDownTestSuite() { delete library_; }
+  static ObjectLibrary* library_;
+};
+ObjectLibrary* SceneTest::library_ = nullptr;
+
+SceneRandomization FiveObjects() {
+  SceneRandomization options;
+  options.objects = {"cup", "can", "teapot", "box", "bottle"};
+  options.distractors = 3;
+  return options;
+}
+
+TEST_F(SceneTest, SameSeedSameSceneOtherSeedOther) {
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  const SceneDescription a = RandomScene(*library_, FiveObjects(), camera, 42);
+  const SceneDescription b = RandomScene(*library_, FiveObjects(), camera, 42);
+  const SceneDescription c = RandomScene(*library_, FiveObjects(), camera, 43);
+  ASSERT_EQ(a.objects.size(), 8u);
+  for (size_t i = 0; i < a.objects.size(); ++i) {
+    EXPECT_TRUE(a.objects[i].X_WO_drop.isApprox(b.objects[i].X_WO_drop, 0.0));
+    EXPECT_EQ(a.objects[i].color_rgb, b.objects[i].color_rgb);
+  }
+  EXPECT_EQ(a.camera_placement.distance_m, b.camera_placement.distance_m);
+  EXPECT_FALSE(a.objects[0].X_WO_drop.isApprox(c.objects[0].X_WO_drop, 1e-9));
+}
+
+TEST_F(SceneTest, RandomisedWithinTheDocumentedRanges) {
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    const SceneDescription scene = RandomScene(*library_, FiveObjects(), camera, seed);
+    EXPECT_GE(scene.camera_placement.distance_m, 0.35);
+    EXPECT_LE(scene.camera_placement.distance_m, 1.0);
+    EXPECT_GE(scene.camera_placement.elevation_rad, 20.0 * M_PI / 180.0);
+    EXPECT_LE(scene.camera_placement.elevation_rad, 80.0 * M_PI / 180.0);
+    // Dropped just above the table, footprints apart.
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      const ObjectModel& model = ModelOf(scene.objects[i], *library_);
+      double min_z = 1e9;
+      for (const auto& p_O : model.mesh.vertices_O) {
+        min_z = std::min(min_z, (scene.objects[i].X_WO_drop * p_O).z());
+      }
+      EXPECT_NEAR(min_z, 0.005, 1e-6);
+      for (size_t j = 0; j < i; ++j) {
+        const double gap = (scene.objects[i].X_WO_drop.translation() -
+                            scene.objects[j].X_WO_drop.translation()).head<2>().norm();
+        EXPECT_GT(gap, 0.02) << "seed " << seed;
+      }
+    }
+  }
+}
+
+TEST_F(SceneTest, RestingPosesUprightAndLyingWhereTheObjectCanLie) {
+  EXPECT_EQ(RestingPoses(*library_->Find("cup")).size(), 1u);
+  EXPECT_EQ(RestingPoses(*library_->Find("teapot")).size(), 1u);
+  EXPECT_EQ(RestingPoses(*library_->Find("can")).size(), 2u);
+  EXPECT_EQ(RestingPoses(*library_->Find("bottle")).size(), 2u);
+  // The box lies on a narrow side: its 60 mm thickness (x) stays horizontal.
+  const auto box = RestingPoses(*library_->Find("box"));
+  ASSERT_EQ(box.size(), 2u);
+  EXPECT_NEAR((box[1] * Eigen::Vector3d::UnitX()).z(), 0.0, 1e-12);
+}
+
+TEST_F(SceneTest, ValidationNamesTheFlag) {
+  SceneRandomization options;
+  options.objects = {"spoon"};
+  try {
+    RandomScene(*library_, options, LoadCameraPreset(kDefaultCameraPreset), 1);
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "--object");
+  }
+  options.objects = {"can"};
+  options.distractors = -1;
+  EXPECT_THROW(RandomScene(*library_, options, LoadCameraPreset(kDefaultCameraPreset), 1),
+               InputError);
+}
+
+}  // namespace
+}  // namespace meshgrasp::sim

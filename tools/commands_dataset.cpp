@@ -1,0 +1,121 @@
+// `meshgrasp datagen` (synthetic BOP dataset + crops) and `meshgrasp train` (HOG + linear SVM).
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "perception/error.h"
+#include "perception/hog_svm_classifier.h"
+#include "perception/training_crops.h"
+#include "sim/dataset_generation.h"
+#include "tools/commands.h"
+
+namespace meshgrasp::tools {
+
+ProgressReporter::ProgressReporter(std::string label)
+    : label_(std::move(label)), terminal_(isatty(fileno(stderr)) != 0),
+      start_(std::chrono::steady_clock::now()) {}
+
+void ProgressReporter::Update(int done, int total) {
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const int percent = total > 0 ? 100 * done / total : 100;
+  if (terminal_) {
+    const int filled = percent * 30 / 100;
+    std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d %3d%% %.0fs", label_.c_str(), filled,
+                 "==============================", 30 - filled, "", done, total, percent, elapsed);
+    if (done == total) std::fprintf(stderr, "\n");
+  } else if (percent / 10 != last_decile_ || done == total) {
+    // Not a terminal (a log, CI): a line per tenth instead of a redrawn bar.
+    last_decile_ = percent / 10;
+    std::fprintf(stderr, "%s %d/%d (%d%%, %.0f s)\n", label_.c_str(), done, total, percent, elapsed);
+  }
+}
+
+void RegisterDatagenCommand(CLI::App& app) {
+  struct Flags {
+    sim::DatasetOptions options;
+    std::vector<std::string> objects_dirs;
+  };
+  auto flags = std::make_shared<Flags>();
+  CLI::App* command = app.add_subcommand(
+      "datagen", "Render randomised scenes into a BOP-format dataset with the classifier's crops");
+  command->add_option("--out", flags->options.out, "Dataset directory")->required();
+  command->add_option("--scenes", flags->options.scenes, "Number of scenes")->required();
+  command->add_option("--seed", flags->options.seed, "Seed of the dataset")->required();
+  command->add_option("--camera", flags->options.camera, "Camera preset or FILE.json")
+      ->capture_default_str();
+  command->add_option("--views", flags->options.views_per_scene, "Views per scene")
+      ->capture_default_str();
+  command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
+  command->callback([flags]() {
+    const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
+    ProgressReporter progress("datagen");
+    const sim::DatasetReport report = sim::GenerateDataset(
+        library, flags->options, [&progress](int done, int total) { progress.Update(done, total); });
+    std::printf("%d scenes written, %d already complete; %d images, %d crops in %.1f s "
+                "(%.2f images/s)\n",
+                report.scenes_written, report.scenes_skipped, report.images, report.crops,
+                report.seconds, report.seconds > 0 ? report.images / report.seconds : 0.0);
+  });
+}
+
+void PrintEvaluation(const ClassifierEvaluation& evaluation) {
+  std::printf("%-12s %8s %10s\n", "class", "samples", "accuracy");
+  for (const ClassAccuracy& c : evaluation.classes) {
+    std::printf("%-12s %8d %9.2f%%\n", c.name.c_str(), c.samples, 100.0 * c.Accuracy());
+  }
+  std::printf("overall accuracy %.2f%%\n\nconfusion (rows: true, columns: predicted)\n%-12s",
+              100.0 * evaluation.overall_accuracy, "");
+  for (const ClassAccuracy& c : evaluation.classes) std::printf(" %10s", c.name.c_str());
+  std::printf("\n");
+  for (size_t r = 0; r < evaluation.classes.size(); ++r) {
+    std::printf("%-12s", evaluation.classes[r].name.c_str());
+    for (int count : evaluation.confusion[r]) std::printf(" %10d", count);
+    std::printf("\n");
+  }
+}
+
+void RegisterTrainCommand(CLI::App& app) {
+  struct Flags {
+    std::string data, out;
+    double test_fraction = 0.33;
+    std::uint64_t seed = 0;
+    std::vector<std::string> objects_dirs;
+  };
+  auto flags = std::make_shared<Flags>();
+  CLI::App* command = app.add_subcommand(
+      "train", "Train the HOG + linear SVM classifier (N+1 classes) on a BOP-format dataset");
+  command->add_option("--data", flags->data, "Dataset directory (BOP format)")->required();
+  command->add_option("--out", flags->out, "Model file to write (YAML)")->required();
+  command->add_option("--test-fraction", flags->test_fraction, "Share of scenes held out")
+      ->capture_default_str();
+  command->add_option("--seed", flags->seed, "Seed of the train/test split")->capture_default_str();
+  command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
+  command->callback([flags]() {
+    const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
+    const auto start = std::chrono::steady_clock::now();
+    const TrainingCrops data = LoadTrainingCrops(flags->data, TrainingCropOptions{});
+    std::vector<LabelledCrop> train, test;
+    SplitByScene(data.crops, flags->test_fraction, flags->seed, &train, &test);
+    std::vector<int> ids{0};
+    std::vector<std::string> names{"background"};
+    for (const ObjectModel& model : library.objects()) {
+      ids.push_back(model.class_id);
+      names.push_back(model.name);
+    }
+    const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("%zu crops from %d scenes (%d segmented here): %zu train, %zu test scenes' "
+                "crops held out; trained in %.1f s\n\n",
+                data.crops.size(), data.scenes, data.scenes_with_made_crops, train.size(),
+                test.size(), seconds);
+    PrintEvaluation(classifier.Evaluate(test));
+    classifier.Save(flags->out);
+    std::printf("\nwrote %s\n", flags->out.c_str());
+  });
+}
+
+}  // namespace meshgrasp::tools

@@ -1,0 +1,120 @@
+// `meshgrasp detect`: the perception pipeline on RGB-D files (simulated or from a real camera).
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "perception/detection_overlay.h"
+#include "perception/error.h"
+#include "perception/frame_io.h"
+#include "perception/hog_svm_classifier.h"
+#include "tools/commands.h"
+
+namespace meshgrasp::tools {
+
+nlohmann::json DetectionsJson(const FrameDetections& detections) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Detection& detection : detections.detections) {
+    const RegistrationResult& r = detection.registration;
+    const Eigen::Matrix3d R = r.X_CM.linear();
+    const Eigen::Vector3d t_mm = r.X_CM.translation() * 1000.0;
+    nlohmann::json rects = nlohmann::json::array();
+    for (const TransferredRegion& region : detection.regions) {
+      rects.push_back({{"region", region.region},
+                       {"x", region.rect.x},
+                       {"y", region.rect.y},
+                       {"w", region.rect.w},
+                       {"h", region.rect.h},
+                       {"hidden", region.hidden}});
+    }
+    const Segment& segment = detections.segmentation.segments[detection.segment];
+    nlohmann::json rotation = nlohmann::json::array();
+    for (int k = 0; k < 9; ++k) rotation.push_back(R(k / 3, k % 3));
+    list.push_back({{"class", detection.class_name},
+                    {"class_id", detection.class_id},
+                    {"score", detection.score},
+                    {"status", ToString(r.status)},
+                    {"cam_R_m2c", rotation},
+                    {"cam_t_m2c", {t_mm.x(), t_mm.y(), t_mm.z()}},
+                    {"fitness", r.fitness},
+                    {"rmse_mm", r.inlier_rmse_m * 1000.0},
+                    {"ransac_iterations", r.ransac_iterations},
+                    {"icp_iterations", r.icp_iterations},
+                    {"segment", {{"x", segment.x}, {"y", segment.y}, {"w", segment.w},
+                                 {"h", segment.h}, {"distance_m", segment.distance_m}}},
+                    {"grasp_rects", rects}});
+  }
+  return list;
+}
+
+void RegisterDetectCommand(CLI::App& app) {
+  struct Flags {
+    std::string color, depth, camera, object, classifier, method = "proposed", json, overlay;
+    std::vector<std::string> objects_dirs;
+    std::uint64_t seed = 0;
+  };
+  auto flags = std::make_shared<Flags>();
+  CLI::App* command = app.add_subcommand(
+      "detect", "Run the perception pipeline on RGB-D files: segments, registered poses, grasp "
+                "region rectangles");
+  command->add_option("--color", flags->color, "Colour image (PNG, ...)")->required();
+  command->add_option("--depth", flags->depth,
+                      "Depth image: 16-bit PNG in depth_scale units, or 32-bit float TIFF (m)")
+      ->required();
+  command->add_option("--camera", flags->camera, "camera.json (fx, fy, cx, cy, width, height, "
+                                                 "depth_scale)")
+      ->required();
+  CLI::Option* object = command->add_option("--object", flags->object, "The object's class (name)");
+  CLI::Option* classifier =
+      command->add_option("--classifier", flags->classifier,
+                          "Classifier model file (meshgrasp train): classify every segment");
+  object->excludes(classifier);
+  command->add_option("--method", flags->method,
+                      "proposed | prerejective | icp-classic | icp-withnormals | icp-nonlinear")
+      ->capture_default_str();
+  command->add_option("--json", flags->json, "Output JSON file")->required();
+  command->add_option("--overlay", flags->overlay, "Output overlay image (PNG)");
+  command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
+  command->add_option("--seed", flags->seed, "Seed of the model sampling and RANSAC")
+      ->capture_default_str();
+  command->callback([flags]() {
+    if (flags->object.empty() == flags->classifier.empty()) {
+      throw InputError("", "--object/--classifier", "give exactly one of them");
+    }
+    const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
+    const ObjectModel* model =
+        flags->object.empty() ? nullptr : &library.Get(flags->object, "--object");
+    std::unique_ptr<HogSvmClassifier> svm;
+    if (!flags->classifier.empty()) {
+      svm = std::make_unique<HogSvmClassifier>(HogSvmClassifier::Load(flags->classifier));
+      svm->CheckClassesMatch(library);
+    }
+    DetectorOptions options;
+    options.method = ParseRegistrationMethod(flags->method, "--method");
+    options.seed = flags->seed;
+    options.ransac.seed = flags->seed;
+    const CameraFile camera = ReadCameraFile(flags->camera);
+    const RgbdFrame frame = ReadRgbdFrame(flags->color, flags->depth, camera);
+    ModelDatabase database(options);
+    const FrameDetections detections =
+        model != nullptr ? DetectObject(frame, *model, &database, options)
+                         : DetectWithClassifier(frame, library, *svm, &database, options);
+    const nlohmann::json out{
+        {"detections", DetectionsJson(detections)},
+        {"method", ToString(options.method)},
+        {"timing_ms", {{"segment", detections.timing.segment_ms},
+                       {"cloud", detections.timing.cloud_ms},
+                       {"register", detections.timing.register_ms},
+                       {"transfer", detections.timing.transfer_ms},
+                       {"total", detections.timing.total_ms}}}};
+    if (!flags->overlay.empty()) {
+      WriteColorPng(flags->overlay, frame.width(), frame.height(),
+                    DrawDetectionOverlay(frame, detections, &database, &library, model));
+    }
+    WriteTextFileAtomically(flags->json, out.dump(2) + "\n");
+    std::fprintf(stderr, "%zu segments, %zu detections; wrote %s\n",
+                 detections.segmentation.segments.size(), detections.detections.size(),
+                 flags->json.c_str());
+  });
+}
+
+}  // namespace meshgrasp::tools
