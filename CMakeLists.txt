@@ -28,7 +28,6 @@ find_package(PkgConfig REQUIRED)
 # Debian ships Bullet in float and double builds; link the double one and take its compile flags
 # (BT_USE_DOUBLE_PRECISION) from the same .pc file, so headers and library always agree.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
-find_library(BULLET_HACD_LIBRARY NAMES HACD-float64 REQUIRED)
 
 include(cmake/MeshgraspHelpers.cmake)
 

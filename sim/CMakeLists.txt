@@ -12,5 +12,5 @@ meshgrasp_add_library(meshgrasp_sim
     scene.cpp
     scene_simulation.cpp
   PUBLIC_LIBS meshgrasp_perception
-  PRIVATE_LIBS PkgConfig::BULLET ${BULLET_HACD_LIBRARY} OpenGL::EGL OpenGL::OpenGL
+  PRIVATE_LIBS PkgConfig::BULLET OpenGL::EGL OpenGL::OpenGL
     nlohmann_json::nlohmann_json)

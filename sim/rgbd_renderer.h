@@ -75,7 +75,8 @@ class RgbdRenderer {
   virtual RenderOutput Render(const RenderScene& scene) = 0;
 
   /// Same as Render, into `output`, reusing its buffers when the size is unchanged: rendering frame
-  /// after frame this way avoids allocating (and page-faulting) ~5 MB per 640x480 frame.
+  /// after frame this way avoids allocating (and page-faulting) ~4.6 MB per 640x480 frame. On
+  /// llvmpipe also see KeepHeapPages() in tests/sim/rgbd_renderer_benchmark.cpp.
   virtual void RenderInto(const RenderScene& scene, RenderOutput* output) {
     *output = Render(scene);
   }

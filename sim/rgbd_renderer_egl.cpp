@@ -43,23 +43,40 @@ namespace {
 
 const char* EglErrorName(EGLint error) {
   switch (error) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_CURRENT_SURFACE: return "EGL_BAD_CURRENT_SURFACE";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_NATIVE_PIXMAP: return "EGL_BAD_NATIVE_PIXMAP";
-    case EGL_BAD_NATIVE_WINDOW: return "EGL_BAD_NATIVE_WINDOW";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
-    case EGL_CONTEXT_LOST: return "EGL_CONTEXT_LOST";
-    case EGL_BAD_DEVICE_EXT: return "EGL_BAD_DEVICE_EXT";
-    default: return "unknown EGL error";
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_CURRENT_SURFACE:
+      return "EGL_BAD_CURRENT_SURFACE";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_NATIVE_PIXMAP:
+      return "EGL_BAD_NATIVE_PIXMAP";
+    case EGL_BAD_NATIVE_WINDOW:
+      return "EGL_BAD_NATIVE_WINDOW";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE:
+      return "EGL_BAD_SURFACE";
+    case EGL_CONTEXT_LOST:
+      return "EGL_CONTEXT_LOST";
+    case EGL_BAD_DEVICE_EXT:
+      return "EGL_BAD_DEVICE_EXT";
+    default:
+      return "unknown EGL error";
   }
 }
 
@@ -190,11 +207,13 @@ std::unique_ptr<EglContext> TryContext(EGLDisplay display, const std::string& pl
   if (config_count == 0) return fail("no EGLConfig with EGL_OPENGL_BIT");
 
   // Asking for 3.3 core gets the highest compatible core version (4.5 on llvmpipe, 4.6 on NVIDIA).
-  const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3,
-                                       EGL_CONTEXT_MINOR_VERSION, 3,
-                                       EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                       EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                       EGL_NONE};
+  // clang-format off
+  const EGLint context_attributes[] = {
+      EGL_CONTEXT_MAJOR_VERSION, 3,
+      EGL_CONTEXT_MINOR_VERSION, 3,
+      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+      EGL_NONE};
+  // clang-format on
   EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attributes);
   if (context == EGL_NO_CONTEXT) return fail(EglFailure("eglCreateContext(OpenGL 3.3 core)"));
   auto result = std::make_unique<EglContext>(display, context, platform);
@@ -241,20 +260,24 @@ std::unique_ptr<EglContext> OpenContext(const RendererOptions& options) {
   auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (!HasExtension(client, "EGL_EXT_platform_base") || get_platform_display == nullptr) {
-    throw std::runtime_error("RgbdRenderer: EGL lacks EGL_EXT_platform_base; client extensions: " +
-                             std::string(client));
+    throw std::runtime_error("RgbdRenderer: EGL lacks EGL_EXT_platform_base (client extensions: '" +
+                             std::string(client) +
+                             "'); is an EGL vendor library installed (Mesa's libegl-mesa0, "
+                             "NVIDIA's libEGL_nvidia)?");
   }
 
   // Device platform: hardware devices first. Mesa also enumerates its software rasteriser as a
-  // device (EGL_MESA_device_software); "auto" prefers surfaceless to it (same llvmpipe, but the
-  // surfaceless path is the one Mesa documents for headless use), "device" still accepts it.
+  // device (EGL_MESA_device_software); "auto" prefers surfaceless to it, since Mesa's surfaceless
+  // platform uses a GPU render node when there is one and llvmpipe otherwise; "device" still
+  // accepts the software device.
   std::vector<std::pair<EGLDeviceEXT, std::string>> hardware;
   std::vector<std::pair<EGLDeviceEXT, std::string>> software;
   const auto enumerate_devices = [&]() {
     if (!HasExtension(client, "EGL_EXT_platform_device") ||
         !HasExtension(client, "EGL_EXT_device_enumeration")) {
-      attempts.push_back("device: client extensions EGL_EXT_platform_device or "
-                         "EGL_EXT_device_enumeration missing");
+      attempts.push_back(
+          "device: client extensions EGL_EXT_platform_device or "
+          "EGL_EXT_device_enumeration missing");
       return;
     }
     auto query_devices =
@@ -273,9 +296,9 @@ std::unique_ptr<EglContext> OpenContext(const RendererOptions& options) {
     }
     if (count == 0) attempts.push_back("device: eglQueryDevicesEXT found no devices");
     for (EGLint i = 0; i < count; ++i) {
-      const char* extensions =
-          query_device_string != nullptr ? query_device_string(devices[i], EGL_EXTENSIONS)
-                                         : nullptr;
+      const char* extensions = query_device_string != nullptr
+                                   ? query_device_string(devices[i], EGL_EXTENSIONS)
+                                   : nullptr;
       const bool is_software = HasExtension(extensions, "EGL_MESA_device_software");
       std::string name = "device " + std::to_string(i) + (is_software ? " (software)" : "");
       (is_software ? software : hardware).emplace_back(devices[i], std::move(name));
@@ -307,6 +330,9 @@ std::unique_ptr<EglContext> OpenContext(const RendererOptions& options) {
   std::unique_ptr<EglContext> context;
   if (request == "device" || request == "auto") {
     enumerate_devices();
+    if (hardware.empty() && !software.empty()) {
+      attempts.push_back("device: no GPU device, only Mesa's software device");
+    }
     context = try_devices(hardware);
     if (!context && request == "device") context = try_devices(software);
   }
@@ -315,8 +341,9 @@ std::unique_ptr<EglContext> OpenContext(const RendererOptions& options) {
   if (!context && request == "auto") context = try_devices(software);
   if (context) return context;
 
-  std::string message = "RgbdRenderer: no EGL platform gave an OpenGL 3.3 core context (requested '" +
-                        request + "'); tried:";
+  std::string message =
+      "RgbdRenderer: no EGL platform gave an OpenGL 3.3 core context (requested '" + request +
+      "'); tried:";
   for (const std::string& attempt : attempts) message += "\n  " + attempt;
   if (attempts.empty()) message += " nothing (no candidate platform)";
   throw std::runtime_error(message);
@@ -326,12 +353,18 @@ std::unique_ptr<EglContext> OpenContext(const RendererOptions& options) {
 
 const char* GlErrorName(GLenum error) {
   switch (error) {
-    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
-    default: return "unknown GL error";
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "unknown GL error";
   }
 }
 
@@ -341,7 +374,8 @@ void CheckGl(const char* what) {
   for (GLenum error = glGetError(); error != GL_NO_ERROR; error = glGetError()) {
     errors += (errors.empty() ? "" : ", ") + std::string(GlErrorName(error));
   }
-  if (!errors.empty()) throw std::runtime_error(std::string("RgbdRenderer: ") + what + ": " + errors);
+  if (!errors.empty())
+    throw std::runtime_error(std::string("RgbdRenderer: ") + what + ": " + errors);
 }
 
 GLuint CompileShader(GLenum type, const char* source, const char* name) {
@@ -728,8 +762,8 @@ class EglRgbdRenderer final : public RgbdRenderer {
     if (!(std::isfinite(scene.near_m) && std::isfinite(scene.far_m) && scene.near_m > 0.0 &&
           scene.far_m > scene.near_m)) {
       throw InputError("RenderScene", "near_m/far_m",
-                       "need 0 < near < far, got near " + std::to_string(scene.near_m) +
-                           ", far " + std::to_string(scene.far_m));
+                       "need 0 < near < far, got near " + std::to_string(scene.near_m) + ", far " +
+                           std::to_string(scene.far_m));
     }
     if (!(scene.light.direction_W.allFinite() && scene.light.direction_W.norm() > 0.0)) {
       throw InputError("RenderScene", "light.direction_W", "must be a finite non-zero vector");

@@ -1,7 +1,7 @@
 // Frames per second of a full RgbdRenderer frame (draw + readback of all five outputs) at 640x480:
 // a 1.2 x 0.8 x 0.04 m table and five objects of 5-9k triangles each, seen from about 45 degrees
-// above the table. The meshes are generated here so the number does not depend on which object files are
-// committed. Goal on the 2-core CPU-only machine (llvmpipe): >= 100 frames/s.
+// above the table. The meshes are generated here so the number does not depend on which object
+// files are committed. Goal on the 2-core CPU-only machine (llvmpipe): >= 100 frames/s.
 
 #include <benchmark/benchmark.h>
 
@@ -61,8 +61,8 @@ TriangleMesh SubdividedBox(const Eigen::Vector3d& size, int n) {
 TriangleMesh Ellipsoid(const Eigen::Vector3d& radii, int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   TriangleMesh mesh;
-  mesh.vertices_O = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  mesh.vertices_O = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   mesh.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                     {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
                     {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
@@ -82,7 +82,8 @@ TriangleMesh Ellipsoid(const Eigen::Vector3d& radii, int levels) {
       const int ab = midpoint(tri[0], tri[1]);
       const int bc = midpoint(tri[1], tri[2]);
       const int ca = midpoint(tri[2], tri[0]);
-      finer.insert(finer.end(), {{tri[0], ab, ca}, {tri[1], bc, ab}, {tri[2], ca, bc}, {ab, bc, ca}});
+      finer.insert(finer.end(),
+                   {{tri[0], ab, ca}, {tri[1], bc, ab}, {tri[2], ca, bc}, {ab, bc, ca}});
     }
     mesh.triangles = std::move(finer);
   }
@@ -149,15 +150,17 @@ RenderScene MakeTableScene(RgbdRenderer* renderer, long* triangles) {
   table.color_rgb = {0.55f, 0.4f, 0.25f};
   table.instance_id = 1;
   scene.instances.push_back(table);
-  const Eigen::Vector3d positions_W[] = {
-      {-0.2, 0.05, 0.04}, {0.05, 0.12, 0.06}, {0.2, -0.05, 0.018}, {-0.05, -0.12, 0.03},
-      {0.22, 0.18, 0.015}};
+  const Eigen::Vector3d positions_W[] = {{-0.2, 0.05, 0.04},
+                                         {0.05, 0.12, 0.06},
+                                         {0.2, -0.05, 0.018},
+                                         {-0.05, -0.12, 0.03},
+                                         {0.22, 0.18, 0.015}};
   *triangles = 12;
   for (size_t i = 0; i < objects.size(); ++i) {
     RenderInstance object;
-    object.mesh = renderer->AddMesh(objects[i], std::vector<std::uint16_t>(
-                                                    objects[i].triangles.size(),
-                                                    static_cast<std::uint16_t>(i + 1)));
+    object.mesh = renderer->AddMesh(
+        objects[i],
+        std::vector<std::uint16_t>(objects[i].triangles.size(), static_cast<std::uint16_t>(i + 1)));
     object.X_WO = Eigen::Translation3d(positions_W[i]) *
                   Eigen::AngleAxisd(0.7 * static_cast<double>(i), Eigen::Vector3d::UnitZ());
     object.color_rgb = {0.2f + 0.15f * i, 0.8f - 0.1f * i, 0.5f};

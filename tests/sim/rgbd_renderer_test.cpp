@@ -64,8 +64,8 @@ TriangleMesh Box(const Eigen::Vector3d& size) {
 TriangleMesh Icosphere(double radius, int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   TriangleMesh mesh;
-  mesh.vertices_O = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  mesh.vertices_O = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   mesh.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                     {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
                     {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
@@ -203,8 +203,8 @@ TEST_F(RgbdRendererTest, PlaneTiltedSixtyDegreesMatchesRayIntersection) {
       ++hits;
       ASSERT_EQ(out.instance[i], 3);
       worst_depth = std::max(worst_depth, std::abs(out.depth_m[i] - z));
-      worst_cosine =
-          std::max(worst_cosine, std::abs(out.cos_incidence[i] - std::abs(n_C.dot(ray.normalized()))));
+      worst_cosine = std::max(worst_cosine,
+                              std::abs(out.cos_incidence[i] - std::abs(n_C.dot(ray.normalized()))));
     }
   }
   EXPECT_GT(hits, 640 * 400);
@@ -455,7 +455,8 @@ TEST_F(RgbdRendererTest, SameSceneGivesIdenticalBytesAcrossSizes) {
   b.mesh = box;
   b.instance_id = 4;
   b.color_rgb = {0.9f, 0.1f, 0.3f};
-  b.X_WO = Eigen::Translation3d(-0.1, 0.05, 0.55) * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY());
+  b.X_WO =
+      Eigen::Translation3d(-0.1, 0.05, 0.55) * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY());
   const RenderScene scene = SceneWith({a, b});
   const RenderOutput first = renderer_->Render(scene);
   // A different size in between recreates the framebuffer.
@@ -476,6 +477,91 @@ TEST_F(RgbdRendererTest, SameSceneGivesIdenticalBytesAcrossSizes) {
   EXPECT_EQ(first.cos_incidence, second.cos_incidence);
   EXPECT_GT(std::count(first.instance.begin(), first.instance.end(), 9), 1000);
   EXPECT_GT(std::count(first.instance.begin(), first.instance.end(), 4), 1000);
+}
+
+TEST_F(RgbdRendererTest, CullingClosedMeshesChangesNoPixel) {
+  // The renderer culls back faces of closed meshes only; an open copy (one extra triangle behind
+  // the camera) is drawn two-sided, and an inward-oriented copy has its front faces culled. From
+  // any viewpoint outside the mesh all three must give the same image.
+  const TriangleMesh sphere = Icosphere(0.08, 3);
+  const TriangleMesh box = Box({0.12, 0.2, 0.1});
+  const auto open_copy = [](TriangleMesh mesh) {
+    const int first = static_cast<int>(mesh.vertices_O.size());
+    mesh.vertices_O.insert(mesh.vertices_O.end(), {{0, 0, -5}, {0.1, 0, -5}, {0, 0.1, -5}});
+    mesh.triangles.emplace_back(first, first + 1, first + 2);
+    return mesh;
+  };
+  const auto inward_copy = [](TriangleMesh mesh) {
+    for (Eigen::Vector3i& t : mesh.triangles) std::swap(t[1], t[2]);
+    return mesh;
+  };
+  std::vector<RenderOutput> outputs;
+  for (int variant = 0; variant < 3; ++variant) {
+    const auto make = [&](const TriangleMesh& mesh) {
+      return variant == 0 ? mesh : variant == 1 ? open_copy(mesh) : inward_copy(mesh);
+    };
+    RenderInstance a;
+    a.mesh = renderer_->AddMesh(make(sphere), {});
+    a.instance_id = 1;
+    a.X_WO.translation() = Eigen::Vector3d(0.07, 0.02, 0.5);
+    RenderInstance b;
+    b.mesh = renderer_->AddMesh(make(box), {});
+    b.instance_id = 2;
+    b.X_WO = Eigen::Translation3d(-0.08, -0.03, 0.55) *
+             Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 2, 3).normalized());
+    RenderScene scene = SceneWith({a, b});
+    scene.X_WC.linear() = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).matrix();
+    outputs.push_back(renderer_->Render(scene));
+  }
+  for (int variant = 1; variant < 3; ++variant) {
+    SCOPED_TRACE(variant == 1 ? "open copy" : "inward copy");
+    // Reordered vertices change llvmpipe's interpolation planes, so float rounding moves (15 um).
+    double worst_depth = 0.0;
+    double worst_cosine = 0.0;
+    for (size_t i = 0; i < outputs[0].depth_m.size(); ++i) {
+      worst_depth = std::max(worst_depth, std::abs(static_cast<double>(outputs[0].depth_m[i]) -
+                                                   outputs[variant].depth_m[i]));
+      worst_cosine =
+          std::max(worst_cosine, std::abs(static_cast<double>(outputs[0].cos_incidence[i]) -
+                                          outputs[variant].cos_incidence[i]));
+    }
+    EXPECT_LT(worst_depth, 1e-4);
+    EXPECT_LT(worst_cosine, 1e-5);
+    EXPECT_EQ(outputs[0].instance, outputs[variant].instance);
+    EXPECT_EQ(outputs[0].color_rgb, outputs[variant].color_rgb);
+  }
+  EXPECT_GT(std::count(outputs[0].instance.begin(), outputs[0].instance.end(), 1), 5000);
+  EXPECT_GT(std::count(outputs[0].instance.begin(), outputs[0].instance.end(), 2), 5000);
+}
+
+TEST_F(RgbdRendererTest, RenderIntoReusesTheOutput) {
+  RenderInstance instance;
+  instance.mesh = renderer_->AddMesh(Icosphere(0.1, 2), {});
+  instance.instance_id = 3;
+  instance.X_WO.translation() = Eigen::Vector3d(0, 0, 0.6);
+  const RenderScene scene = SceneWith({instance});
+  const RenderOutput expected = renderer_->Render(scene);
+  RenderOutput output;
+  renderer_->RenderInto(scene, &output);
+  const float* depth_buffer = output.depth_m.data();
+  renderer_->RenderInto(scene, &output);
+  EXPECT_EQ(output.depth_m.data(), depth_buffer);  // same size: no reallocation
+  EXPECT_EQ(output.depth_m, expected.depth_m);
+  EXPECT_EQ(output.color_rgb, expected.color_rgb);
+  EXPECT_EQ(output.instance, expected.instance);
+  EXPECT_EQ(output.region, expected.region);
+  EXPECT_EQ(output.cos_incidence, expected.cos_incidence);
+  RenderScene small = scene;
+  small.intrinsics.width_px = 200;
+  small.intrinsics.height_px = 100;
+  small.intrinsics.cx_px = 100;
+  small.intrinsics.cy_px = 50;
+  renderer_->RenderInto(small, &output);
+  EXPECT_EQ(output.width_px, 200);
+  EXPECT_EQ(output.height_px, 100);
+  EXPECT_EQ(output.depth_m.size(), 200u * 100u);
+  EXPECT_EQ(output.color_rgb.size(), 3u * 200u * 100u);
+  EXPECT_EQ(output.instance[Index(output, 100, 50)], 3);
 }
 
 TEST_F(RgbdRendererTest, RejectsBadInput) {
