@@ -26,12 +26,24 @@ cv::HOGDescriptor MakeHog() {
                            cv::Size(8, 8), 9);
 }
 
-cv::Mat HogFeatures(const cv::HOGDescriptor& hog, const std::vector<std::uint8_t>& gray) {
-  MESHGRASP_DEMAND(gray.size() == static_cast<size_t>(kCropSize * kCropSize));
-  const cv::Mat image(kCropSize, kCropSize, CV_8UC1, const_cast<std::uint8_t*>(gray.data()));
+cv::Mat HogOf(const cv::HOGDescriptor& hog, const std::vector<std::uint8_t>& crop) {
+  MESHGRASP_DEMAND(crop.size() == static_cast<size_t>(kCropSize * kCropSize));
+  const cv::Mat image(kCropSize, kCropSize, CV_8UC1, const_cast<std::uint8_t*>(crop.data()));
   std::vector<float> descriptor;
   hog.compute(image, descriptor);
   return cv::Mat(descriptor, true).reshape(1, 1);
+}
+
+// One feature row: HOG of the grey crop, followed by HOG of the depth crop when used.
+cv::Mat HogFeatures(const cv::HOGDescriptor& hog, bool use_depth,
+                    const std::vector<std::uint8_t>& gray, const std::vector<std::uint8_t>& depth) {
+  if (!use_depth) return HogOf(hog, gray);
+  if (depth.empty()) {
+    throw InputError("", "depth crop", "this classifier uses depth crops, and a crop has none");
+  }
+  cv::Mat row;
+  cv::hconcat(HogOf(hog, gray), HogOf(hog, depth), row);
+  return row;
 }
 
 }  // namespace
@@ -60,6 +72,26 @@ std::vector<std::uint8_t> CropSegment(const RgbdFrame& frame, int x, int y, int 
   return std::vector<std::uint8_t>(resized.data, resized.data + resized.total());
 }
 
+std::vector<std::uint8_t> CropSegmentDepth(const RgbdFrame& frame, int x, int y, int w, int h,
+                                           double reference_m) {
+  const int width = frame.width(), height = frame.height();
+  const cv::Rect box = cv::Rect(x, y, std::max(1, w), std::max(1, h)) & cv::Rect(0, 0, width, height);
+  MESHGRASP_DEMAND(box.area() > 0);
+  cv::Mat relief(box.height, box.width, CV_8UC1);
+  for (int v = 0; v < box.height; ++v) {
+    for (int u = 0; u < box.width; ++u) {
+      const float z = frame.Depth(box.x + u, box.y + v);
+      relief.at<std::uint8_t>(v, u) =
+          z > 0.0f ? static_cast<std::uint8_t>(std::clamp(128.0 + (reference_m - z) * 1270.0, 1.0, 255.0))
+                   : 0;
+    }
+  }
+  cv::Mat resized;
+  // Nearest neighbour: averaging would blend missing depth (0) into the relief.
+  cv::resize(relief, resized, cv::Size(kCropSize, kCropSize), 0, 0, cv::INTER_NEAREST);
+  return std::vector<std::uint8_t>(resized.data, resized.data + resized.total());
+}
+
 void HogSvmOptions::Validate() const {
   if (!(c > 0.0)) throw InputError("", "HogSvmOptions.c", "must be positive");
   if (max_iterations < 1) throw InputError("", "HogSvmOptions.max_iterations", "at least 1");
@@ -75,10 +107,13 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
   HogSvmClassifier classifier;
   classifier.class_ids_ = class_ids;
   classifier.class_names_ = class_names;
+  classifier.use_depth_ = options.use_depth;
   cv::Mat features(static_cast<int>(crops.size()), 0, CV_32F);
   std::vector<cv::Mat> rows;
   rows.reserve(crops.size());
-  for (const LabelledCrop& crop : crops) rows.push_back(HogFeatures(classifier.impl_->hog, crop.gray));
+  for (const LabelledCrop& crop : crops) {
+    rows.push_back(HogFeatures(classifier.impl_->hog, options.use_depth, crop.gray, crop.depth));
+  }
   cv::vconcat(rows, features);
   for (size_t c = 0; c < class_ids.size(); ++c) {
     cv::Mat labels(static_cast<int>(crops.size()), 1, CV_32S);
@@ -106,8 +141,9 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
   return classifier;
 }
 
-ClassScore HogSvmClassifier::ClassifyCrop(const std::vector<std::uint8_t>& gray) const {
-  const cv::Mat features = HogFeatures(impl_->hog, gray);
+ClassScore HogSvmClassifier::ClassifyCrop(const std::vector<std::uint8_t>& gray,
+                                          const std::vector<std::uint8_t>& depth) const {
+  const cv::Mat features = HogFeatures(impl_->hog, use_depth_, gray, depth);
   ClassScore best{class_ids_.front(), -1e300};
   for (size_t c = 0; c < impl_->svms.size(); ++c) {
     cv::Mat raw;
@@ -124,7 +160,11 @@ ClassScore HogSvmClassifier::ClassifyCrop(const std::vector<std::uint8_t>& gray)
 }
 
 ClassScore HogSvmClassifier::Classify(const RgbdFrame& frame, const Segment& segment) const {
-  return ClassifyCrop(CropSegment(frame, segment.x, segment.y, segment.w, segment.h));
+  return ClassifyCrop(
+      CropSegment(frame, segment.x, segment.y, segment.w, segment.h),
+      use_depth_ ? CropSegmentDepth(frame, segment.x, segment.y, segment.w, segment.h,
+                                    segment.distance_m)
+                 : std::vector<std::uint8_t>{});
 }
 
 ClassifierEvaluation HogSvmClassifier::Evaluate(const std::vector<LabelledCrop>& crops) const {
@@ -139,7 +179,7 @@ ClassifierEvaluation HogSvmClassifier::Evaluate(const std::vector<LabelledCrop>&
   for (const LabelledCrop& crop : crops) {
     const auto truth = index.find(crop.class_id);
     if (truth == index.end()) continue;
-    const int predicted = ClassifyCrop(crop.gray).class_id;
+    const int predicted = ClassifyCrop(crop.gray, crop.depth).class_id;
     ++evaluation.classes[truth->second].samples;
     if (predicted == crop.class_id) {
       ++evaluation.classes[truth->second].correct;
@@ -158,6 +198,7 @@ void HogSvmClassifier::Save(const std::string& path) const {
     if (!storage.isOpened()) throw InputError(path, "", "cannot be opened for writing");
     storage << "format" << kFormat;
     storage << "crop_size" << kCropSize;
+    storage << "use_depth" << static_cast<int>(use_depth_);
     storage << "class_ids" << class_ids_;
     storage << "class_names" << class_names_;
     for (size_t c = 0; c < impl_->svms.size(); ++c) {
@@ -184,6 +225,9 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
     int crop_size = 0;
     storage["crop_size"] >> crop_size;
     if (crop_size != kCropSize) throw InputError(path, "crop_size", "expected 64");
+    int use_depth = 0;
+    storage["use_depth"] >> use_depth;
+    classifier.use_depth_ = use_depth != 0;
     storage["class_ids"] >> classifier.class_ids_;
     storage["class_names"] >> classifier.class_names_;
     if (classifier.class_ids_.empty() ||
@@ -195,7 +239,8 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
       if (node.empty()) throw InputError(path, "svm_" + std::to_string(c), "missing");
       cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
       svm->read(node);
-      if (!svm->isTrained() || svm->getVarCount() != static_cast<int>(MakeHog().getDescriptorSize())) {
+      const int features = static_cast<int>(MakeHog().getDescriptorSize()) * (classifier.use_depth_ ? 2 : 1);
+      if (!svm->isTrained() || svm->getVarCount() != features) {
         throw InputError(path, "svm_" + std::to_string(c), "not a trained SVM of HOG features");
       }
       classifier.impl_->svms.push_back(svm);

@@ -12,9 +12,11 @@
 
 namespace meshgrasp {
 
-/// A 64 x 64 grey crop (row-major, 4096 bytes) with its class (0 = background).
+/// A 64 x 64 grey crop (row-major, 4096 bytes) with its class (0 = background), and the same
+/// box of the depth image (see CropSegmentDepth; empty when the data has none).
 struct LabelledCrop {
   std::vector<std::uint8_t> gray;
+  std::vector<std::uint8_t> depth;
   int class_id = 0;
   std::string scene;  ///< which scene it came from, for splitting by scene
 };
@@ -25,7 +27,16 @@ inline constexpr int kCropSize = 64;  ///< the paper's 64 x 64 ("according to ex
 /// resized to 64 x 64 (area interpolation when shrinking).
 std::vector<std::uint8_t> CropSegment(const RgbdFrame& frame, int x, int y, int w, int h);
 
+/// The same box of the depth image as a 64 x 64 8-bit image of relief around `reference_m` (the
+/// segment's Distance): 128 at the reference, brighter when nearer, 1.27 grey levels per mm over
+/// +-10 cm, 0 where there is no depth. HOG of it sees the shape, whatever the colours and light.
+std::vector<std::uint8_t> CropSegmentDepth(const RgbdFrame& frame, int x, int y, int w, int h,
+                                           double reference_m);
+
 struct HogSvmOptions {
+  /// false: HOG of the grey colour crop only, as in the paper. true (default): HOG of the grey
+  /// crop and of the depth crop, concatenated; measured side by side in the issue note.
+  bool use_depth = true;
   double c = 0.1;          ///< SVM soft-margin weight (linear kernel)
   int max_iterations = 2000;
   double epsilon = 1e-4;
@@ -69,7 +80,8 @@ class HogSvmClassifier : public SegmentClassifier {
   void CheckClassesMatch(const ObjectLibrary& library) const;
 
   /// The class with the largest SVM decision value, and that value as the score.
-  ClassScore ClassifyCrop(const std::vector<std::uint8_t>& gray) const;
+  ClassScore ClassifyCrop(const std::vector<std::uint8_t>& gray,
+                          const std::vector<std::uint8_t>& depth) const;
   ClassScore Classify(const RgbdFrame& frame, const Segment& segment) const override;
 
   ClassifierEvaluation Evaluate(const std::vector<LabelledCrop>& crops) const;
@@ -77,6 +89,7 @@ class HogSvmClassifier : public SegmentClassifier {
   const std::vector<int>& class_ids() const { return class_ids_; }
   const std::vector<std::string>& class_names() const { return class_names_; }
   const std::string& path() const { return path_; }
+  bool uses_depth() const { return use_depth_; }
 
   HogSvmClassifier(HogSvmClassifier&&) noexcept;
   HogSvmClassifier& operator=(HogSvmClassifier&&) noexcept;
@@ -89,6 +102,7 @@ class HogSvmClassifier : public SegmentClassifier {
   std::vector<int> class_ids_;
   std::vector<std::string> class_names_;
   std::string path_;
+  bool use_depth_ = false;
 };
 
 /// Splits crops by scene: a seeded draw puts about `test_fraction` of the scenes (never fewer

@@ -47,6 +47,14 @@ void LoadWrittenCrops(const fs::path& scene, TrainingCrops* out) {
     }
     LabelledCrop crop;
     crop.gray.assign(pixels.begin(), pixels.end());
+    const fs::path relief = scene / "crops_depth" / (name + ".png");
+    if (fs::exists(relief)) {
+      const std::vector<std::uint16_t> depth = ReadLabelPng(relief.string(), &width, &height);
+      if (width != kCropSize || height != kCropSize) {
+        throw InputError(relief.string(), "", "depth crop is not 64x64");
+      }
+      crop.depth.assign(depth.begin(), depth.end());
+    }
     crop.class_id = entry["obj_id"].get<int>();
     crop.scene = (scene.parent_path().filename() / scene.filename()).string();
     out->crops.push_back(std::move(crop));
@@ -93,6 +101,8 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, Traini
     for (const Segment& segment : segments.segments) {
       LabelledCrop crop;
       crop.gray = CropSegment(frame, segment.x, segment.y, segment.w, segment.h);
+      crop.depth =
+          CropSegmentDepth(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
       crop.scene = (scene.parent_path().filename() / scene.filename()).string();
       for (const auto& [obj_id, mask] : visible) {
         int covered = 0;

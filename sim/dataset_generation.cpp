@@ -102,7 +102,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
   SceneDescription scene = RandomScene(library, randomization, camera, random.Fork());
   SettledScene settled = SettleScene(scene, library);
 
-  for (const char* sub : {"rgb", "depth", "mask", "mask_visib", "crops"}) {
+  for (const char* sub : {"rgb", "depth", "mask", "mask_visib", "crops", "crops_depth"}) {
     fs::create_directories(folder / sub);
   }
   const CameraIntrinsics& k = camera.intrinsics;
@@ -187,7 +187,12 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
                           CropSegment(frame.frame, segment.x, segment.y, segment.w, segment.h);
                       return std::vector<std::uint16_t>(gray.begin(), gray.end());
                     }());
+      const std::vector<std::uint8_t> relief = CropSegmentDepth(
+          frame.frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
+      WriteLabelPng((folder / "crops_depth" / (name + ".png")).string(), kCropSize, kCropSize,
+                    std::vector<std::uint16_t>(relief.begin(), relief.end()));
       crops[name] = {{"obj_id", class_id},
+                     {"distance_m", segment.distance_m},
                      {"image", view},
                      {"bbox", {segment.x, segment.y, segment.w, segment.h}}};
       ++counts.crops;

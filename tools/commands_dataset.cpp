@@ -82,6 +82,7 @@ void RegisterTrainCommand(CLI::App& app) {
     std::string data, out;
     double test_fraction = 0.33;
     std::uint64_t seed = 0;
+    bool grey_only = false;
     std::vector<std::string> objects_dirs;
   };
   auto flags = std::make_shared<Flags>();
@@ -92,6 +93,8 @@ void RegisterTrainCommand(CLI::App& app) {
   command->add_option("--test-fraction", flags->test_fraction, "Share of scenes held out")
       ->capture_default_str();
   command->add_option("--seed", flags->seed, "Seed of the train/test split")->capture_default_str();
+  command->add_flag("--grey-only", flags->grey_only,
+                    "The paper's features: HOG of the grey crop only (default adds HOG of depth)");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
@@ -105,7 +108,9 @@ void RegisterTrainCommand(CLI::App& app) {
       ids.push_back(model.class_id);
       names.push_back(model.name);
     }
-    const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names);
+    HogSvmOptions options;
+    options.use_depth = !flags->grey_only;
+    const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("%zu crops from %d scenes (%d segmented here): %zu train, %zu test scenes' "

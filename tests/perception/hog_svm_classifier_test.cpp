@@ -45,9 +45,15 @@ std::vector<LabelledCrop> MakeCrops(int per_class, std::uint64_t seed) {
 
 const std::vector<int> kIds{0, 1, 2};
 const std::vector<std::string> kNames{"background", "disc", "bar"};
+// The hand-made crops are grey only: the paper's variant.
+const HogSvmOptions kGreyOnly = [] {
+  HogSvmOptions options;
+  options.use_depth = false;
+  return options;
+}();
 
 TEST(HogSvmClassifierTest, SeparatesHandMadeClasses) {
-  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(60, 1), kIds, kNames);
+  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(60, 1), kIds, kNames, kGreyOnly);
   const ClassifierEvaluation evaluation = classifier.Evaluate(MakeCrops(30, 2));
   for (const ClassAccuracy& c : evaluation.classes) {
     EXPECT_GE(c.Accuracy(), 0.95) << c.name;
@@ -60,16 +66,35 @@ TEST(HogSvmClassifierTest, SeparatesHandMadeClasses) {
 
 TEST(HogSvmClassifierTest, SaveLoadGivesTheSamePredictions) {
   testing::TempDir dir;
-  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(40, 3), kIds, kNames);
+  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(40, 3), kIds, kNames, kGreyOnly);
   classifier.Save(dir.File("model.yml"));
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
   EXPECT_EQ(loaded.class_names(), kNames);
   for (const LabelledCrop& crop : MakeCrops(10, 4)) {
-    const ClassScore a = classifier.ClassifyCrop(crop.gray);
-    const ClassScore b = loaded.ClassifyCrop(crop.gray);
+    const ClassScore a = classifier.ClassifyCrop(crop.gray, {});
+    const ClassScore b = loaded.ClassifyCrop(crop.gray, {});
     EXPECT_EQ(a.class_id, b.class_id);
     EXPECT_NEAR(a.score, b.score, 1e-5);
   }
+}
+
+// With depth crops (here: the grey image's inverse stands in for relief), the features double
+// and the mode survives saving; a crop without depth is refused by such a model.
+TEST(HogSvmClassifierTest, DepthVariantRoundTripsAndNeedsDepth) {
+  testing::TempDir dir;
+  std::vector<LabelledCrop> crops = MakeCrops(30, 9);
+  for (LabelledCrop& crop : crops) {
+    crop.depth = crop.gray;
+    for (std::uint8_t& value : crop.depth) value = static_cast<std::uint8_t>(255 - value);
+  }
+  const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames);
+  EXPECT_TRUE(classifier.uses_depth());
+  classifier.Save(dir.File("model.yml"));
+  const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
+  EXPECT_TRUE(loaded.uses_depth());
+  EXPECT_EQ(loaded.ClassifyCrop(crops[0].gray, crops[0].depth).class_id,
+            classifier.ClassifyCrop(crops[0].gray, crops[0].depth).class_id);
+  EXPECT_THROW(loaded.ClassifyCrop(crops[0].gray, {}), InputError);
 }
 
 TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
@@ -86,7 +111,7 @@ TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
   expect_refused(dir.Write("garbage.yml", "%YAML:1.0\n---\nformat: something-else\n"));
   expect_refused(dir.Write("binary.yml", std::string("\x00\x01\x02 not yaml", 14)));
   // A truncated real model.
-  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(20, 5), kIds, kNames);
+  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(20, 5), kIds, kNames, kGreyOnly);
   classifier.Save(dir.File("model.yml"));
   std::ifstream in(dir.File("model.yml"));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -95,7 +120,7 @@ TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
 
 TEST(HogSvmClassifierTest, ModelForOtherClassesIsRefused) {
   testing::TempDir dir;
-  HogSvmClassifier::Train(MakeCrops(20, 6), kIds, kNames).Save(dir.File("model.yml"));
+  HogSvmClassifier::Train(MakeCrops(20, 6), kIds, kNames, kGreyOnly).Save(dir.File("model.yml"));
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
   const ObjectLibrary library = LoadDefaultObjectLibrary();
   try {
@@ -124,7 +149,7 @@ TEST(HogSvmClassifierTest, ClassWithoutSamplesIsRefused) {
   std::vector<LabelledCrop> crops = MakeCrops(10, 8);
   crops.erase(std::remove_if(crops.begin(), crops.end(), [](const auto& c) { return c.class_id == 2; }),
               crops.end());
-  EXPECT_THROW(HogSvmClassifier::Train(crops, kIds, kNames), InputError);
+  EXPECT_THROW(HogSvmClassifier::Train(crops, kIds, kNames, kGreyOnly), InputError);
 }
 
 }  // namespace

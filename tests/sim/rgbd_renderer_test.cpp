@@ -98,7 +98,7 @@ TriangleMesh Icosphere(double radius, int levels) {
   return mesh;
 }
 
-// The unit ray direction's un-normalised form d with d.z = 1 through pixel (u, v).
+// The ray through pixel (u, v) in C, scaled to z = 1 (not unit length).
 Eigen::Vector3d PixelRay(const CameraIntrinsics& k, int u, int v) {
   return k.BackProject(u, v, 1.0);
 }
