@@ -224,6 +224,27 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   double best_fitness = -1.0;
   double best_score = -1.0;
   int best_pair_inliers = 0;
+  // The few best distinct hypotheses: each is refined by ICP and the refined poses compete, since
+  // ICP can turn the second-best sample into the better pose (a box's faces make several nearly
+  // equal starts).
+  struct Scored {
+    Hypothesis hypothesis;
+    double score = 0.0;
+  };
+  std::vector<Scored> top;
+  const auto remember = [&](const Hypothesis& hypothesis, double score) {
+    for (Scored& other : top) {
+      const double angle = Eigen::AngleAxisd(other.hypothesis.X_CM.linear().transpose() *
+                                             hypothesis.X_CM.linear()).angle();
+      if (angle < 0.2 && (other.hypothesis.X_CM.translation() - hypothesis.X_CM.translation()).norm() < 0.02) {
+        if (score > other.score) other = {hypothesis, score};
+        return;
+      }
+    }
+    top.push_back({hypothesis, score});
+    std::sort(top.begin(), top.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    if (static_cast<int>(top.size()) > ransac.refined_hypotheses) top.pop_back();
+  };
   int iteration = 0;
   if (n_pairs >= 3) {
     const int an = ransac.an > 0 ? ransac.an : std::max(3, static_cast<int>(0.3 * n_pairs));
@@ -272,6 +293,7 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
       if (fitness >= ransac.probe_ratio * best_fitness) {
         best_fitness = std::max(best_fitness, fitness);
         const double score = fitness * coverage(X_CM);
+        remember({X_CM, also}, score);
         if (score > best_score) {
           best_score = score;
           best = {X_CM, also};
@@ -285,6 +307,19 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   }
   RegistrationResult result =
       Finish(model_tree, scene_subset, best, iteration, n_pairs, MillisecondsSince(start), ransac, icp);
+  double result_score = result.fitness * coverage(result.X_CM);
+  for (size_t k = 1; k < top.size(); ++k) {
+    RegistrationResult other = Finish(model_tree, scene_subset, top[k].hypothesis, iteration, n_pairs,
+                                      result.ransac_ms, ransac, icp);
+    const double other_score = other.fitness * coverage(other.X_CM);
+    if (other.status == RegistrationStatus::kOk && other_score > result_score) {
+      other.icp_ms += result.icp_ms;
+      result = other;
+      result_score = other_score;
+    } else {
+      result.icp_ms += other.icp_ms;
+    }
+  }
   if (result.status == RegistrationStatus::kOk || result.status == RegistrationStatus::kNeedsNewViewpoint) {
     if (result.fitness > 0.0 && subset.size() < scene.size()) {
       // Judge the refined pose on the whole segment.
@@ -328,6 +363,7 @@ void RansacOptions::Validate() const {
   if (max_scene_points < 3) fail("max_scene_points", "must be at least 3");
   if (probe_points < 3) fail("probe_points", "must be at least 3");
   if (!(probe_ratio >= 0.0 && probe_ratio <= 1.0)) fail("probe_ratio", "must be in [0, 1]");
+  if (refined_hypotheses < 1) fail("refined_hypotheses", "must be at least 1");
 }
 
 RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointCloud& scene,

@@ -62,6 +62,9 @@ struct RansacOptions {
   /// kFast: a hypothesis is scored on the probe points when it explains at least this share of
   /// the best pair count so far (cheap pairs filter, then the scene decides).
   double probe_ratio = 0.5;
+  /// kFast: how many of the best distinct hypotheses are refined by ICP; the refined pose with the
+  /// best fitness x coverage wins (1 = only the best hypothesis, as Algorithm 2).
+  int refined_hypotheses = 3;
   /// After ICP, a fitness below this means the model does not explain the segment: the result is
   /// kNeedsNewViewpoint (the paper's identity case), with the estimate kept for inspection.
   double min_fitness = 0.3;

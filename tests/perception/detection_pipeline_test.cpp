@@ -77,10 +77,10 @@ TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews)
     std::printf("[ figures  ] %-7s ADD-S<0.1d in %d views: proposed %d, icp-classic %d, "
                 "icp-withnormals %d, icp-nonlinear %d\n",
                 object.name.c_str(), views, passed[0], passed[1], passed[2], passed[3]);
-    // The goal is 18 of 20 for every object. The box misses it (measured 13/20: its flat
+    // The goal is 18 of 20 for every object. The box misses it (measured 16/20: its flat
     // faces give FPFH nothing to match, and a narrow face fits inside a large one), so its gate
     // only guards against regressions until that is solved.
-    EXPECT_GE(passed[0], object.name == "box" ? 12 : 18) << object.name;
+    EXPECT_GE(passed[0], object.name == "box" ? 15 : 18) << object.name;
   }
 }
 
