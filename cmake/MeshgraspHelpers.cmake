@@ -33,3 +33,13 @@ function(meshgrasp_add_test name)
   set(labels unit ${ARG_LABELS})
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()
+
+# meshgrasp_add_benchmark(NAME SOURCES ... LIBS ...): a Google Benchmark program in bench/,
+# built but never run by CTest (figures to report, not timed tests).
+function(meshgrasp_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark_main)
+  meshgrasp_set_warnings(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()

@@ -4,13 +4,10 @@
 #include <chrono>
 
 #include "perception/error.h"
+#include "perception/stopwatch.h"
 
 namespace meshgrasp {
 namespace {
-
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 bool BetterDetection(const Detection& a, const Detection& b) {
   const bool a_ok = a.registration.status == RegistrationStatus::kOk;

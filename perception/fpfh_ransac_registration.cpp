@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "perception/error.h"
+#include "perception/stopwatch.h"
 #include "perception/random.h"
 #include "perception/registration.h"
 #include "perception/registration_internal.h"
@@ -18,10 +19,6 @@ namespace meshgrasp {
 namespace {
 
 using internal::CloudKdTree;
-
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 // Row-normalised descriptors as a matrix, so cosine similarities of all pairs are one product.
 Eigen::MatrixXf NormalisedFeatures(const std::vector<FpfhDescriptor>& features) {

@@ -1,6 +1,7 @@
 #include "perception/frame_io.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -209,6 +210,12 @@ std::vector<std::uint16_t> ReadLabelPng(const std::string& path, int* width, int
     }
   }
   return labels;
+}
+
+std::string BopIndex(int index) {
+  char text[16];
+  std::snprintf(text, sizeof(text), "%06d", index);
+  return text;
 }
 
 void WriteTextFileAtomically(const std::string& path, const std::string& text) {

@@ -42,6 +42,9 @@ void WriteLabelPng(const std::string& path, int width, int height,
 /// Reads a label PNG (8 or 16 bit) back.
 std::vector<std::uint16_t> ReadLabelPng(const std::string& path, int* width, int* height);
 
+/// BOP's file and folder numbering: six digits, zero-padded ("000042").
+std::string BopIndex(int index);
+
 /// Writes `text` to `path` through a temporary file and a rename.
 void WriteTextFileAtomically(const std::string& path, const std::string& text);
 

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "perception/error.h"
 
@@ -175,6 +176,44 @@ LabelledMesh GridBox(const Eigen::Vector3d& size_m, const Eigen::Vector3d& cente
   for (int k : kept) labels.push_back(out.labels[k]);
   out.labels = std::move(labels);
   return out;
+}
+
+TriangleMesh Icosphere(const Eigen::Vector3d& radii, int levels) {
+  MESHGRASP_DEMAND(levels >= 0 && (radii.array() > 0.0).all());
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriangleMesh mesh;
+  mesh.vertices_O = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  mesh.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (Eigen::Vector3d& v : mesh.vertices_O) v.normalize();
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> midpoints;
+    const auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto found = midpoints.find(key);
+      if (found != midpoints.end()) return found->second;
+      mesh.vertices_O.push_back((mesh.vertices_O[a] + mesh.vertices_O[b]).normalized());
+      const int index = static_cast<int>(mesh.vertices_O.size()) - 1;
+      midpoints[key] = index;
+      return index;
+    };
+    std::vector<Eigen::Vector3i> finer;
+    for (const Eigen::Vector3i& tri : mesh.triangles) {
+      const int ab = midpoint(tri[0], tri[1]);
+      const int bc = midpoint(tri[1], tri[2]);
+      const int ca = midpoint(tri[2], tri[0]);
+      finer.emplace_back(tri[0], ab, ca);
+      finer.emplace_back(tri[1], bc, ab);
+      finer.emplace_back(tri[2], ca, bc);
+      finer.emplace_back(ab, bc, ca);
+    }
+    mesh.triangles = std::move(finer);
+  }
+  for (Eigen::Vector3d& v : mesh.vertices_O) v = v.cwiseProduct(radii);
+  return mesh;
 }
 
 void OrientOutward(TriangleMesh* mesh) {

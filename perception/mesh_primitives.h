@@ -47,6 +47,10 @@ LabelledMesh SweepTube(const std::vector<Eigen::Vector3d>& centerline,
 /// `cell_m`, welded into one closed mesh. Labels per face: 0 -x, 1 +x, 2 -y, 3 +y, 4 -z, 5 +z.
 LabelledMesh GridBox(const Eigen::Vector3d& size_m, const Eigen::Vector3d& center_m, double cell_m);
 
+/// A unit icosahedron subdivided `levels` times (20 * 4^levels triangles), vertices on the sphere,
+/// scaled by `radii` per axis (an ellipsoid; equal radii give a sphere). Closed, outward.
+TriangleMesh Icosphere(const Eigen::Vector3d& radii, int levels);
+
 /// Flips every triangle of the mesh if its signed volume is negative.
 void OrientOutward(TriangleMesh* mesh);
 

@@ -25,12 +25,6 @@ json ReadJson(const fs::path& path) {
   }
 }
 
-std::string SixDigits(int value) {
-  char text[16];
-  std::snprintf(text, sizeof(text), "%06d", value);
-  return text;
-}
-
 void LoadWrittenCrops(const fs::path& scene, TrainingCrops* out) {
   const fs::path index = scene / "crops.json";
   const json crops = ReadJson(index);
@@ -71,7 +65,7 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, Traini
       throw InputError(camera_file.string(), image_key + ".cam_K", "missing or not 9 numbers");
     }
     const int image = std::stoi(image_key);
-    const std::string name = SixDigits(image);
+    const std::string name = BopIndex(image);
     fs::path color_path = scene / "rgb" / (name + ".png");
     if (!fs::exists(color_path)) color_path = scene / "rgb" / (name + ".jpg");
     const fs::path depth_path = scene / "depth" / (name + ".png");
@@ -94,7 +88,7 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, Traini
       for (size_t g = 0; g < gt[image_key].size(); ++g) {
         int w = 0, h = 0;
         visible.emplace_back(gt[image_key][g].at("obj_id").get<int>(),
-                             ReadLabelPng((scene / "mask_visib" / (name + "_" + SixDigits(static_cast<int>(g)) + ".png")).string(), &w, &h));
+                             ReadLabelPng((scene / "mask_visib" / (name + "_" + BopIndex(static_cast<int>(g)) + ".png")).string(), &w, &h));
       }
     }
     const SegmentationResult segments = SegmentDepth(frame, options.segmentation);

@@ -22,12 +22,6 @@ using nlohmann::json;
 
 constexpr const char* kFormat = "meshgrasp-bop-1";
 
-std::string SixDigits(int value) {
-  char text[16];
-  std::snprintf(text, sizeof(text), "%06d", value);
-  return text;
-}
-
 json RowMajor(const Eigen::Matrix3d& R) {
   json rows = json::array();
   for (int k = 0; k < 9; ++k) rows.push_back(R(k / 3, k % 3));
@@ -72,7 +66,7 @@ void WriteDatasetFiles(const ObjectLibrary& library, const CameraPreset& camera,
   for (const ObjectModel& model : library.objects()) {
     TriangleMesh millimetres = model.mesh;
     for (Eigen::Vector3d& v : millimetres.vertices_O) v *= 1000.0;
-    SaveMesh(millimetres, (out / "models" / ("obj_" + SixDigits(model.class_id) + ".ply")).string());
+    SaveMesh(millimetres, (out / "models" / ("obj_" + BopIndex(model.class_id) + ".ply")).string());
     const AxisAlignedBox box = ComputeBoundingBox(millimetres);
     info[std::to_string(model.class_id)] = {
         {"diameter", model.diameter_m * 1000.0}, {"min_x", box.min.x()}, {"min_y", box.min.y()},
@@ -126,7 +120,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
     }
     scene.seed = SceneSeed(options.seed, index) + static_cast<std::uint64_t>(view);  // noise draw
     const SceneFrame frame = renderer->Render(scene, settled, library);
-    const std::string image = SixDigits(view);
+    const std::string image = BopIndex(view);
     WriteColorPng((folder / "rgb" / (image + ".png")).string(), w, h, frame.frame.color_rgb);
     WriteDepthPng((folder / "depth" / (image + ".png")).string(), w, h, frame.frame.depth_m, depth_scale);
     const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
@@ -151,7 +145,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
         count_valid += all[p] != 0 && frame.frame.depth_m[p] > 0.0f;
         count_visible += visible[p] != 0;
       }
-      const std::string name = image + "_" + SixDigits(static_cast<int>(g));
+      const std::string name = image + "_" + BopIndex(static_cast<int>(g));
       WriteLabelPng((folder / "mask" / (name + ".png")).string(), w, h, all);
       WriteLabelPng((folder / "mask_visib" / (name + ".png")).string(), w, h, visible);
       info.push_back({{"bbox_obj", Box(MaskBoundingRect(all, w, h, 255))},
@@ -180,7 +174,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
           class_id = pose.obj_id;
         }
       }
-      const std::string name = image + "_" + SixDigits(static_cast<int>(s));
+      const std::string name = image + "_" + BopIndex(static_cast<int>(s));
       WriteLabelPng((folder / "crops" / (name + ".png")).string(), kCropSize, kCropSize,
                     [&] {
                       const std::vector<std::uint8_t> gray =
@@ -265,12 +259,12 @@ DatasetReport GenerateDataset(const ObjectLibrary& library, const DatasetOptions
   DatasetReport report;
   SceneRenderer renderer;
   for (int index = 0; index < options.scenes; ++index) {
-    const fs::path folder = out / "train" / SixDigits(index);
+    const fs::path folder = out / "train" / BopIndex(index);
     if (fs::exists(folder)) {
       ++report.scenes_skipped;
     } else {
       // Staged in a hidden folder, renamed when complete: an interrupted run leaves no half scene.
-      const fs::path staging = out / "train" / ("." + SixDigits(index) + ".partial");
+      const fs::path staging = out / "train" / ("." + BopIndex(index) + ".partial");
       fs::remove_all(staging);
       fs::create_directories(staging);
       const SceneCounts counts = WriteScene(library, options, camera, index, &renderer, staging);

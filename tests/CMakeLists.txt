@@ -69,17 +69,10 @@ add_dependencies(cli_classifier_test meshgrasp)
 # Benchmarks (figures to report, never timed tests): build only.
 if(MESHGRASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  function(meshgrasp_add_benchmark name)
-    cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-    add_executable(${name} ${ARG_SOURCES})
-    target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark_main)
-    meshgrasp_set_warnings(${name})
-    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
-  endfunction()
   meshgrasp_add_benchmark(rgbd_renderer_benchmark SOURCES sim/rgbd_renderer_benchmark.cpp
     LIBS meshgrasp_sim)
   meshgrasp_add_benchmark(registration_benchmark SOURCES perception/registration_benchmark.cpp
     LIBS meshgrasp_perception meshgrasp_sim)
   meshgrasp_add_benchmark(physics_world_benchmark SOURCES sim/physics_world_benchmark.cpp
-    LIBS meshgrasp_sim meshgrasp_objectgen)
+    LIBS meshgrasp_sim)
 endif()

@@ -4,7 +4,6 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <limits>
 #include <string>
 #include <vector>
@@ -12,30 +11,14 @@
 #include "perception/object_library.h"
 #include "sim/collision_shapes.h"
 #include "sim/physics_world.h"
-#include "tools/objectgen/objects.h"
 
 namespace meshgrasp::sim {
 namespace {
 
 const std::vector<ObjectModel>& Objects() {
-  static const std::vector<ObjectModel>* objects = [] {
-    auto* result = new std::vector<ObjectModel>();
-    bool committed = false;
-    const std::filesystem::path directory = DefaultObjectsDirectory();
-    if (std::filesystem::is_directory(directory)) {
-      for (const auto& entry : std::filesystem::directory_iterator(directory)) {
-        committed = committed || entry.path().extension() == ".json";
-      }
-    }
-    if (committed) {
-      *result = LoadDefaultObjectLibrary().objects();
-    } else {
-      for (objectgen::GeneratedObject& object : objectgen::MakeAllObjects()) {
-        result->push_back(std::move(object.model));
-      }
-    }
-    return result;
-  }();
+  // The committed library (objects_test checks it equals the generator's output).
+  static const std::vector<ObjectModel>* objects =
+      new std::vector<ObjectModel>(LoadDefaultObjectLibrary().objects());
   return *objects;
 }
 

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -26,26 +25,10 @@ namespace {
 
 constexpr double kTolerance = 0.002;  // penetration and contact tolerance of the brief, m
 
-// The committed library when scenes/objects holds it, else the same five generated in memory.
 const std::vector<ObjectModel>& Objects() {
-  static const std::vector<ObjectModel>* objects = [] {
-    auto* result = new std::vector<ObjectModel>();
-    bool committed = false;
-    const std::filesystem::path directory = DefaultObjectsDirectory();
-    if (std::filesystem::is_directory(directory)) {
-      for (const auto& entry : std::filesystem::directory_iterator(directory)) {
-        committed = committed || entry.path().extension() == ".json";
-      }
-    }
-    if (committed) {
-      *result = LoadDefaultObjectLibrary().objects();
-    } else {
-      for (objectgen::GeneratedObject& object : objectgen::MakeAllObjects()) {
-        result->push_back(std::move(object.model));
-      }
-    }
-    return result;
-  }();
+  // The committed library (objects_test checks it equals the generator's output).
+  static const std::vector<ObjectModel>* objects =
+      new std::vector<ObjectModel>(LoadDefaultObjectLibrary().objects());
   return *objects;
 }
 

@@ -16,6 +16,7 @@
 #include <malloc.h>  // mallopt
 #endif
 
+#include "perception/mesh_primitives.h"
 #include "sim/rgbd_renderer.h"
 
 namespace meshgrasp::sim {
@@ -57,39 +58,6 @@ TriangleMesh SubdividedBox(const Eigen::Vector3d& size, int n) {
   return mesh;
 }
 
-// Icosphere of 20 * 4^levels triangles scaled to an ellipsoid of semi-axes `radii`.
-TriangleMesh Ellipsoid(const Eigen::Vector3d& radii, int levels) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  TriangleMesh mesh;
-  mesh.vertices_O = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                     {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  mesh.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (Eigen::Vector3d& v : mesh.vertices_O) v.normalize();
-  for (int level = 0; level < levels; ++level) {
-    std::map<std::pair<int, int>, int> midpoints;
-    const auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto found = midpoints.find(key);
-      if (found != midpoints.end()) return found->second;
-      mesh.vertices_O.push_back((mesh.vertices_O[a] + mesh.vertices_O[b]).normalized());
-      return midpoints[key] = static_cast<int>(mesh.vertices_O.size()) - 1;
-    };
-    std::vector<Eigen::Vector3i> finer;
-    for (const Eigen::Vector3i& tri : mesh.triangles) {
-      const int ab = midpoint(tri[0], tri[1]);
-      const int bc = midpoint(tri[1], tri[2]);
-      const int ca = midpoint(tri[2], tri[0]);
-      finer.insert(finer.end(),
-                   {{tri[0], ab, ca}, {tri[1], bc, ab}, {tri[2], ca, bc}, {ab, bc, ca}});
-    }
-    mesh.triangles = std::move(finer);
-  }
-  for (Eigen::Vector3d& v : mesh.vertices_O) v = v.cwiseProduct(radii);
-  return mesh;
-}
 
 // Torus around z: 2 * major * minor triangles.
 TriangleMesh Torus(double major_radius, double minor_radius, int major, int minor) {
@@ -128,10 +96,10 @@ Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& targ
 // The table scene at 640x480, its meshes added to `renderer`; `triangles` receives their count.
 RenderScene MakeTableScene(RgbdRenderer* renderer, long* triangles) {
   const std::vector<TriangleMesh> objects = {
-      Ellipsoid({0.04, 0.04, 0.04}, 4),       // 5120 triangles
+      Icosphere({0.04, 0.04, 0.04}, 4),       // 5120 triangles
       SubdividedBox({0.06, 0.05, 0.12}, 25),  // 7500
       Torus(0.05, 0.018, 96, 48),             // 9216
-      Ellipsoid({0.06, 0.035, 0.03}, 4),      // 5120
+      Icosphere({0.06, 0.035, 0.03}, 4),      // 5120
       SubdividedBox({0.1, 0.1, 0.03}, 21),    // 5292
   };
   RenderScene scene;
