@@ -7,6 +7,14 @@
 #include "perception/stopwatch.h"
 
 namespace meshgrasp {
+
+std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation) {
+  std::vector<std::uint8_t> mask;
+  if (!segmentation.plane_found) return mask;  // empty: every pixel
+  mask.resize(segmentation.plane_mask.size());
+  for (size_t i = 0; i < mask.size(); ++i) mask[i] = segmentation.plane_mask[i] == 0;
+  return mask;
+}
 namespace {
 
 bool BetterDetection(const Detection& a, const Detection& b) {
@@ -33,7 +41,7 @@ Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmen
   if (detection.registration.status == RegistrationStatus::kOk) {
     start = std::chrono::steady_clock::now();
     detection.regions = TransferGraspRegions(prepared.regions, detection.registration.X_CM, frame,
-                                             segmentation.segments[segment].mask, options.transfer);
+                                             TransferMask(segmentation), options.transfer);
     timing->transfer_ms += MillisecondsSince(start);
   }
   return detection;

@@ -67,6 +67,12 @@ struct SegmentCloud {
 SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
                               const DetectorOptions& options);
 
+/// The pixels grasp-region transfer (Fig. 4d) may claim: every scene point off the support
+/// plane (all pixels when no plane was found). Not only the segment's: Algorithm 1 leaves a
+/// handle that its hull does not contain (a teapot's, seen through its loop) out of the body's
+/// segment, and the paper's rule is "the scene points within d of the transferred region".
+std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation);
+
 /// Registers a prepared model to a segment cloud with `method`.
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
                                  RegistrationMethod method, const DetectorOptions& options);

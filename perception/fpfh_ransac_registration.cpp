@@ -47,7 +47,8 @@ struct Hypothesis {
 // returns), then judge the result.
 RegistrationResult Finish(const CloudKdTree& model_tree, const PointCloud& scene,
                           const Hypothesis& best, int iterations, int correspondences,
-                          double ransac_ms, const RansacOptions& ransac, const IcpOptions& icp) {
+                          double ransac_ms, const RansacOptions& ransac, const IcpOptions& icp,
+                          bool point_to_plane = false) {
   RegistrationResult result;
   result.ransac_iterations = iterations;
   result.correspondences = correspondences;
@@ -58,7 +59,8 @@ RegistrationResult Finish(const CloudKdTree& model_tree, const PointCloud& scene
     return result;
   }
   IcpOptions classic = icp;
-  classic.variant = IcpOptions::Variant::kClassic;
+  classic.variant =
+      point_to_plane ? IcpOptions::Variant::kWithNormals : IcpOptions::Variant::kClassic;
   const RegistrationResult refined = internal::RefineIcpWithTree(model_tree, scene, best.X_CM, classic);
   result.status = refined.status;
   result.X_CM = refined.X_CM;
@@ -303,18 +305,50 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     }
   }
   RegistrationResult result =
-      Finish(model_tree, scene_subset, best, iteration, n_pairs, MillisecondsSince(start), ransac, icp);
+      Finish(model_tree, scene_subset, best, iteration, n_pairs, MillisecondsSince(start), ransac,
+             icp);
   double result_score = result.fitness * coverage(result.X_CM);
-  for (size_t k = 1; k < top.size(); ++k) {
-    RegistrationResult other = Finish(model_tree, scene_subset, top[k].hypothesis, iteration, n_pairs,
-                                      result.ransac_ms, ransac, icp);
+  // Refines one more start and keeps it when it scores better; ICP time adds up either way.
+  const auto compete = [&](const Hypothesis& hypothesis, bool point_to_plane) {
+    RegistrationResult other = Finish(model_tree, scene_subset, hypothesis, iteration, n_pairs,
+                                      result.ransac_ms, ransac, icp, point_to_plane);
     const double other_score = other.fitness * coverage(other.X_CM);
     if (other.status == RegistrationStatus::kOk && other_score > result_score) {
       other.icp_ms += result.icp_ms;
+      other.correspondences = result.correspondences;
       result = other;
       result_score = other_score;
     } else {
       result.icp_ms += other.icp_ms;
+    }
+  };
+  for (size_t k = 1; k < top.size(); ++k) compete(top[k].hypothesis, false);
+  if (ransac.point_to_plane_too) {
+    for (const Scored& scored : top) compete(scored.hypothesis, true);
+  }
+  if (ransac.turned_hypotheses > 0 && result.status == RegistrationStatus::kOk) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : model.cloud.points) centroid += p;
+    centroid /= static_cast<double>(std::max<size_t>(1, model.cloud.size()));
+    std::vector<Scored> turned;
+    const auto add_turn = [&](const Eigen::Matrix3d& R) {
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = R;
+      T.translation() = centroid - R * centroid;
+      const Eigen::Isometry3d X_CM = result.X_CM * T;
+      turned.push_back({{X_CM, best.also_inliers}, probe_fitness(X_CM) * coverage(X_CM)});
+    };
+    for (int k = 1; k < 8; ++k) {
+      add_turn(Eigen::AngleAxisd(k * M_PI / 4.0, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+    }
+    for (int k = 1; k < 4; ++k) {
+      add_turn(Eigen::AngleAxisd(k * M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix());
+      add_turn(Eigen::AngleAxisd(k * M_PI / 2.0, Eigen::Vector3d::UnitY()).toRotationMatrix());
+    }
+    std::stable_sort(turned.begin(), turned.end(),
+                     [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    for (int k = 0; k < std::min<int>(ransac.turned_hypotheses, turned.size()); ++k) {
+      compete(turned[k].hypothesis, ransac.point_to_plane_too);
     }
   }
   if (result.status == RegistrationStatus::kOk || result.status == RegistrationStatus::kNeedsNewViewpoint) {
@@ -361,6 +395,7 @@ void RansacOptions::Validate() const {
   if (probe_points < 3) fail("probe_points", "must be at least 3");
   if (!(probe_ratio >= 0.0 && probe_ratio <= 1.0)) fail("probe_ratio", "must be in [0, 1]");
   if (refined_hypotheses < 1) fail("refined_hypotheses", "must be at least 1");
+  if (turned_hypotheses < 0 || turned_hypotheses > 9) fail("turned_hypotheses", "must be 0..13");
 }
 
 RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointCloud& scene,

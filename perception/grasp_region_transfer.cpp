@@ -97,6 +97,7 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
     samples.name = model.grasp_regions[r].name;
     for (const SurfaceSample& s : SampleSurfaceUniform(part, count, seed + r)) {
       samples.points_O.push_back(s.p_O);
+      samples.normals_O.push_back(s.n_O);
     }
     regions.push_back(std::move(samples));
   }
@@ -140,11 +141,19 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
     TransferredRegion transferred;
     transferred.region = region.name;
     transferred.points_C.reserve(region.points_O.size());
-    for (const Eigen::Vector3d& p_O : region.points_O) transferred.points_C.push_back(X_CO * p_O);
+    MESHGRASP_DEMAND(region.normals_O.empty() || region.normals_O.size() == region.points_O.size());
+    std::vector<Eigen::Vector3d> facing_C;
+    for (size_t s = 0; s < region.points_O.size(); ++s) {
+      const Eigen::Vector3d p_C = X_CO * region.points_O[s];
+      transferred.points_C.push_back(p_C);
+      if (region.normals_O.empty() || (X_CO.linear() * region.normals_O[s]).dot(p_C) < 0.0) {
+        facing_C.push_back(p_C);
+      }
+    }
     // Only pixels near the region's projection can be within d of it: search that window.
-    const PixelRect window = ProjectedBoundingRect(transferred.points_C, k);
+    const PixelRect window = ProjectedBoundingRect(facing_C, k);
     if (!window.Empty()) {
-      const PointGrid grid(transferred.points_C, options.d_m);
+      const PointGrid grid(facing_C, options.d_m);
       const int margin = 10;
       int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
       for (int v = std::max(0, window.y - margin); v < std::min(k.height_px, window.y + window.h + margin); ++v) {
@@ -162,7 +171,7 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
     }
     if (transferred.supporting_pixels < options.min_scene_pixels) {
       transferred.hidden = true;
-      transferred.rect = window;
+      transferred.rect = ProjectedBoundingRect(transferred.points_C, k);
     }
     out.push_back(std::move(transferred));
   }

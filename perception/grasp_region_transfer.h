@@ -33,13 +33,21 @@ PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, in
 struct RegionSamples {
   std::string name;
   std::vector<Eigen::Vector3d> points_O;
+  /// Outward surface normals of the samples (same length), or empty: then every sample may be
+  /// seen.
+  std::vector<Eigen::Vector3d> normals_O;
 };
 /// `count` area-uniform samples on each region's triangles (seeded).
 std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int count,
                                               std::uint64_t seed);
 
 struct RegionTransferOptions {
-  double d_m = 0.01;          ///< a scene point within d of the transferred region belongs to it
+  /// A scene point within d of the transferred region belongs to it. Measured on the bench's 40
+  /// trials (8 per object), proposed Jaccard with d = 10 / 6 / 4 mm: cup 0.43 / 0.45 / 0.47,
+  /// can 0.88 / 0.88 / 0.90, teapot 0.44 / 0.50 / 0.53, box 0.65 / 0.67 / 0.67, bottle
+  /// 0.59 / 0.64 / 0.68: every centimetre of d grows a rectangle by the surface beside it,
+  /// which matters most for small regions (a bottle's 27 mm neck).
+  double d_m = 0.004;
   int min_scene_pixels = 10;  ///< fewer supporting pixels: the region is hidden from the camera
 
   void Validate() const;
@@ -51,13 +59,17 @@ struct TransferredRegion {
   PixelRect rect;         ///< the predicted rectangle
   int supporting_pixels = 0;
   /// The region is hidden (fewer than min_scene_pixels scene points near it): `rect` is then the
-  /// bounding box of the transferred samples' projections instead (the rule for hidden regions,
-  /// shared with the ground truth so both sides are judged alike).
+  /// bounding box of the transferred samples' projections instead (the rule for hidden regions;
+  /// GroundTruthRegionRect applies the same rule to the truth, on its own visible pixels).
   bool hidden = false;
 };
 
 /// Moves each region by X_CO (Eq. 3) and finds its rectangle: the image bounding box of the
 /// segment's pixels whose back-projected point lies within d of the transferred region (Fig. 4d).
+/// Only samples that face the camera under X_CO count (when the samples carry normals): a region
+/// that wraps round the object, like a box's top and bottom, otherwise claims the scene points
+/// beside its hidden part (the box's sides next to the bottom face on the table), and its
+/// rectangle grew to the whole box.
 /// `segment_mask` (width * height, non-zero = in the segment) limits the pixels; empty = all.
 std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamples>& regions,
                                                     const Eigen::Isometry3d& X_CO,

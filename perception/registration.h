@@ -65,6 +65,19 @@ struct RansacOptions {
   /// kFast: how many of the best distinct hypotheses are refined by ICP; the refined pose with the
   /// best fitness x coverage wins (1 = only the best hypothesis, as Algorithm 2).
   int refined_hypotheses = 3;
+  /// kFast: after ICP, the winner turned about the model's centroid (about its z axis in 45
+  /// degree steps, about x and y in 90 degree steps) is scored too, and the `turned_hypotheses` best
+  /// turns are refined by ICP and compete. FPFH pairs come mostly from an object's large smooth
+  /// parts, which fit as well turned (a cup's body whatever side the handle is on, a teapot's
+  /// body with handle and spout swapped, a box's faces); the turn that also explains the small
+  /// distinctive part wins on fitness x coverage. 0 turns this off.
+  int turned_hypotheses = 2;
+  /// kFast: each hypothesis is refined by the paper's classic ICP and also by point-to-plane ICP,
+  /// and the refined poses compete on fitness x coverage. From a start a quarter-turn off,
+  /// classic ICP cannot slide a box's faces into place; point-to-plane can, but on 20 single-object
+  /// views it alone lost two boxes that classic ICP found. NaN estimates (PCL's point-to-plane on
+  /// cylinders) come back as kDiverged and lose.
+  bool point_to_plane_too = true;
   /// After ICP, a fitness below this means the model does not explain the segment: the result is
   /// kNeedsNewViewpoint (the paper's identity case), with the estimate kept for inspection.
   double min_fitness = 0.3;

@@ -149,12 +149,20 @@ GeneratedObject MakeCan(const CanParams& p) {
   LabelledMesh mesh = RevolveProfile(profile, labels, p.angular_segments);
   ObjectModel model = StartModel("can", 2, &mesh, 0.35, 0.6);
   const int body = AddRegion("body", mesh, {kBand}, &model);
-  const int top = AddRegion("top", mesh, {kUpperWall, kUpperChamfer}, &model);
+  // Both ends, not the top alone: the can is the same shape upside down (its profile is
+  // symmetric), so no registration can tell its top from its bottom, and a region that names
+  // one of them could not be found in the scene (Jaccard 0 on a flipped but correct estimate).
+  const int ends = AddRegion("ends", mesh, {kUpperWall, kUpperChamfer, kLowerWall, kLowerChamfer},
+                             &model);
   const double opening = 2.0 * r + 0.012;
   AddSideGrasps("body", body, 8, 0.5 * h, 0.008, opening, &model);
-  AddFrame("top_x", top, {0, 0, h - 0.016}, -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
+  AddFrame("top_x", ends, {0, 0, h - 0.016}, -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
            opening, &model);
-  AddFrame("top_y", top, {0, 0, h - 0.016}, -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
+  AddFrame("top_y", ends, {0, 0, h - 0.016}, -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
+           opening, &model);
+  AddFrame("bottom_x", ends, {0, 0, 0.016}, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
+           opening, &model);
+  AddFrame("bottom_y", ends, {0, 0, 0.016}, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
            opening, &model);
   model.symmetry.type = Symmetry::Type::kContinuous;
   model.symmetry.axis_O = Eigen::Vector3d::UnitZ();
