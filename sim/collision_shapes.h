@@ -30,9 +30,10 @@ struct CollisionShapeOptions {
   /// rather than one GJK point per step. See physics_world.cpp for why.
   bool polyhedral_contacts = true;
   /// A mesh whose volume is at least this fraction of its convex hull's volume is simulated as
-  /// its hull. 0.85 rather than 0.9: the bottle (neck under its wider cap) is at 0.899 and a hull
-  /// suits it; the teapot (spout and handle) is at 0.80 and the cup at 0.25.
-  double convex_volume_ratio = 0.85;
+  /// its hull. The can is convex; the bottle (at 0.899) is not: its hull fills the space between
+  /// shoulder and cap, where a neck grasp closes the fingers, so it is decomposed too (a neck
+  /// grasp on the hull measured 0 of 4 lifts); the teapot is at 0.80 and the cup at 0.25.
+  double convex_volume_ratio = 0.95;
   /// An axis-aligned box: hull volume and mesh volume within this fraction of the bbox volume.
   double box_volume_tolerance = 0.01;
   /// Hull simplification: greedy vertex selection stops when every dropped hull vertex is

@@ -261,6 +261,10 @@ Eigen::Isometry3d PhysicsWorld::Pose(int body) const {
   return FromBullet(object.body->getWorldTransform()) * object.X_BO;
 }
 
+Eigen::Vector3d PhysicsWorld::CenterOfMass(int body) const {
+  return FromBullet(impl_->objects.at(body).body->getCenterOfMassPosition());
+}
+
 double PhysicsWorld::LinearSpeed(int body) const {
   return impl_->objects.at(body).body->getLinearVelocity().length();
 }

@@ -60,6 +60,7 @@ class PhysicsWorld {
 
   int object_count() const;
   Eigen::Isometry3d Pose(int body) const;         ///< X_WO of the body's object frame
+  Eigen::Vector3d CenterOfMass(int body) const;   ///< p_W of the body's centre of mass
   double LinearSpeed(int body) const;             ///< m/s
   double AngularSpeed(int body) const;            ///< rad/s
   CollisionShapeKind ShapeKind(int body) const;

@@ -43,14 +43,20 @@ Eigen::Isometry3d CameraPoseLookingAt(const CameraPlacement& placement,
 
 SettledScene SettleScene(const SceneDescription& scene, const ObjectLibrary& library,
                          const PhysicsOptions& options) {
-  MESHGRASP_DEMAND(!scene.objects.empty());
   PhysicsWorld world(scene.table, options);
+  return SettleSceneInto(scene, library, &world);
+}
+
+SettledScene SettleSceneInto(const SceneDescription& scene, const ObjectLibrary& library,
+                             PhysicsWorld* world) {
+  MESHGRASP_DEMAND(!scene.objects.empty());
+  MESHGRASP_DEMAND(world != nullptr && world->object_count() == 0);
   for (const SceneObject& object : scene.objects) {
-    world.AddObject(ModelOf(object, library), object.X_WO_drop);
+    world->AddObject(ModelOf(object, library), object.X_WO_drop);
   }
   SettledScene settled;
-  settled.settle = SettleObjects(&world);
-  for (int i = 0; i < world.object_count(); ++i) settled.X_WO.push_back(world.Pose(i));
+  settled.settle = SettleObjects(world);
+  for (int i = 0; i < world->object_count(); ++i) settled.X_WO.push_back(world->Pose(i));
   const ObjectModel& target = ModelOf(scene.objects.front(), library);
   const Eigen::Vector3d center_W = settled.X_WO.front() * ComputeBoundingBox(target.mesh).Center();
   settled.X_WC = CameraPoseLookingAt(scene.camera_placement, center_W);

@@ -27,6 +27,11 @@ Eigen::Isometry3d CameraPoseLookingAt(const CameraPlacement& placement,
 SettledScene SettleScene(const SceneDescription& scene, const ObjectLibrary& library,
                          const PhysicsOptions& options = {});
 
+/// The same, in a world the caller keeps (an empty one built from scene.table): grasp trials go
+/// on simulating the settled scene. Scene object i is body i. Same scene, same settled bits.
+SettledScene SettleSceneInto(const SceneDescription& scene, const ObjectLibrary& library,
+                             PhysicsWorld* world);
+
 /// One rendered frame with its ground truth.
 struct SceneFrame {
   RgbdFrame frame;                     ///< what the sensor measures: colour and noisy depth

@@ -194,11 +194,10 @@ TEST(CollisionGeometryTest, ShapeKindsFitTheObjects) {
   }
   EXPECT_EQ(world.ShapeKind(body["box"]), CollisionShapeKind::kBox);
   EXPECT_EQ(world.ConvexPartCount(body["box"]), 1);
-  for (const char* name : {"can", "bottle"}) {
-    EXPECT_EQ(world.ShapeKind(body[name]), CollisionShapeKind::kConvexHull) << name;
-    EXPECT_EQ(world.ConvexPartCount(body[name]), 1) << name;
-  }
-  for (const char* name : {"cup", "teapot"}) {
+  EXPECT_EQ(world.ShapeKind(body["can"]), CollisionShapeKind::kConvexHull);
+  EXPECT_EQ(world.ConvexPartCount(body["can"]), 1);
+  // The bottle's neck is narrower than its hull there, and grasps close on it.
+  for (const char* name : {"cup", "teapot", "bottle"}) {
     EXPECT_EQ(world.ShapeKind(body[name]), CollisionShapeKind::kConvexDecomposition) << name;
     EXPECT_GT(world.ConvexPartCount(body[name]), 1) << name;
     EXPECT_LE(world.ConvexPartCount(body[name]), CollisionShapeOptions().max_parts) << name;
