@@ -47,8 +47,8 @@ case "$mode" in
     if [ $# -gt 0 ]; then
       exec "$BUILD_DIR/bin/meshgrasp" "$@"
     fi
-    # The main job on built-in defaults: the most complete job so far.
-    exec "$BUILD_DIR/bin/meshgrasp" objects
+    # The main job on built-in defaults: grasp trials of every object, Table 1 with grasp success.
+    exec "$BUILD_DIR/bin/meshgrasp" bench
     ;;
   test)
     exec ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"

@@ -1,3 +1,10 @@
-# grasp: the simulated parallel-jaw gripper and grasp trials. Depends on sim and perception.
-add_library(meshgrasp_grasp INTERFACE)
-target_link_libraries(meshgrasp_grasp INTERFACE meshgrasp_sim meshgrasp_perception)
+# grasp: the simulated parallel-jaw gripper, grasp choice and grasp trials. Depends on sim and
+# perception; Bullet stays inside its .cpp files (through sim/bullet_world_internal.h).
+meshgrasp_add_library(meshgrasp_grasp
+  SOURCES
+    grasp_execution.cpp
+    grasp_planner.cpp
+    grasp_trial.cpp
+    parallel_jaw_gripper.cpp
+  PUBLIC_LIBS meshgrasp_sim meshgrasp_perception
+  PRIVATE_LIBS PkgConfig::BULLET)

@@ -76,3 +76,13 @@ if(MESHGRASP_BUILD_BENCHMARKS)
   meshgrasp_add_benchmark(physics_world_benchmark SOURCES sim/physics_world_benchmark.cpp
     LIBS meshgrasp_sim)
 endif()
+
+# grasp
+meshgrasp_add_test(grasp_execution_test SOURCES grasp/grasp_execution_test.cpp
+  LIBS meshgrasp_grasp LABELS grasp TIMEOUT 600)
+
+# The main job end to end, with the grasp-success gates: `ctest -L grasp`.
+meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600)
+target_compile_definitions(cli_bench_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_bench_test meshgrasp)

@@ -19,6 +19,9 @@ void RegisterRenderCommand(CLI::App& app);
 void RegisterDetectCommand(CLI::App& app);
 void RegisterDatagenCommand(CLI::App& app);
 void RegisterTrainCommand(CLI::App& app);
+void RegisterBenchCommand(CLI::App& app);
+void RegisterTrialCommand(CLI::App& app);
+void RegisterMergeCommand(CLI::App& app);
 
 /// Progress of a long run on stderr: a redrawn bar on a terminal, a line per tenth otherwise.
 class ProgressReporter {

@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   meshgrasp::tools::RegisterDetectCommand(app);
   meshgrasp::tools::RegisterDatagenCommand(app);
   meshgrasp::tools::RegisterTrainCommand(app);
+  meshgrasp::tools::RegisterBenchCommand(app);
+  meshgrasp::tools::RegisterTrialCommand(app);
+  meshgrasp::tools::RegisterMergeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

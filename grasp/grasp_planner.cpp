@@ -1,0 +1,114 @@
+#include "grasp/grasp_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "perception/error.h"
+
+namespace meshgrasp::grasp {
+namespace {
+
+struct Box {  // axis-aligned in G
+  Eigen::Vector3d min, max;
+  bool Contains(const Eigen::Vector3d& p, double inflation) const {
+    return (p.array() >= min.array() - inflation).all() &&
+           (p.array() <= max.array() + inflation).all();
+  }
+};
+
+// The open gripper's fingers and palm in G, swept back along -z over the approach.
+std::vector<Box> SweptGripper(const GripperGeometry& g, double opening, double palm_depth,
+                              double approach) {
+  const double hx = 0.5 * g.pad_width_m;
+  const double half_pad = 0.5 * g.pad_length_m;
+  const double root = -half_pad - g.palm_clearance_m;
+  const double inner = 0.5 * opening;
+  const double outer = inner + g.finger_thickness_m;
+  std::vector<Box> boxes;
+  boxes.push_back({{-hx, inner, root - approach}, {hx, outer, half_pad}});
+  boxes.push_back({{-hx, -outer, root - approach}, {hx, -inner, half_pad}});
+  const double palm_half_y = 0.5 * g.max_opening_m + g.finger_thickness_m;
+  boxes.push_back({{-hx, -palm_half_y, root - palm_depth - approach}, {hx, palm_half_y, root}});
+  return boxes;
+}
+
+}  // namespace
+
+void GraspPlannerOptions::Validate() const {
+  const auto require = [](bool ok, const char* field) {
+    if (!ok) throw InputError("", std::string("GraspPlannerOptions.") + field, "out of range");
+  };
+  require(std::isfinite(pregrasp_distance_m) && pregrasp_distance_m >= 0.0, "pregrasp_distance_m");
+  require(std::isfinite(table_clearance_m) && table_clearance_m >= 0.0, "table_clearance_m");
+  require(std::isfinite(obstacle_inflation_m) && obstacle_inflation_m >= 0.0,
+          "obstacle_inflation_m");
+  require(max_obstacle_points >= 0, "max_obstacle_points");
+  require(std::isfinite(approach_down_weight), "approach_down_weight");
+  require(std::isfinite(camera_side_weight), "camera_side_weight");
+}
+
+const GraspCandidate* GraspPlan::best() const {
+  if (candidates.empty() || !candidates.front().rejected.empty()) return nullptr;
+  return &candidates.front();
+}
+
+GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
+                    const GraspScene& scene, const GripperGeometry& gripper, double palm_depth_m,
+                    const GraspPlannerOptions& options) {
+  options.Validate();
+  MESHGRASP_DEMAND(X_WO.matrix().allFinite());
+  GraspPlan plan;
+  const Eigen::Vector3d view_W =
+      (X_WO.translation() - scene.camera_position_W).normalized();
+  for (size_t f = 0; f < model.grasp_frames.size(); ++f) {
+    const GraspFrame& frame = model.grasp_frames[f];
+    GraspCandidate candidate;
+    candidate.frame = static_cast<int>(f);
+    candidate.name = frame.name;
+    candidate.X_WG = X_WO * frame.X_OG();
+    candidate.opening_m = frame.opening_width_m;
+    const Eigen::Vector3d approach_W = candidate.X_WG.linear().col(2);
+    candidate.score = options.approach_down_weight * -approach_W.z() +
+                      options.camera_side_weight * approach_W.dot(view_W);
+    if (frame.opening_width_m > gripper.max_opening_m) {
+      candidate.rejected = "the gripper cannot open that wide";
+      plan.candidates.push_back(candidate);
+      continue;
+    }
+    const std::vector<Box> boxes = SweptGripper(gripper, frame.opening_width_m, palm_depth_m,
+                                                options.pregrasp_distance_m);
+    candidate.lowest_z_m = std::numeric_limits<double>::infinity();
+    for (const Box& box : boxes) {
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d p_G((corner & 1) ? box.max.x() : box.min.x(),
+                                  (corner & 2) ? box.max.y() : box.min.y(),
+                                  (corner & 4) ? box.max.z() : box.min.z());
+        candidate.lowest_z_m = std::min(candidate.lowest_z_m, (candidate.X_WG * p_G).z());
+      }
+    }
+    const Eigen::Isometry3d X_GW = candidate.X_WG.inverse();
+    for (const Eigen::Vector3d& p_W : scene.seen_points_W) {
+      const Eigen::Vector3d p_G = X_GW * p_W;
+      for (const Box& box : boxes) {
+        if (box.Contains(p_G, options.obstacle_inflation_m)) {
+          ++candidate.obstacle_points;
+          break;
+        }
+      }
+    }
+    if (candidate.lowest_z_m < scene.table_top_z_m + options.table_clearance_m) {
+      candidate.rejected = "the approach would hit the table";
+    } else if (candidate.obstacle_points > options.max_obstacle_points) {
+      candidate.rejected = "the open gripper would sweep through seen points";
+    }
+    plan.candidates.push_back(candidate);
+  }
+  std::stable_sort(plan.candidates.begin(), plan.candidates.end(),
+                   [](const GraspCandidate& a, const GraspCandidate& b) {
+                     if (a.rejected.empty() != b.rejected.empty()) return a.rejected.empty();
+                     return a.score > b.score;
+                   });
+  return plan;
+}
+
+}  // namespace meshgrasp::grasp

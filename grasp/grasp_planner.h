@@ -1,0 +1,63 @@
+#pragma once
+// Grasp choice: the object's annotated grasp frames (perception/object_model.h) moved by a pose
+// of the object, the ones the gripper cannot execute discarded, the best of the rest taken.
+//
+// A frame is discarded when the gripper cannot open for it (its opening exceeds the stroke), when
+// the open fingers or the palm, anywhere on the straight approach from the pre-grasp pose, would
+// come within table_clearance_m of the table plane, or when they would sweep through points the
+// camera saw (another object, or the target itself where the estimate puts it elsewhere). The
+// planner knows what a calibrated robot knows: the table height and the camera pose, and the
+// depth image; never the true pose of anything.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "grasp/parallel_jaw_gripper.h"
+#include "perception/object_model.h"
+
+namespace meshgrasp::grasp {
+
+struct GraspPlannerOptions {
+  double pregrasp_distance_m = 0.10;  ///< the pre-grasp pose is this far back along the approach
+  double table_clearance_m = 0.004;   ///< gripper parts must stay this far above the table
+  double obstacle_inflation_m = 0.003;  ///< seen points this close to a gripper part count
+  int max_obstacle_points = 4;        ///< more seen points in the swept volume: discarded
+  /// Score: approach_down_weight * (approach . -z_W) + camera_side_weight * (approach . view
+  /// direction): top-down grasps, and grasps on the side the camera saw (where the estimate is
+  /// best), first.
+  double approach_down_weight = 1.0;
+  double camera_side_weight = 0.5;
+
+  void Validate() const;
+};
+
+struct GraspCandidate {
+  int frame = -1;                     ///< index into ObjectModel::grasp_frames
+  std::string name;
+  Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
+  double opening_m = 0.0;
+  double score = 0.0;
+  int obstacle_points = 0;            ///< seen points in the swept gripper volume
+  double lowest_z_m = 0.0;            ///< lowest gripper point along the approach, world
+  std::string rejected;               ///< empty when feasible
+};
+
+struct GraspPlan {
+  std::vector<GraspCandidate> candidates;  ///< every frame, best feasible first
+  /// The chosen candidate (candidates.front()), or nullptr when none is feasible.
+  const GraspCandidate* best() const;
+};
+
+struct GraspScene {
+  double table_top_z_m = 0.0;
+  Eigen::Vector3d camera_position_W = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> seen_points_W;  ///< depth points above the table, world frame
+};
+
+GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
+                    const GraspScene& scene, const GripperGeometry& gripper,
+                    double palm_depth_m, const GraspPlannerOptions& options);
+
+}  // namespace meshgrasp::grasp

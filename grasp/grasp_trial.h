@@ -1,0 +1,150 @@
+#pragma once
+// One grasp trial, the testbed's unit of work: a randomised scene is settled and rendered, the
+// perception pipeline finds the target (Algorithm 1 segments, the classifier names the target's
+// segment, Algorithm 2 + ICP registers its model, and the three ICP baselines register it on the
+// same segment for Table 1), a grasp is chosen on the estimated pose and executed by the
+// simulated gripper; then the same grasp choice and execution on the true pose (the oracle), so
+// that perception failures and gripper or annotation failures can be told apart.
+//
+// Scoring: Jaccard (Eq. 4) per grasp region between the predicted rectangle (Eq. 3 + Fig. 4d)
+// and the rendered ground truth, averaged over the object's regions; pose success is ADD-S under
+// 0.1 x diameter. Both are measured with the target's true class, so that Table 1's registration
+// columns compare registration alone; the grasp uses the class the classifier gave, and a
+// misclassified target is a failed grasp ("misclassified").
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "grasp/grasp_execution.h"
+#include "grasp/grasp_planner.h"
+#include "grasp/parallel_jaw_gripper.h"
+#include "perception/detection_pipeline.h"
+#include "perception/pose_error.h"
+#include "sim/scene_simulation.h"
+
+namespace meshgrasp::grasp {
+
+struct TrialOptions {
+  std::string camera = "realsense-f200";  ///< a preset name or a JSON file (camera_presets.h)
+  int max_other_objects = 2;   ///< other library objects in the scene: 0..max
+  int max_distractors = 2;     ///< distractor primitives: 0..max
+  sim::PhysicsOptions physics;
+  DetectorOptions detector;
+  GripperOptions gripper;
+  GraspPlannerOptions planner;
+  GraspMotion motion;
+  /// The target's segment: the main segment holding most of its visible pixels, of which the
+  /// target must make up at least this fraction.
+  double min_target_fraction = 0.5;
+  int seen_point_stride = 2;   ///< every n-th pixel in each direction feeds the planner's check
+
+  void Validate() const;
+};
+
+/// The registration methods a trial scores, Table 1's order.
+inline constexpr RegistrationMethod kTrialMethods[] = {
+    RegistrationMethod::kProposed, RegistrationMethod::kIcpClassic,
+    RegistrationMethod::kIcpWithNormals, RegistrationMethod::kIcpNonLinear};
+
+struct RegionScore {
+  std::string region;
+  PixelRect predicted, truth;
+  bool predicted_hidden = false, truth_hidden = false;
+  double jaccard = 0.0;
+};
+
+struct MethodOutcome {
+  RegistrationMethod method = RegistrationMethod::kProposed;
+  RegistrationResult registration;
+  PoseError error;             ///< against the true pose; meaningful when status is ok
+  bool pose_success = false;   ///< status ok and ADD-S under 0.1 x diameter
+  std::vector<RegionScore> regions;
+  double jaccard = 0.0;        ///< mean over the regions (0 for a failed registration)
+  double register_ms = 0.0;
+};
+
+struct GraspOutcome {
+  bool attempted = false;      ///< a grasp was executed
+  bool success = false;
+  /// "" on success; else "not_segmented", "misclassified", "needs_new_viewpoint" (or another
+  /// registration status), "no_feasible_grasp", or the execution's "collision_on_approach",
+  /// "missed", "slipped".
+  std::string failure;
+  std::string frame;           ///< the chosen grasp frame
+  int feasible_frames = 0;
+  std::string first_rejection; ///< why the best-scored frame was discarded, when none is feasible
+  GraspAttempt attempt;
+  double wall_ms = 0.0;        ///< planning and simulation
+};
+
+struct TrialTiming {
+  double render_ms = 0.0;      ///< settle and render
+  double segment_ms = 0.0;
+  double classify_ms = 0.0;
+  double register_ms = 0.0;    ///< the proposed method: segment cloud, FPFH, Algorithm 2, ICP
+  double grasp_ms = 0.0;       ///< the proposed grasp: planning and simulation
+  double trial_ms = 0.0;       ///< everything, baselines and oracle included
+};
+
+struct TrialResult {
+  std::string object;
+  int class_id = 0;
+  std::uint64_t seed = 0;
+  // The scene.
+  int other_objects = 0;
+  int distractors = 0;
+  bool lying = false;          ///< the target rests on its side
+  double camera_distance_m = 0.0;
+  double camera_elevation_rad = 0.0;
+  int visible_pixels = 0;      ///< of the target, with depth
+  // Perception.
+  bool segmented = false;
+  int segment = -1;
+  int segment_pixels = 0;
+  double segment_purity = 0.0; ///< share of the segment's pixels that are the target's
+  int predicted_class = -1;
+  std::string predicted_name;
+  double class_score = 0.0;
+  bool classified = false;     ///< the classifier named the target's class
+  std::vector<MethodOutcome> methods;  ///< kTrialMethods' order; empty when not segmented
+  GraspOutcome proposed, oracle;
+  TrialTiming timing;
+};
+
+/// What a trial saw, for `meshgrasp trial --save`.
+struct TrialArtifacts {
+  sim::SceneDescription scene;
+  sim::SettledScene settled;
+  sim::SceneFrame frame;
+  FrameDetections detections;  ///< the segmentation and the target's proposed detection
+};
+
+/// Runs trials one after another, keeping the renderer, the prepared models and the classifier.
+class TrialRunner {
+ public:
+  /// `classifier` may be null: the target's class is then taken as known (no classification).
+  TrialRunner(const ObjectLibrary& library, const SegmentClassifier* classifier,
+              const TrialOptions& options);
+  ~TrialRunner();
+
+  /// One trial of `object` (a library name) from `seed`. Same seed, same result.
+  TrialResult Run(const std::string& object, std::uint64_t seed,
+                  TrialArtifacts* artifacts = nullptr);
+
+  ModelDatabase& database();
+  std::string RendererDescription() const;
+
+ private:
+  const ObjectLibrary& library_;
+  const SegmentClassifier* classifier_;
+  TrialOptions options_;
+  sim::CameraPreset camera_;
+  std::unique_ptr<sim::SceneRenderer> renderer_;
+  std::unique_ptr<ModelDatabase> database_;
+};
+
+}  // namespace meshgrasp::grasp

@@ -1,0 +1,36 @@
+#pragma once
+// The bench's records and its table. A trial becomes one JSON line (JSONL) carrying everything
+// needed to understand it; the table (the paper's Table 1 with grasp success, pose success and
+// stage timings) is always aggregated from those lines, so `bench` and `merge` of its shards
+// give the same table by construction.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "grasp/grasp_trial.h"
+#include "perception/object_library.h"
+
+namespace meshgrasp::tools {
+
+/// One trial as a JSONL record. `config` is the bench configuration (without the shard), copied
+/// into every line so that merge can check that shards belong together; `index` is the trial's
+/// number within its object (0..N-1).
+nlohmann::json TrialJson(const grasp::TrialResult& trial, int index, const nlohmann::json& config);
+
+/// Reads JSONL files of trials (from `bench --jsonl`). Throws InputError naming the file and line
+/// for a line that is not a trial record, and for records of different configurations.
+std::vector<nlohmann::json> ReadTrialLines(const std::vector<std::string>& paths);
+
+struct BenchTable {
+  nlohmann::json config;
+  nlohmann::json json;  ///< the bench JSON contract: config, classes, timing_ms, trials_per_second
+  std::string text;     ///< the printed table
+};
+
+/// Aggregates trial records (any order; duplicates refused) into the table. Classes appear in
+/// the library's order; objects with no trials are left out.
+BenchTable AggregateTrials(std::vector<nlohmann::json> trials, const ObjectLibrary& library,
+                           const nlohmann::json& config);
+
+}  // namespace meshgrasp::tools
