@@ -17,7 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kFormat = "meshgrasp-hog-svm-1";
+constexpr const char* kFormat = "meshgrasp-hog-svm-2";
 
 // HOG as Dalal and Triggs: 16 px blocks of 2 x 2 cells of 8 px, 8 px block stride, 9 bins:
 // (64/8 - 1)^2 = 49 blocks x 36 = 1764 features per crop.
@@ -26,23 +26,98 @@ cv::HOGDescriptor MakeHog() {
                            cv::Size(8, 8), 9);
 }
 
+// The same cells and blocks on the 32 x 32 context crops: 3 x 3 blocks x 36 = 324 features.
+cv::HOGDescriptor MakeContextHog() {
+  return cv::HOGDescriptor(cv::Size(kContextSize, kContextSize), cv::Size(16, 16), cv::Size(8, 8),
+                           cv::Size(8, 8), 9);
+}
+
 cv::Mat HogOf(const cv::HOGDescriptor& hog, const std::vector<std::uint8_t>& crop) {
-  MESHGRASP_DEMAND(crop.size() == static_cast<size_t>(kCropSize * kCropSize));
-  const cv::Mat image(kCropSize, kCropSize, CV_8UC1, const_cast<std::uint8_t*>(crop.data()));
+  const int side = hog.winSize.width;
+  MESHGRASP_DEMAND(crop.size() == static_cast<size_t>(side * side));
+  const cv::Mat image(side, side, CV_8UC1, const_cast<std::uint8_t*>(crop.data()));
   std::vector<float> descriptor;
   hog.compute(image, descriptor);
   return cv::Mat(descriptor, true).reshape(1, 1);
 }
 
-// One feature row: HOG of the grey crop, followed by HOG of the depth crop when used.
-cv::Mat HogFeatures(const cv::HOGDescriptor& hog, bool use_depth,
-                    const std::vector<std::uint8_t>& gray, const std::vector<std::uint8_t>& depth) {
-  if (!use_depth) return HogOf(hog, gray);
-  if (depth.empty()) {
-    throw InputError("", "depth crop", "this classifier uses depth crops, and a crop has none");
+// Soft bins of a log size: a value between two bin centres splits its unit weight between them
+// (linear interpolation), so the features vary smoothly with the size.
+constexpr double kSizeMinM = 0.015, kSizeMaxM = 0.45;
+constexpr int kSizeBins = 12;     // each of log width and log height
+constexpr int kJointBins = 8;     // per axis of (log width, log height) together
+constexpr int kSizeFeatures = 2 * kSizeBins + kJointBins * kJointBins;
+
+// The two bins and the share of the first, for `size_m` on `bins` centres spanning the range.
+void SoftBin(double size_m, int bins, int* first, double* share) {
+  const double t = std::log(std::clamp(size_m, kSizeMinM, kSizeMaxM) / kSizeMinM) /
+                   std::log(kSizeMaxM / kSizeMinM) * (bins - 1);
+  *first = std::min(static_cast<int>(t), bins - 2);
+  *share = 1.0 - (t - *first);
+}
+
+cv::Mat SizeFeatures(double width_m, double height_m, double weight) {
+  cv::Mat row = cv::Mat::zeros(1, kSizeFeatures, CV_32F);
+  float* f = row.ptr<float>();
+  int w0 = 0, h0 = 0;
+  double ws = 0.0, hs = 0.0;
+  SoftBin(width_m, kSizeBins, &w0, &ws);
+  SoftBin(height_m, kSizeBins, &h0, &hs);
+  f[w0] += ws, f[w0 + 1] += 1.0 - ws;
+  f[kSizeBins + h0] += hs, f[kSizeBins + h0 + 1] += 1.0 - hs;
+  SoftBin(width_m, kJointBins, &w0, &ws);
+  SoftBin(height_m, kJointBins, &h0, &hs);
+  float* joint = f + 2 * kSizeBins;
+  joint[w0 * kJointBins + h0] += ws * hs;
+  joint[w0 * kJointBins + h0 + 1] += ws * (1.0 - hs);
+  joint[(w0 + 1) * kJointBins + h0] += (1.0 - ws) * hs;
+  joint[(w0 + 1) * kJointBins + h0 + 1] += (1.0 - ws) * (1.0 - hs);
+  return row * weight;
+}
+
+struct FeatureKind {
+  bool use_depth = false;
+  bool use_size = false;
+  bool use_context = false;
+  double size_weight = 1.0;
+};
+
+int FeatureCount(const FeatureKind& kind) {
+  const int channels = kind.use_depth ? 2 : 1;
+  return static_cast<int>(MakeHog().getDescriptorSize()) * channels +
+         (kind.use_context ? static_cast<int>(MakeContextHog().getDescriptorSize()) * channels : 0) +
+         (kind.use_size ? kSizeFeatures : 0);
+}
+
+// One feature row: HOG of the grey crop, then, when used, HOG of the depth crop, HOG of the
+// context crops and the size bins.
+cv::Mat Features(const cv::HOGDescriptor& hog, const cv::HOGDescriptor& context_hog,
+                 const FeatureKind& kind, const LabelledCrop& crop) {
+  std::vector<cv::Mat> parts{HogOf(hog, crop.gray)};
+  if (kind.use_depth) {
+    if (crop.depth.empty()) {
+      throw InputError("", "depth crop", "this classifier uses depth crops, and a crop has none");
+    }
+    parts.push_back(HogOf(hog, crop.depth));
+  }
+  if (kind.use_context) {
+    if (crop.context_gray.empty() || (kind.use_depth && crop.context_depth.empty())) {
+      throw InputError("", "context crop",
+                       "this classifier uses context crops (MakeSegmentCrop), and a crop has none");
+    }
+    parts.push_back(HogOf(context_hog, crop.context_gray));
+    if (kind.use_depth) parts.push_back(HogOf(context_hog, crop.context_depth));
+  }
+  const double width_m = crop.width_m, height_m = crop.height_m;
+  if (kind.use_size) {
+    if (!(width_m > 0.0 && height_m > 0.0)) {
+      throw InputError("", "box size",
+                       "this classifier uses the segment's metric size, and a crop has none");
+    }
+    parts.push_back(SizeFeatures(width_m, height_m, kind.size_weight));
   }
   cv::Mat row;
-  cv::hconcat(HogOf(hog, gray), HogOf(hog, depth), row);
+  cv::hconcat(parts, row);
   return row;
 }
 
@@ -50,6 +125,7 @@ cv::Mat HogFeatures(const cv::HOGDescriptor& hog, bool use_depth,
 
 struct HogSvmClassifier::Impl {
   cv::HOGDescriptor hog = MakeHog();
+  cv::HOGDescriptor context_hog = MakeContextHog();
   std::vector<cv::Ptr<cv::ml::SVM>> svms;  // one per class, same order as class_ids_
 };
 
@@ -57,6 +133,10 @@ HogSvmClassifier::HogSvmClassifier() : impl_(std::make_unique<Impl>()) {}
 HogSvmClassifier::HogSvmClassifier(HogSvmClassifier&&) noexcept = default;
 HogSvmClassifier& HogSvmClassifier::operator=(HogSvmClassifier&&) noexcept = default;
 HogSvmClassifier::~HogSvmClassifier() = default;
+
+BoxSize SegmentBoxSize(const CameraIntrinsics& intrinsics, int w_px, int h_px, double distance_m) {
+  return {w_px * distance_m / intrinsics.fx_px, h_px * distance_m / intrinsics.fy_px};
+}
 
 std::vector<std::uint8_t> CropSegment(const RgbdFrame& frame, int x, int y, int w, int h) {
   const int width = frame.width(), height = frame.height();
@@ -92,10 +172,44 @@ std::vector<std::uint8_t> CropSegmentDepth(const RgbdFrame& frame, int x, int y,
   return std::vector<std::uint8_t>(resized.data, resized.data + resized.total());
 }
 
+void CropSegmentContext(const RgbdFrame& frame, int x, int y, int w, int h, double reference_m,
+                        std::vector<std::uint8_t>* gray, std::vector<std::uint8_t>* depth) {
+  const int margin = static_cast<int>(std::lround(kContextMargin * std::max(w, h)));
+  const cv::Rect box = cv::Rect(x - margin, y - margin, std::max(1, w) + 2 * margin,
+                                std::max(1, h) + 2 * margin) &
+                       cv::Rect(0, 0, frame.width(), frame.height());
+  const auto shrink = [](const std::vector<std::uint8_t>& crop, int interpolation) {
+    const cv::Mat image(kCropSize, kCropSize, CV_8UC1, const_cast<std::uint8_t*>(crop.data()));
+    cv::Mat small;
+    cv::resize(image, small, cv::Size(kContextSize, kContextSize), 0, 0, interpolation);
+    return std::vector<std::uint8_t>(small.data, small.data + small.total());
+  };
+  // Through the 64 x 64 crops, so the context is made exactly as the crops are.
+  *gray = shrink(CropSegment(frame, box.x, box.y, box.width, box.height), cv::INTER_AREA);
+  *depth = shrink(CropSegmentDepth(frame, box.x, box.y, box.width, box.height, reference_m),
+                  cv::INTER_NEAREST);
+}
+
+LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
+                             double distance_m) {
+  LabelledCrop crop;
+  crop.gray = CropSegment(frame, x, y, w, h);
+  crop.depth = CropSegmentDepth(frame, x, y, w, h, distance_m);
+  CropSegmentContext(frame, x, y, w, h, distance_m, &crop.context_gray, &crop.context_depth);
+  const BoxSize size = SegmentBoxSize(frame.intrinsics, w, h, distance_m);
+  crop.width_m = size.width_m;
+  crop.height_m = size.height_m;
+  return crop;
+}
+
 void HogSvmOptions::Validate() const {
   if (!(c > 0.0)) throw InputError("", "HogSvmOptions.c", "must be positive");
   if (max_iterations < 1) throw InputError("", "HogSvmOptions.max_iterations", "at least 1");
   if (!(epsilon > 0.0)) throw InputError("", "HogSvmOptions.epsilon", "must be positive");
+  if (!(size_weight > 0.0)) {
+    throw InputError("", "HogSvmOptions.size_weight",
+                     "must be positive, got " + std::to_string(size_weight));
+  }
 }
 
 HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
@@ -108,11 +222,16 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
   classifier.class_ids_ = class_ids;
   classifier.class_names_ = class_names;
   classifier.use_depth_ = options.use_depth;
-  cv::Mat features(static_cast<int>(crops.size()), 0, CV_32F);
+  classifier.use_size_ = options.use_size;
+  classifier.use_context_ = options.use_context;
+  classifier.size_weight_ = options.size_weight;
+  const FeatureKind kind{options.use_depth, options.use_size, options.use_context,
+                         options.size_weight};
+  cv::Mat features;
   std::vector<cv::Mat> rows;
   rows.reserve(crops.size());
   for (const LabelledCrop& crop : crops) {
-    rows.push_back(HogFeatures(classifier.impl_->hog, options.use_depth, crop.gray, crop.depth));
+    rows.push_back(Features(classifier.impl_->hog, classifier.impl_->context_hog, kind, crop));
   }
   cv::vconcat(rows, features);
   for (size_t c = 0; c < class_ids.size(); ++c) {
@@ -133,6 +252,13 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
     svm->setType(cv::ml::SVM::C_SVC);
     svm->setKernel(cv::ml::SVM::LINEAR);
     svm->setC(options.c);
+    if (options.balance_classes) {
+      // Weights in the order of the sorted labels (-1, +1): each side's total weight is equal.
+      const int negatives = static_cast<int>(crops.size()) - positives;
+      cv::Mat weights = (cv::Mat_<double>(2, 1) << 0.5 * crops.size() / negatives,
+                         0.5 * crops.size() / positives);
+      svm->setClassWeights(weights);
+    }
     svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS,
                                           options.max_iterations, options.epsilon));
     svm->train(features, cv::ml::ROW_SAMPLE, labels);
@@ -143,7 +269,15 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
 
 ClassScore HogSvmClassifier::ClassifyCrop(const std::vector<std::uint8_t>& gray,
                                           const std::vector<std::uint8_t>& depth) const {
-  const cv::Mat features = HogFeatures(impl_->hog, use_depth_, gray, depth);
+  LabelledCrop crop;
+  crop.gray = gray;
+  crop.depth = depth;
+  return ClassifyCrop(crop);
+}
+
+ClassScore HogSvmClassifier::ClassifyCrop(const LabelledCrop& crop) const {
+  const cv::Mat features = Features(impl_->hog, impl_->context_hog,
+                                    {use_depth_, use_size_, use_context_, size_weight_}, crop);
   ClassScore best{class_ids_.front(), -1e300};
   for (size_t c = 0; c < impl_->svms.size(); ++c) {
     cv::Mat raw;
@@ -161,10 +295,7 @@ ClassScore HogSvmClassifier::ClassifyCrop(const std::vector<std::uint8_t>& gray,
 
 ClassScore HogSvmClassifier::Classify(const RgbdFrame& frame, const Segment& segment) const {
   return ClassifyCrop(
-      CropSegment(frame, segment.x, segment.y, segment.w, segment.h),
-      use_depth_ ? CropSegmentDepth(frame, segment.x, segment.y, segment.w, segment.h,
-                                    segment.distance_m)
-                 : std::vector<std::uint8_t>{});
+      MakeSegmentCrop(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m));
 }
 
 ClassifierEvaluation HogSvmClassifier::Evaluate(const std::vector<LabelledCrop>& crops) const {
@@ -179,7 +310,7 @@ ClassifierEvaluation HogSvmClassifier::Evaluate(const std::vector<LabelledCrop>&
   for (const LabelledCrop& crop : crops) {
     const auto truth = index.find(crop.class_id);
     if (truth == index.end()) continue;
-    const int predicted = ClassifyCrop(crop.gray, crop.depth).class_id;
+    const int predicted = ClassifyCrop(crop).class_id;
     ++evaluation.classes[truth->second].samples;
     if (predicted == crop.class_id) {
       ++evaluation.classes[truth->second].correct;
@@ -199,6 +330,10 @@ void HogSvmClassifier::Save(const std::string& path) const {
     storage << "format" << kFormat;
     storage << "crop_size" << kCropSize;
     storage << "use_depth" << static_cast<int>(use_depth_);
+    storage << "use_size" << static_cast<int>(use_size_);
+    storage << "use_context" << static_cast<int>(use_context_);
+    storage << "context_margin" << kContextMargin;
+    storage << "size_weight" << size_weight_;
     storage << "class_ids" << class_ids_;
     storage << "class_names" << class_names_;
     for (size_t c = 0; c < impl_->svms.size(); ++c) {
@@ -219,6 +354,11 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
     if (!storage.isOpened()) throw InputError(path, "", "not a readable classifier file");
     std::string format;
     storage["format"] >> format;
+    if (format.rfind("meshgrasp-hog-svm-", 0) == 0 && format != kFormat) {
+      throw InputError(path, "format",
+                       "a meshgrasp HOG+SVM model of another version ('" + format + "', this build "
+                       "reads '" + std::string(kFormat) + "'); train it again");
+    }
     if (format != kFormat) {
       throw InputError(path, "format", "not a meshgrasp HOG+SVM model (format '" + format + "')");
     }
@@ -228,6 +368,22 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
     int use_depth = 0;
     storage["use_depth"] >> use_depth;
     classifier.use_depth_ = use_depth != 0;
+    const cv::FileNode use_size = storage["use_size"];
+    if (!use_size.isInt()) throw InputError(path, "use_size", "missing or not an integer");
+    classifier.use_size_ = static_cast<int>(use_size) != 0;
+    const cv::FileNode use_context = storage["use_context"];
+    if (!use_context.isInt()) throw InputError(path, "use_context", "missing or not an integer");
+    classifier.use_context_ = static_cast<int>(use_context) != 0;
+    const cv::FileNode margin = storage["context_margin"];
+    if (!margin.isReal() || static_cast<double>(margin) != kContextMargin) {
+      throw InputError(path, "context_margin",
+                       "missing, or not this build's " + std::to_string(kContextMargin));
+    }
+    const cv::FileNode size_weight = storage["size_weight"];
+    if (!size_weight.isReal() || !(static_cast<double>(size_weight) > 0.0)) {
+      throw InputError(path, "size_weight", "missing or not a positive number");
+    }
+    classifier.size_weight_ = static_cast<double>(size_weight);
     storage["class_ids"] >> classifier.class_ids_;
     storage["class_names"] >> classifier.class_names_;
     if (classifier.class_ids_.empty() ||
@@ -239,7 +395,8 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
       if (node.empty()) throw InputError(path, "svm_" + std::to_string(c), "missing");
       cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
       svm->read(node);
-      const int features = static_cast<int>(MakeHog().getDescriptorSize()) * (classifier.use_depth_ ? 2 : 1);
+      const int features = FeatureCount({classifier.use_depth_, classifier.use_size_,
+                                         classifier.use_context_, classifier.size_weight_});
       if (!svm->isTrained() || svm->getVarCount() != features) {
         throw InputError(path, "svm_" + std::to_string(c), "not a trained SVM of HOG features");
       }

@@ -12,16 +12,28 @@
 
 namespace meshgrasp {
 
-/// A 64 x 64 grey crop (row-major, 4096 bytes) with its class (0 = background), and the same
-/// box of the depth image (see CropSegmentDepth; empty when the data has none).
+/// A 64 x 64 grey crop (row-major, 4096 bytes) with its class (0 = background), the same box of
+/// the depth image (see CropSegmentDepth; empty when the data has none), and the box's metric size
+/// (see SegmentBoxSize; 0 when unknown).
 struct LabelledCrop {
   std::vector<std::uint8_t> gray;
   std::vector<std::uint8_t> depth;
+  /// The box widened by kContextMargin on every side, grey and relief, 32 x 32 (see
+  /// CropSegmentContext; empty when not made).
+  std::vector<std::uint8_t> context_gray;
+  std::vector<std::uint8_t> context_depth;
+  double width_m = 0.0;   ///< the segment's bounding box at its Distance, horizontally (m)
+  double height_m = 0.0;  ///< ... and vertically (m)
   int class_id = 0;
   std::string scene;  ///< which scene it came from, for splitting by scene
+  std::string name;   ///< the crop's name within its scene (crops.json key), for reports
 };
 
 inline constexpr int kCropSize = 64;  ///< the paper's 64 x 64 ("according to experiments")
+inline constexpr int kContextSize = 32;  ///< the context crops' side (px)
+/// The context crop's margin on each side, as a share of the box's larger side: a fragment of an
+/// object (a bottle's cap, a cup's rim) is told by what surrounds it.
+inline constexpr double kContextMargin = 0.5;
 
 /// The crop the classifier sees for a segment: its bounding box in the colour image, grey,
 /// resized to 64 x 64 (area interpolation when shrinking).
@@ -33,10 +45,38 @@ std::vector<std::uint8_t> CropSegment(const RgbdFrame& frame, int x, int y, int 
 std::vector<std::uint8_t> CropSegmentDepth(const RgbdFrame& frame, int x, int y, int w, int h,
                                            double reference_m);
 
+/// The metric size of a segment's bounding box: its pixel size at the segment's Distance through
+/// the pinhole (w * Distance / fx, h * Distance / fy). An object's size hardly depends on the
+/// view, unlike its pixel size, and tells a teapot from a can or a distractor.
+struct BoxSize {
+  double width_m = 0.0;
+  double height_m = 0.0;
+};
+BoxSize SegmentBoxSize(const CameraIntrinsics& intrinsics, int w_px, int h_px, double distance_m);
+
+/// The context crops of a box: the box widened by kContextMargin * max(w, h) on every side
+/// (clipped to the image), grey and relief as CropSegment and CropSegmentDepth, 32 x 32.
+void CropSegmentContext(const RgbdFrame& frame, int x, int y, int w, int h, double reference_m,
+                        std::vector<std::uint8_t>* gray, std::vector<std::uint8_t>* depth);
+
+/// Everything the classifier sees of a segment with box (x, y, w, h) and Distance `distance_m`:
+/// the grey, relief and context crops and the box's metric size; class 0, no scene.
+LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
+                             double distance_m);
+
 struct HogSvmOptions {
   /// false: HOG of the grey colour crop only, as in the paper. true (default): HOG of the grey
   /// crop and of the depth crop, concatenated; measured side by side in the issue note.
   bool use_depth = true;
+  /// true (default): the box's metric size (SegmentBoxSize) appended as soft bins of log width,
+  /// log height and both together, so that a linear SVM can pick a band of sizes per class.
+  bool use_size = true;
+  /// true (default): HOG of the context crops (grey, and relief when use_depth) appended.
+  bool use_context = true;
+  /// Scale of the size features against HOG's (every 16 px HOG block has unit norm), > 0.
+  double size_weight = 1.0;
+  /// true: each SVM weights its positives and negatives so both sides count equally.
+  bool balance_classes = false;
   double c = 0.1;          ///< SVM soft-margin weight (linear kernel)
   int max_iterations = 2000;
   double epsilon = 1e-4;
@@ -80,8 +120,11 @@ class HogSvmClassifier : public SegmentClassifier {
   void CheckClassesMatch(const ObjectLibrary& library) const;
 
   /// The class with the largest SVM decision value, and that value as the score.
+  /// Throws InputError for a model that needs what the crop lacks (depth, or the box size: use
+  /// the LabelledCrop form for such a model).
   ClassScore ClassifyCrop(const std::vector<std::uint8_t>& gray,
                           const std::vector<std::uint8_t>& depth) const;
+  ClassScore ClassifyCrop(const LabelledCrop& crop) const;
   ClassScore Classify(const RgbdFrame& frame, const Segment& segment) const override;
 
   ClassifierEvaluation Evaluate(const std::vector<LabelledCrop>& crops) const;
@@ -90,6 +133,8 @@ class HogSvmClassifier : public SegmentClassifier {
   const std::vector<std::string>& class_names() const { return class_names_; }
   const std::string& path() const { return path_; }
   bool uses_depth() const { return use_depth_; }
+  bool uses_size() const { return use_size_; }
+  bool uses_context() const { return use_context_; }
 
   HogSvmClassifier(HogSvmClassifier&&) noexcept;
   HogSvmClassifier& operator=(HogSvmClassifier&&) noexcept;
@@ -103,6 +148,9 @@ class HogSvmClassifier : public SegmentClassifier {
   std::vector<std::string> class_names_;
   std::string path_;
   bool use_depth_ = false;
+  bool use_size_ = false;
+  bool use_context_ = false;
+  double size_weight_ = 1.0;
 };
 
 /// Splits crops by scene: a seeded draw puts about `test_fraction` of the scenes (never fewer

@@ -1,8 +1,9 @@
 #pragma once
-// The classifier's training crops from a BOP-format dataset: the crops `meshgrasp datagen` wrote
-// (train/SCENE/crops.json + crops/*.png), or, for a dataset without them (a real capture), crops
-// made here the same way: Algorithm 1's segments of each depth image, labelled by the object whose
-// visible mask (mask_visib) covers them.
+// The classifier's training crops from a BOP-format dataset: the segments `meshgrasp datagen`
+// listed (train/SCENE/crops.json: label, box, Distance), cropped again from the scene's rgb/ and
+// depth/ images by MakeSegmentCrop, exactly as the classifier crops a frame; or, for a dataset
+// without crops.json (a real capture), crops made here the same way from Algorithm 1's segments of
+// each depth image, labelled by the object whose visible mask (mask_visib) covers them.
 
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@ namespace meshgrasp {
 struct TrainingCropOptions {
   SegmentationOptions segmentation;
   double label_fraction = 0.5;  ///< share of a segment an object must cover to label it
+  int threads = 2;              ///< scenes read at once (>= 1); the result does not depend on it
 };
 
 struct TrainingCrops {

@@ -83,6 +83,8 @@ void RegisterTrainCommand(CLI::App& app) {
     double test_fraction = 0.33;
     std::uint64_t seed = 0;
     bool grey_only = false;
+    HogSvmOptions options;
+    std::string errors;
     std::vector<std::string> objects_dirs;
   };
   auto flags = std::make_shared<Flags>();
@@ -95,11 +97,27 @@ void RegisterTrainCommand(CLI::App& app) {
   command->add_option("--seed", flags->seed, "Seed of the train/test split")->capture_default_str();
   command->add_flag("--grey-only", flags->grey_only,
                     "The paper's features: HOG of the grey crop only (default adds HOG of depth)");
+  command->add_option("--c", flags->options.c, "SVM soft-margin weight C")->capture_default_str();
+  command->add_flag("--no-size", [flags](std::int64_t) { flags->options.use_size = false; },
+                    "Leave out the segment's metric box size");
+  command->add_flag("--no-context", [flags](std::int64_t) { flags->options.use_context = false; },
+                    "Leave out HOG of the context around the box");
+  command->add_option("--size-weight", flags->options.size_weight,
+                      "Scale of the size features against HOG's")
+      ->capture_default_str();
+  command->add_option("--max-iterations", flags->options.max_iterations,
+                      "Most solver iterations per SVM")
+      ->capture_default_str();
+  command->add_flag("--balance", flags->options.balance_classes,
+                    "Weight positives and negatives equally in each SVM");
+  command->add_option("--errors", flags->errors,
+                      "Write the misclassified held-out crops to this CSV file");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
     const auto start = std::chrono::steady_clock::now();
     const TrainingCrops data = LoadTrainingCrops(flags->data, TrainingCropOptions{});
+    const auto loaded = std::chrono::steady_clock::now();
     std::vector<LabelledCrop> train, test;
     SplitByScene(data.crops, flags->test_fraction, flags->seed, &train, &test);
     std::vector<int> ids{0};
@@ -108,16 +126,28 @@ void RegisterTrainCommand(CLI::App& app) {
       ids.push_back(model.class_id);
       names.push_back(model.name);
     }
-    HogSvmOptions options;
-    options.use_depth = !flags->grey_only;
+    HogSvmOptions options = flags->options;
+    if (flags->grey_only) options.use_depth = options.use_size = options.use_context = false;
     const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto trained = std::chrono::steady_clock::now();
     std::printf("%zu crops from %d scenes (%d segmented here): %zu train, %zu test scenes' "
-                "crops held out; trained in %.1f s\n\n",
+                "crops held out; loaded in %.1f s, trained in %.1f s\n\n",
                 data.crops.size(), data.scenes, data.scenes_with_made_crops, train.size(),
-                test.size(), seconds);
+                test.size(), std::chrono::duration<double>(loaded - start).count(),
+                std::chrono::duration<double>(trained - loaded).count());
     PrintEvaluation(classifier.Evaluate(test));
+    if (!flags->errors.empty()) {
+      std::FILE* file = std::fopen(flags->errors.c_str(), "w");
+      if (file == nullptr) throw InputError(flags->errors, "--errors", "cannot be opened");
+      std::fprintf(file, "scene,crop,true,predicted,score,width_m,height_m\n");
+      for (const LabelledCrop& crop : test) {
+        const ClassScore result = classifier.ClassifyCrop(crop);
+        if (result.class_id == crop.class_id) continue;
+        std::fprintf(file, "%s,%s,%d,%d,%.3f,%.3f,%.3f\n", crop.scene.c_str(), crop.name.c_str(),
+                     crop.class_id, result.class_id, result.score, crop.width_m, crop.height_m);
+      }
+      std::fclose(file);
+    }
     classifier.Save(flags->out);
     std::printf("\nwrote %s\n", flags->out.c_str());
   });

@@ -48,9 +48,28 @@ const std::vector<std::string> kNames{"background", "disc", "bar"};
 // The hand-made crops are grey only: the paper's variant.
 const HogSvmOptions kGreyOnly = [] {
   HogSvmOptions options;
-  options.use_depth = false;
+  options.use_depth = options.use_size = options.use_context = false;
   return options;
 }();
+
+// The default features on the hand-made crops: the grey image's inverse stands in for relief,
+// the crop shrunk to 32 x 32 for the context, and a class-dependent box size.
+std::vector<LabelledCrop> WithAllFeatures(std::vector<LabelledCrop> crops) {
+  for (LabelledCrop& crop : crops) {
+    crop.depth = crop.gray;
+    for (std::uint8_t& value : crop.depth) value = static_cast<std::uint8_t>(255 - value);
+    for (const auto* source : {&crop.gray, &crop.depth}) {
+      std::vector<std::uint8_t> small(kContextSize * kContextSize);
+      for (int v = 0; v < kContextSize; ++v) {
+        for (int u = 0; u < kContextSize; ++u) small[v * kContextSize + u] = (*source)[(2 * v) * 64 + 2 * u];
+      }
+      (source == &crop.gray ? crop.context_gray : crop.context_depth) = small;
+    }
+    crop.width_m = 0.05 + 0.04 * crop.class_id;
+    crop.height_m = 0.2 - 0.03 * crop.class_id;
+  }
+  return crops;
+}
 
 TEST(HogSvmClassifierTest, SeparatesHandMadeClasses) {
   const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(60, 1), kIds, kNames, kGreyOnly);
@@ -78,23 +97,71 @@ TEST(HogSvmClassifierTest, SaveLoadGivesTheSamePredictions) {
   }
 }
 
-// With depth crops (here: the grey image's inverse stands in for relief), the features double
-// and the mode survives saving; a crop without depth is refused by such a model.
-TEST(HogSvmClassifierTest, DepthVariantRoundTripsAndNeedsDepth) {
+// The default features (depth, context, size) survive saving; a crop lacking any of them is
+// refused by such a model.
+TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
   testing::TempDir dir;
-  std::vector<LabelledCrop> crops = MakeCrops(30, 9);
-  for (LabelledCrop& crop : crops) {
-    crop.depth = crop.gray;
-    for (std::uint8_t& value : crop.depth) value = static_cast<std::uint8_t>(255 - value);
-  }
+  const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(30, 9));
   const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames);
-  EXPECT_TRUE(classifier.uses_depth());
+  EXPECT_TRUE(classifier.uses_depth() && classifier.uses_size() && classifier.uses_context());
   classifier.Save(dir.File("model.yml"));
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
-  EXPECT_TRUE(loaded.uses_depth());
-  EXPECT_EQ(loaded.ClassifyCrop(crops[0].gray, crops[0].depth).class_id,
-            classifier.ClassifyCrop(crops[0].gray, crops[0].depth).class_id);
+  EXPECT_TRUE(loaded.uses_depth() && loaded.uses_size() && loaded.uses_context());
+  for (const LabelledCrop& crop : WithAllFeatures(MakeCrops(5, 10))) {
+    const ClassScore a = classifier.ClassifyCrop(crop), b = loaded.ClassifyCrop(crop);
+    EXPECT_EQ(a.class_id, b.class_id);
+    EXPECT_NEAR(a.score, b.score, 1e-5);
+  }
   EXPECT_THROW(loaded.ClassifyCrop(crops[0].gray, {}), InputError);
+  EXPECT_THROW(loaded.ClassifyCrop(crops[0].gray, crops[0].depth), InputError);  // no size
+  LabelledCrop no_context = crops[0];
+  no_context.context_gray.clear();
+  EXPECT_THROW(loaded.ClassifyCrop(no_context), InputError);
+}
+
+// Training twice on the same crops gives the same model file.
+TEST(HogSvmClassifierTest, SameCropsSameModel) {
+  testing::TempDir dir;
+  const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(20, 11));
+  HogSvmClassifier::Train(crops, kIds, kNames).Save(dir.File("a.yml"));
+  HogSvmClassifier::Train(crops, kIds, kNames).Save(dir.File("b.yml"));
+  const auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(read(dir.File("a.yml")), read(dir.File("b.yml")));
+}
+
+// A segment's crop made from a frame: the box's metric size is its pixel size at the Distance,
+// and Classify(frame, segment) sees exactly MakeSegmentCrop's crop.
+TEST(HogSvmClassifierTest, SegmentCropFromAFrame) {
+  RgbdFrame frame;
+  frame.intrinsics = {160, 120, 100.0, 120.0, 80.0, 60.0};
+  frame.color_rgb.assign(160 * 120 * 3, 50);
+  frame.depth_m.assign(160 * 120, 0.8f);
+  for (int v = 40; v < 80; ++v) {
+    for (int u = 60; u < 90; ++u) {
+      frame.depth_m[v * 160 + u] = 0.7f;
+      for (int k = 0; k < 3; ++k) frame.color_rgb[(v * 160 + u) * 3 + k] = 200;
+    }
+  }
+  const LabelledCrop crop = MakeSegmentCrop(frame, 60, 40, 30, 40, 0.7);
+  EXPECT_NEAR(crop.width_m, 30 * 0.7 / 100.0, 1e-12);  // w * Distance / fx
+  EXPECT_NEAR(crop.height_m, 40 * 0.7 / 120.0, 1e-12);
+  EXPECT_EQ(crop.gray.size(), 64u * 64u);
+  EXPECT_EQ(crop.context_gray.size(), static_cast<size_t>(kContextSize * kContextSize));
+  EXPECT_EQ(crop.context_depth.size(), static_cast<size_t>(kContextSize * kContextSize));
+  EXPECT_EQ(crop.gray[32 * 64 + 32], 200);        // inside the box: the bright object
+  EXPECT_EQ(crop.context_gray[1 * kContextSize + 1], 50);  // the margin: the background
+  EXPECT_EQ(crop.depth[32 * 64 + 32], 128);       // at the Distance: grey 128
+
+  const HogSvmClassifier classifier =
+      HogSvmClassifier::Train(WithAllFeatures(MakeCrops(20, 12)), kIds, kNames);
+  Segment segment;
+  segment.x = 60, segment.y = 40, segment.w = 30, segment.h = 40, segment.distance_m = 0.7;
+  const ClassScore a = classifier.Classify(frame, segment), b = classifier.ClassifyCrop(crop);
+  EXPECT_EQ(a.class_id, b.class_id);
+  EXPECT_DOUBLE_EQ(a.score, b.score);
 }
 
 TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
@@ -116,6 +183,17 @@ TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
   std::ifstream in(dir.File("model.yml"));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   expect_refused(dir.Write("truncated.yml", text.substr(0, text.size() / 2)));
+  // A model of another format version is refused, naming the field.
+  std::string old_version = text;
+  old_version.replace(old_version.find("meshgrasp-hog-svm-2"), 19, "meshgrasp-hog-svm-1");
+  try {
+    HogSvmClassifier::Load(dir.Write("old.yml", old_version));
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), dir.File("old.yml"));
+    EXPECT_EQ(error.field(), "format");
+    EXPECT_NE(std::string(error.what()).find("another version"), std::string::npos) << error.what();
+  }
 }
 
 TEST(HogSvmClassifierTest, ModelForOtherClassesIsRefused) {

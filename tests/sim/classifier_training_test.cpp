@@ -38,14 +38,15 @@ TEST(ClassifierTrainingTest, SeparatesTheFiveClassesAndBackground) {
   }
   std::printf("[ figures  ] overall %.1f%% on %zu held-out crops (%zu training)\n",
               100.0 * evaluation.overall_accuracy, test.size(), train.size());
-  // A small dataset (60 scenes, ~600 crops). Measured with grey + depth HOG: 80.6% here, 86.8%
-  // with 150 scenes (grey only, the paper's features: 71% and 77%); the issue's goal is 97%, not
-  // reached yet (see the issue note). The gates sit far above chance (1/6) and above always
-  // answering the most common class (~35%), so a broken feature, label or split fails them.
-  EXPECT_GE(evaluation.overall_accuracy, 0.7);
+  // A small dataset (60 scenes, ~600 crops). Measured with the default features (grey + depth
+  // HOG, context HOG, metric box size): 86.4% here (cup 66.7%, the lowest class); grey + depth
+  // HOG alone 80.6%, the paper's grey only 71%. The gates leave ~6 points of margin, and sit far
+  // above chance (1/6) and always answering the most common class (~35%), so a broken feature,
+  // label or split fails them.
+  EXPECT_GE(evaluation.overall_accuracy, 0.8);
   for (const ClassAccuracy& c : evaluation.classes) {
     if (c.samples >= 5) {
-      EXPECT_GE(c.Accuracy(), 0.3) << c.name;
+      EXPECT_GE(c.Accuracy(), 0.5) << c.name;
     }
   }
 }
