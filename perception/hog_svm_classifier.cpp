@@ -199,6 +199,7 @@ LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
   const BoxSize size = SegmentBoxSize(frame.intrinsics, w, h, distance_m);
   crop.width_m = size.width_m;
   crop.height_m = size.height_m;
+  crop.at_border = x <= 0 || y <= 0 || x + w >= frame.width() || y + h >= frame.height();
   return crop;
 }
 

@@ -24,6 +24,8 @@ struct LabelledCrop {
   std::vector<std::uint8_t> context_depth;
   double width_m = 0.0;   ///< the segment's bounding box at its Distance, horizontally (m)
   double height_m = 0.0;  ///< ... and vertically (m)
+  /// The box touches the image's edge: the segment may be part of an object cut by the frame.
+  bool at_border = false;
   int class_id = 0;
   std::string scene;  ///< which scene it came from, for splitting by scene
   std::string name;   ///< the crop's name within its scene (crops.json key), for reports

@@ -1,6 +1,7 @@
 // `meshgrasp datagen` (synthetic BOP dataset + crops) and `meshgrasp train` (HOG + linear SVM).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -61,6 +62,8 @@ void RegisterDatagenCommand(CLI::App& app) {
   });
 }
 
+constexpr double kWholeSegmentMinSizeM = 0.04;
+
 void PrintEvaluation(const ClassifierEvaluation& evaluation) {
   std::printf("%-12s %8s %10s\n", "class", "samples", "accuracy");
   for (const ClassAccuracy& c : evaluation.classes) {
@@ -96,7 +99,8 @@ void RegisterTrainCommand(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--seed", flags->seed, "Seed of the train/test split")->capture_default_str();
   command->add_flag("--grey-only", flags->grey_only,
-                    "The paper's features: HOG of the grey crop only (default adds HOG of depth)");
+                    "The paper's features: HOG of the grey crop only (default adds HOG of the "
+                    "depth relief, HOG of the context around the box, the box's metric size)");
   command->add_option("--c", flags->options.c, "SVM soft-margin weight C")->capture_default_str();
   command->add_flag("--no-size", [flags](std::int64_t) { flags->options.use_size = false; },
                     "Leave out the segment's metric box size");
@@ -136,6 +140,18 @@ void RegisterTrainCommand(CLI::App& app) {
                 test.size(), std::chrono::duration<double>(loaded - start).count(),
                 std::chrono::duration<double>(trained - loaded).count());
     PrintEvaluation(classifier.Evaluate(test));
+    // Most errors are segments cut by the image's edge or fragments under 4 cm (a cap, a rim, a
+    // knob); the whole segments' figures are printed apart.
+    std::vector<LabelledCrop> whole;
+    for (const LabelledCrop& crop : test) {
+      if (!crop.at_border && std::min(crop.width_m, crop.height_m) >= kWholeSegmentMinSizeM) {
+        whole.push_back(crop);
+      }
+    }
+    std::printf("\nwhole segments only (box inside the image, both sides >= %.0f cm): %zu of %zu "
+                "held-out crops\n",
+                100.0 * kWholeSegmentMinSizeM, whole.size(), test.size());
+    PrintEvaluation(classifier.Evaluate(whole));
     if (!flags->errors.empty()) {
       std::FILE* file = std::fopen(flags->errors.c_str(), "w");
       if (file == nullptr) throw InputError(flags->errors, "--errors", "cannot be opened");
