@@ -76,7 +76,8 @@ struct HogSvmOptions {
   /// true (default): HOG of the context crops (grey, and relief when use_depth) appended.
   bool use_context = true;
   /// Scale of the size features against HOG's (every 16 px HOG block has unit norm), > 0.
-  double size_weight = 1.0;
+  /// Held out on 600 scenes: 1 gives 93.7%, 4 and 8 93.9%.
+  double size_weight = 4.0;
   /// true: each SVM weights its positives and negatives so both sides count equally.
   bool balance_classes = false;
   double c = 0.1;          ///< SVM soft-margin weight (linear kernel)

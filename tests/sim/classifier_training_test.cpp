@@ -39,14 +39,14 @@ TEST(ClassifierTrainingTest, SeparatesTheFiveClassesAndBackground) {
   std::printf("[ figures  ] overall %.1f%% on %zu held-out crops (%zu training)\n",
               100.0 * evaluation.overall_accuracy, test.size(), train.size());
   // A small dataset (60 scenes, ~600 crops). Measured with the default features (grey + depth
-  // HOG, context HOG, metric box size): 86.4% here (cup 66.7%, the lowest class); grey + depth
-  // HOG alone 80.6%, the paper's grey only 71%. The gates leave ~6 points of margin, and sit far
-  // above chance (1/6) and always answering the most common class (~35%), so a broken feature,
-  // label or split fails them.
-  EXPECT_GE(evaluation.overall_accuracy, 0.8);
+  // HOG, context HOG, metric box size): 90.1% here (box 73.3% of 15, the lowest class); grey +
+  // depth HOG alone 80.6%, the paper's grey only 71%. The gates leave ~6 points of margin
+  // (per class ~3 crops), and sit far above chance (1/6) and always answering the most common
+  // class (~35%), so a broken feature, label or split fails them.
+  EXPECT_GE(evaluation.overall_accuracy, 0.84);
   for (const ClassAccuracy& c : evaluation.classes) {
     if (c.samples >= 5) {
-      EXPECT_GE(c.Accuracy(), 0.5) << c.name;
+      EXPECT_GE(c.Accuracy(), 0.55) << c.name;
     }
   }
 }
