@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "perception/error.h"
+#include "sim/collision_shapes.h"
 
 namespace meshgrasp::grasp {
 namespace {
@@ -45,6 +46,7 @@ void GraspPlannerOptions::Validate() const {
   require(max_obstacle_points >= 0, "max_obstacle_points");
   require(std::isfinite(approach_down_weight), "approach_down_weight");
   require(std::isfinite(camera_side_weight), "camera_side_weight");
+  require(std::isfinite(torsion_weight) && torsion_weight >= 0.0, "torsion_weight");
 }
 
 const GraspCandidate* GraspPlan::best() const {
@@ -58,6 +60,7 @@ GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
   options.Validate();
   MESHGRASP_DEMAND(X_WO.matrix().allFinite());
   GraspPlan plan;
+  const Eigen::Vector3d p_WCoM = X_WO * sim::ComputeMeshMassProperties(model.mesh).p_OC;
   const Eigen::Vector3d view_W =
       (X_WO.translation() - scene.camera_position_W).normalized();
   for (size_t f = 0; f < model.grasp_frames.size(); ++f) {
@@ -68,8 +71,12 @@ GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
     candidate.X_WG = X_WO * frame.X_OG();
     candidate.opening_m = frame.opening_width_m;
     const Eigen::Vector3d approach_W = candidate.X_WG.linear().col(2);
+    const Eigen::Vector3d lever_W = p_WCoM - candidate.X_WG.translation();
+    candidate.torsion_lever_m =
+        std::abs(lever_W.cross(-Eigen::Vector3d::UnitZ()).dot(candidate.X_WG.linear().col(1)));
     candidate.score = options.approach_down_weight * -approach_W.z() +
-                      options.camera_side_weight * approach_W.dot(view_W);
+                      options.camera_side_weight * approach_W.dot(view_W) -
+                      options.torsion_weight * candidate.torsion_lever_m / 0.1;
     if (frame.opening_width_m > gripper.max_opening_m) {
       candidate.rejected = "the gripper cannot open that wide";
       plan.candidates.push_back(candidate);

@@ -29,6 +29,11 @@ struct GraspPlannerOptions {
   /// best), first.
   double approach_down_weight = 1.0;
   double camera_side_weight = 0.5;
+  /// Minus torsion_weight per 0.1 m of the lever by which gravity twists the object about the
+  /// closing axis (the pads' normal), where only the pads' torsional friction holds it: a lying
+  /// bottle held by its neck turned 30-40 degrees out of the grip and dropped below the 10 cm
+  /// success height (4 of 5 lying bottles), held by its body it does not.
+  double torsion_weight = 1.0;
 
   void Validate() const;
 };
@@ -41,6 +46,7 @@ struct GraspCandidate {
   double score = 0.0;
   int obstacle_points = 0;            ///< seen points in the swept gripper volume
   double lowest_z_m = 0.0;            ///< lowest gripper point along the approach, world
+  double torsion_lever_m = 0.0;       ///< gravity's lever about the closing axis
   std::string rejected;               ///< empty when feasible
 };
 

@@ -24,11 +24,15 @@ double MeanJaccard(const std::vector<RegionScore>& regions) {
 }
 
 // Depth points above the table, in the world frame, for the planner's swept-volume check.
+// The target's own segment is left out: those points are what the pads close on, and the
+// annotation's reach check (CheckGraspReach) already keeps the fingers off the object itself.
 std::vector<Eigen::Vector3d> SeenPoints(const RgbdFrame& frame, const Eigen::Isometry3d& X_WC,
-                                        double table_top_z, int stride) {
+                                        double table_top_z, int stride,
+                                        const std::vector<std::uint8_t>& target_mask) {
   std::vector<Eigen::Vector3d> points;
   for (int v = 0; v < frame.height(); v += stride) {
     for (int u = 0; u < frame.width(); u += stride) {
+      if (target_mask[static_cast<size_t>(v) * frame.width() + u]) continue;
       const float z = frame.Depth(u, v);
       if (!(z > 0.0f) || !std::isfinite(z)) continue;
       const Eigen::Vector3d p_W = X_WC * frame.intrinsics.BackProject(u, v, z);
@@ -236,7 +240,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   grasp_scene.table_top_z_m = scene.table.top_z_m;
   grasp_scene.camera_position_W = frame.X_WC.translation();
   grasp_scene.seen_points_W =
-      SeenPoints(rgbd, frame.X_WC, scene.table.top_z_m, options_.seen_point_stride);
+      SeenPoints(rgbd, frame.X_WC, scene.table.top_z_m, options_.seen_point_stride, segment.mask);
 
   const auto attempt = [&](const Eigen::Isometry3d& X_WO, sim::PhysicsWorld* in_world,
                            GraspOutcome* outcome) {

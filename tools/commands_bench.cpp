@@ -64,7 +64,7 @@ struct ClassifierFlags {
   std::string classifier;     // load this model file instead of training
   std::string train_data;     // keep (and reuse) the training dataset here
   std::string save_classifier;
-  int train_scenes = 60;
+  int train_scenes = 200;
   bool grey_only = false;
 };
 
