@@ -162,9 +162,11 @@ PointCloud Select(const PointCloud& cloud, const std::vector<int>& indices) {
 
 // The faster form: correspondences once, 3-point samples with edge-length prerejection, and the
 // promising hypotheses judged by how much of the scene they explain.
+// `score` (optional) receives the winner's fitness x coverage on the thinned segment.
 RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& scene,
                                 const std::vector<FpfhDescriptor>& scene_features,
-                                const RansacOptions& ransac, const IcpOptions& icp) {
+                                const RansacOptions& ransac, const IcpOptions& icp,
+                                double* score = nullptr) {
   const auto start = std::chrono::steady_clock::now();
   const CloudKdTree model_tree(model.cloud);
   // A large segment (a box seen close up: thousands of points) is thinned to a spread subset
@@ -362,6 +364,7 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
                                                           : RegistrationStatus::kOk;
     }
   }
+  if (score != nullptr) *score = result.status == RegistrationStatus::kOk ? result_score : 0.0;
   return result;
 }
 
@@ -395,7 +398,11 @@ void RansacOptions::Validate() const {
   if (probe_points < 3) fail("probe_points", "must be at least 3");
   if (!(probe_ratio >= 0.0 && probe_ratio <= 1.0)) fail("probe_ratio", "must be in [0, 1]");
   if (refined_hypotheses < 1) fail("refined_hypotheses", "must be at least 1");
-  if (turned_hypotheses < 0 || turned_hypotheses > 9) fail("turned_hypotheses", "must be 0..13");
+  if (turned_hypotheses < 0 || turned_hypotheses > 13) fail("turned_hypotheses", "must be 0..13");
+  if (retries < 0 || retries > 10) fail("retries", "must be 0..10");
+  if (!(retry_below_fitness >= 0.0 && retry_below_fitness <= 1.0)) {
+    fail("retry_below_fitness", "must be in [0, 1]");
+  }
 }
 
 RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointCloud& scene,
@@ -405,9 +412,32 @@ RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointClo
   icp.Validate();
   RegistrationResult result;
   if (!CheckInputs(model, scene, scene_features, &result)) return result;
-  return ransac.variant == RansacOptions::Variant::kPaper
-             ? RegisterPaper(model, scene, scene_features, ransac, icp)
-             : RegisterFast(model, scene, scene_features, ransac, icp);
+  if (ransac.variant == RansacOptions::Variant::kPaper) {
+    return RegisterPaper(model, scene, scene_features, ransac, icp);
+  }
+  double score = 0.0;
+  result = RegisterFast(model, scene, scene_features, ransac, icp, &score);
+  // A poor fit is often a RANSAC round that stopped on a wrong consensus: draw again.
+  Random reseed(ransac.seed ^ 0x2545f4914f6cdd1dULL);
+  for (int retry = 0; retry < ransac.retries && result.fitness < ransac.retry_below_fitness;
+       ++retry) {
+    RansacOptions again = ransac;
+    again.seed = reseed.Fork();
+    double other_score = 0.0;
+    RegistrationResult other = RegisterFast(model, scene, scene_features, again, icp, &other_score);
+    other.ransac_ms += result.ransac_ms;
+    other.icp_ms += result.icp_ms;
+    other.ransac_iterations += result.ransac_iterations;
+    if (other_score > score) {
+      result = other;
+      score = other_score;
+    } else {
+      result.ransac_ms = other.ransac_ms;
+      result.icp_ms = other.icp_ms;
+      result.ransac_iterations = other.ransac_iterations;
+    }
+  }
+  return result;
 }
 
 RegistrationResult RegisterPrerejective(const ModelFeatures& model, const PointCloud& scene,

@@ -78,6 +78,10 @@ struct RansacOptions {
   /// views it alone lost two boxes that classic ICP found. NaN estimates (PCL's point-to-plane on
   /// cylinders) come back as kDiverged and lose.
   bool point_to_plane_too = true;
+  /// kFast: while the refined fitness is under retry_below_fitness, run the whole round again
+  /// from a new seed (at most `retries` times) and keep the better fitness x coverage.
+  double retry_below_fitness = 0.8;
+  int retries = 2;
   /// After ICP, a fitness below this means the model does not explain the segment: the result is
   /// kNeedsNewViewpoint (the paper's identity case), with the estimate kept for inspection.
   double min_fitness = 0.3;
