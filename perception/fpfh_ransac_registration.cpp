@@ -328,10 +328,19 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   if (ransac.point_to_plane_too) {
     for (const Scored& scored : top) compete(scored.hypothesis, true);
   }
+  Eigen::Vector3d model_centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : model.cloud.points) model_centroid += p;
+  model_centroid /= static_cast<double>(std::max<size_t>(1, model.cloud.size()));
+  if (ransac.centroid_start && best.also_inliers >= 3) {
+    Eigen::Vector3d scene_centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : scene_subset.points) scene_centroid += p;
+    scene_centroid /= static_cast<double>(std::max<size_t>(1, scene_subset.size()));
+    Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+    X_CM.translation() = scene_centroid - model_centroid;
+    compete({X_CM, best.also_inliers}, true);
+  }
   if (ransac.turned_hypotheses > 0 && result.status == RegistrationStatus::kOk) {
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& p : model.cloud.points) centroid += p;
-    centroid /= static_cast<double>(std::max<size_t>(1, model.cloud.size()));
+    const Eigen::Vector3d& centroid = model_centroid;
     std::vector<Scored> turned;
     const auto add_turn = [&](const Eigen::Matrix3d& R) {
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -80,6 +80,11 @@ struct RansacOptions {
   bool point_to_plane_too = true;
   /// kFast: while the refined fitness is under retry_below_fitness, run the whole round again
   /// from a new seed (at most `retries` times) and keep the better fitness x coverage.
+  /// kFast: one more start competes, the baselines' (model centroid on segment centroid, no
+  /// rotation) refined by point-to-plane ICP: on a box seen steeply from above, every FPFH
+  /// hypothesis and turn settled a quarter-turn off (fitness 0.91) where this start found the
+  /// pose (0.99).
+  bool centroid_start = true;
   double retry_below_fitness = 0.8;
   int retries = 2;
   /// After ICP, a fitness below this means the model does not explain the segment: the result is
