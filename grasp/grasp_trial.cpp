@@ -180,7 +180,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   result.predicted_name = predicted != nullptr ? predicted->name : "background";
 
   // Register the true class's model with every method on the same segment cloud.
-  DetectorOptions detector = options_.detector;
+  DetectorOptions detector = WithUprightPrior(options_.detector, target, detections.segmentation);
   detector.ransac.seed = seed;
   start = Clock::now();
   const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);

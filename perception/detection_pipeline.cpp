@@ -15,6 +15,16 @@ std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation) {
   for (size_t i = 0; i < mask.size(); ++i) mask[i] = segmentation.plane_mask[i] == 0;
   return mask;
 }
+DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectModel& model,
+                                 const SegmentationResult& segmentation) {
+  DetectorOptions out = options;
+  if (options.upright_prior && segmentation.plane_found &&
+      model.symmetry.type == Symmetry::Type::kNone) {
+    out.ransac.upright_axis_C = segmentation.plane.head<3>();
+  }
+  return out;
+}
+
 namespace {
 
 bool BetterDetection(const Detection& a, const Detection& b) {
@@ -35,7 +45,9 @@ Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmen
   detection.class_name = prepared.model->name;
   detection.segment = segment;
   auto start = std::chrono::steady_clock::now();
-  detection.registration = RegisterModel(prepared, segment_cloud, options.method, options);
+  detection.registration =
+      RegisterModel(prepared, segment_cloud, options.method,
+                    WithUprightPrior(options, *prepared.model, segmentation));
   timing->register_ms += MillisecondsSince(start);
   detection.score = detection.registration.fitness;
   if (detection.registration.status == RegistrationStatus::kOk) {

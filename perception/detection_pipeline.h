@@ -34,6 +34,12 @@ struct DetectorOptions {
   int region_samples = 1500;   ///< samples per grasp region for transfer and ground truth
   int min_segment_points = 30; ///< smaller segment clouds are not registered (kTooFewPoints)
   std::uint64_t seed = 0;      ///< model sampling and RANSAC draws
+  /// A prior for the proposed method: an object without a symmetry stands upright on the support
+  /// plane (when one was found), so its fit may not lean more than
+  /// RansacOptions::upright_tolerance_rad from the plane's normal (RansacOptions::upright_axis_C).
+  /// True of the testbed's scenes, where only symmetric objects lie; switch it off for real
+  /// scenes where a cup may lie on its side.
+  bool upright_prior = true;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -72,6 +78,11 @@ SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
 /// handle that its hull does not contain (a teapot's, seen through its loop) out of the body's
 /// segment, and the paper's rule is "the scene points within d of the transferred region".
 std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation);
+
+/// `options` with the upright prior set for `model` from `segmentation`'s plane (when
+/// options.upright_prior holds, the plane was found and the model has no symmetry).
+DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectModel& model,
+                                 const SegmentationResult& segmentation);
 
 /// Registers a prepared model to a segment cloud with `method`.
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,

@@ -221,6 +221,13 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     }
     return facing > 0 ? static_cast<double>(seen) / facing : 0.0;
   };
+  // The upright prior: 1 for a pose whose model z axis is within the tolerance of up, else 0.
+  const bool has_up = ransac.upright_axis_C.squaredNorm() > 0.0;
+  const Eigen::Vector3d up = has_up ? ransac.upright_axis_C.normalized() : Eigen::Vector3d::UnitZ();
+  const double min_up_cos = std::cos(ransac.upright_tolerance_rad);
+  const auto plausible = [&](const Eigen::Isometry3d& X_CM) {
+    return !has_up || X_CM.linear().col(2).dot(up) >= min_up_cos ? 1.0 : 0.0;
+  };
   Hypothesis best;
   double best_fitness = -1.0;
   double best_score = -1.0;
@@ -293,7 +300,7 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
       }
       if (fitness >= ransac.probe_ratio * best_fitness) {
         best_fitness = std::max(best_fitness, fitness);
-        const double score = fitness * coverage(X_CM);
+        const double score = fitness * coverage(X_CM) * plausible(X_CM);
         remember({X_CM, also}, score);
         if (score > best_score) {
           best_score = score;
@@ -309,12 +316,12 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   RegistrationResult result =
       Finish(model_tree, scene_subset, best, iteration, n_pairs, MillisecondsSince(start), ransac,
              icp);
-  double result_score = result.fitness * coverage(result.X_CM);
+  double result_score = result.fitness * coverage(result.X_CM) * plausible(result.X_CM);
   // Refines one more start and keeps it when it scores better; ICP time adds up either way.
   const auto compete = [&](const Hypothesis& hypothesis, bool point_to_plane) {
     RegistrationResult other = Finish(model_tree, scene_subset, hypothesis, iteration, n_pairs,
                                       result.ransac_ms, ransac, icp, point_to_plane);
-    const double other_score = other.fitness * coverage(other.X_CM);
+    const double other_score = other.fitness * coverage(other.X_CM) * plausible(other.X_CM);
     if (other.status == RegistrationStatus::kOk && other_score > result_score) {
       other.icp_ms += result.icp_ms;
       other.correspondences = result.correspondences;
@@ -347,7 +354,8 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
       T.linear() = R;
       T.translation() = centroid - R * centroid;
       const Eigen::Isometry3d X_CM = result.X_CM * T;
-      turned.push_back({{X_CM, best.also_inliers}, probe_fitness(X_CM) * coverage(X_CM)});
+      turned.push_back(
+          {{X_CM, best.also_inliers}, probe_fitness(X_CM) * coverage(X_CM) * plausible(X_CM)});
     };
     for (int k = 1; k < 8; ++k) {
       add_turn(Eigen::AngleAxisd(k * M_PI / 4.0, Eigen::Vector3d::UnitZ()).toRotationMatrix());
@@ -409,6 +417,10 @@ void RansacOptions::Validate() const {
   if (refined_hypotheses < 1) fail("refined_hypotheses", "must be at least 1");
   if (turned_hypotheses < 0 || turned_hypotheses > 13) fail("turned_hypotheses", "must be 0..13");
   if (retries < 0 || retries > 10) fail("retries", "must be 0..10");
+  if (!upright_axis_C.allFinite()) fail("upright_axis_C", "must be finite");
+  if (!(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= M_PI)) {
+    fail("upright_tolerance_rad", "must be in (0, pi]");
+  }
   if (!(retry_below_fitness >= 0.0 && retry_below_fitness <= 1.0)) {
     fail("retry_below_fitness", "must be in [0, 1]");
   }

@@ -85,6 +85,12 @@ struct RansacOptions {
   /// hypothesis and turn settled a quarter-turn off (fitness 0.91) where this start found the
   /// pose (0.99).
   bool centroid_start = true;
+  /// kFast: when non-zero, the up direction in C (the support plane's normal, towards the
+  /// camera) for an object that can only stand upright: poses whose model z axis leans more than
+  /// upright_tolerance_rad from it score nothing, so an upside-down or toppled fit cannot win.
+  /// Set per model by the detector (DetectorOptions::upright_prior); zero = no prior.
+  Eigen::Vector3d upright_axis_C = Eigen::Vector3d::Zero();
+  double upright_tolerance_rad = 0.5;
   double retry_below_fitness = 0.8;
   int retries = 2;
   /// After ICP, a fitness below this means the model does not explain the segment: the result is

@@ -2,6 +2,9 @@
 // side, moved by a known pose, with noise.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "perception/error.h"
 #include "perception/object_library.h"
 #include "perception/pose_error.h"
 #include "perception/random.h"
@@ -89,6 +92,35 @@ TEST_F(RegistrationTest, SameSeedSameResult) {
   const RegistrationResult b = RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
   EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 0.0));
   EXPECT_EQ(a.ransac_iterations, b.ransac_iterations);
+}
+
+// The upright prior decides: told that up is the model's own z under the true pose, the cup is
+// found as without it; told that up is the opposite way, no winning pose may stand the right way
+// up (the true pose is then implausible and cannot win).
+TEST_F(RegistrationTest, UprightPriorRulesOutLeaningPoses) {
+  const ObjectModel& object = *library_->Find("cup");
+  const ModelFeatures model = Model(object);
+  std::vector<Eigen::Vector3d> points;
+  for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 1000, 5)) points.push_back(s.p_O);
+  const Eigen::Isometry3d X_CM = Pose(104);
+  const PointCloud scene = PartialView(object, X_CM, 204);
+  const auto features = ComputeFpfh(scene, FpfhOptions{});
+  RansacOptions ransac;
+  ransac.seed = 4;
+  ransac.upright_axis_C = X_CM.linear().col(2);
+  const RegistrationResult right = RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
+  ASSERT_EQ(right.status, RegistrationStatus::kOk);
+  EXPECT_TRUE(ComputePoseError(object, points, right.X_CM, X_CM).add_s_pass);
+  EXPECT_GE(right.X_CM.linear().col(2).dot(ransac.upright_axis_C),
+            std::cos(ransac.upright_tolerance_rad));
+
+  ransac.upright_axis_C = -X_CM.linear().col(2);
+  const RegistrationResult wrong = RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
+  EXPECT_LT(wrong.X_CM.linear().col(2).dot(X_CM.linear().col(2)), 0.9)
+      << "the true orientation won although the prior rules it out";
+
+  ransac.upright_axis_C = Eigen::Vector3d(NAN, 0, 0);
+  EXPECT_THROW(ransac.Validate(), InputError);
 }
 
 TEST_F(RegistrationTest, PureNoiseNeedsANewViewpoint) {
