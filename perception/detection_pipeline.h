@@ -37,9 +37,11 @@ struct DetectorOptions {
   /// A prior for the proposed method: an object without a symmetry stands upright on the support
   /// plane (when one was found), so its fit may not lean more than
   /// RansacOptions::upright_tolerance_rad from the plane's normal (RansacOptions::upright_axis_C).
-  /// True of the testbed's scenes, where only symmetric objects lie; switch it off for real
-  /// scenes where a cup may lie on its side.
-  bool upright_prior = true;
+  /// True of the testbed's scenes, where only symmetric objects lie, but not of real scenes
+  /// where a cup may lie on its side. Off by default: on 60 bench trials per object (seeds 5, 0,
+  /// 7 with 30, 10, 20 trials) it raised the cup's Jaccard (0.51 -> 0.61, 0.57 -> 0.54,
+  /// 0.61 -> 0.68) but not its grasp success (+2, -1, -1 trials), and the teapot's neither.
+  bool upright_prior = false;
 
   /// Throws InputError naming the field.
   void Validate() const;

@@ -173,6 +173,9 @@ void RegisterBenchCommand(CLI::App& app) {
                       "Grasp-region transfer: scene points within this distance (m) of the "
                       "transferred region belong to it (the paper's d)")
       ->capture_default_str();
+  command->add_flag("--upright-prior", flags->trial.detector.upright_prior,
+                    "The proposed method fits objects without a symmetry standing upright on the "
+                    "support plane only (DetectorOptions::upright_prior)");
   AddClassifierFlags(command, &flags->classifier);
   command->callback([flags]() {
     // Everything that can be refused is checked before the first trial.
@@ -198,6 +201,7 @@ void RegisterBenchCommand(CLI::App& app) {
                    {"max_distractors", flags->trial.max_distractors},
                    {"grip_force_n", flags->trial.gripper.grip_force_n},
                    {"transfer_d_m", flags->trial.detector.transfer.d_m},
+                   {"upright_prior", flags->trial.detector.upright_prior},
                    {"methods", {"proposed", "icp_classic", "icp_withnormals", "icp_nonlinear"}}};
     json objects = json::array();
     for (const ObjectModel& model : library.objects()) objects.push_back(model.name);
