@@ -55,6 +55,7 @@ void TrialOptions::Validate() const {
     throw InputError("", "TrialOptions.min_target_fraction", "must be in (0, 1]");
   }
   if (seen_point_stride < 1) throw InputError("", "TrialOptions.seen_point_stride", "must be >= 1");
+  if (min_truth_pixels < 1) throw InputError("", "TrialOptions.min_truth_pixels", "must be >= 1");
   physics.Validate();
   detector.Validate();
   gripper.Validate();
@@ -206,7 +207,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
         score.predicted_hidden = transferred[r].hidden;
         score.truth = GroundTruthRegionRect(frame.region, frame.instance, 1, static_cast<int>(r),
                                             prepared.regions[r], X_CO_true, rgbd.intrinsics,
-                                            20, &score.truth_hidden);
+                                            options_.min_truth_pixels, &score.truth_hidden);
         // The hidden-region rule. The truth is judged on its own: its visible pixels, or, when
         // the region is hidden, its samples projected under the true pose (and then the
         // prediction's projected samples too, since a hidden region has no scene points). An

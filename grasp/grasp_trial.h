@@ -41,6 +41,8 @@ struct TrialOptions {
   /// target must make up at least this fraction.
   double min_target_fraction = 0.5;
   int seen_point_stride = 2;   ///< every n-th pixel in each direction feeds the planner's check
+  /// A grasp region with fewer visible pixels in the rendered truth is hidden (Jaccard's rule).
+  int min_truth_pixels = 20;
 
   void Validate() const;
 };

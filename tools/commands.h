@@ -6,6 +6,7 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "perception/detection_pipeline.h"
 #include "perception/object_library.h"
@@ -35,6 +36,10 @@ class ProgressReporter {
   int last_decile_ = -1;
   std::chrono::steady_clock::time_point start_;
 };
+
+/// The classifier's classes for a library: 0 (background) first, then each object's class id;
+/// `names` receives their names in the same order.
+std::vector<int> ClassIds(const ObjectLibrary& library, std::vector<std::string>* names);
 
 /// The `detect` JSON list of detections (class, score, status, cam_R_m2c, cam_t_m2c in mm, ...).
 nlohmann::json DetectionsJson(const FrameDetections& detections);

@@ -50,16 +50,6 @@ Shard ParseShard(const std::string& text) {
   return shard;
 }
 
-std::vector<int> ClassIds(const ObjectLibrary& library, std::vector<std::string>* names) {
-  std::vector<int> ids{0};
-  names->assign({"background"});
-  for (const ObjectModel& model : library.objects()) {
-    ids.push_back(model.class_id);
-    names->push_back(model.name);
-  }
-  return ids;
-}
-
 struct ClassifierFlags {
   std::string classifier;     // load this model file instead of training
   std::string train_data;     // keep (and reuse) the training dataset here

@@ -34,6 +34,16 @@ void ProgressReporter::Update(int done, int total) {
   }
 }
 
+std::vector<int> ClassIds(const ObjectLibrary& library, std::vector<std::string>* names) {
+  std::vector<int> ids{0};
+  names->assign({"background"});
+  for (const ObjectModel& model : library.objects()) {
+    ids.push_back(model.class_id);
+    names->push_back(model.name);
+  }
+  return ids;
+}
+
 void RegisterDatagenCommand(CLI::App& app) {
   struct Flags {
     sim::DatasetOptions options;
@@ -124,12 +134,8 @@ void RegisterTrainCommand(CLI::App& app) {
     const auto loaded = std::chrono::steady_clock::now();
     std::vector<LabelledCrop> train, test;
     SplitByScene(data.crops, flags->test_fraction, flags->seed, &train, &test);
-    std::vector<int> ids{0};
-    std::vector<std::string> names{"background"};
-    for (const ObjectModel& model : library.objects()) {
-      ids.push_back(model.class_id);
-      names.push_back(model.name);
-    }
+    std::vector<std::string> names;
+    const std::vector<int> ids = ClassIds(library, &names);
     HogSvmOptions options = flags->options;
     if (flags->grey_only) options.use_depth = options.use_size = options.use_context = false;
     const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
