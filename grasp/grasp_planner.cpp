@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "perception/error.h"
 #include "sim/collision_shapes.h"
@@ -33,6 +34,52 @@ std::vector<Box> SweptGripper(const GripperGeometry& g, double opening, double p
   return boxes;
 }
 
+// A frame's symmetric copies: the frame carried by each rotation of the object's symmetry (about
+// its axis in `continuous_steps` steps, or the listed rotations), with the turn in degrees, the
+// identity first. Copies that repeat a frame already listed (same pad centre and approach, and
+// the same closing line: a parallel jaw closes both ways) are left out.
+struct FrameCopy {
+  Eigen::Isometry3d X_OG;
+  int frame = -1;
+  double turn_deg = 0.0;
+};
+std::vector<FrameCopy> SymmetricFrames(const ObjectModel& model, int continuous_steps) {
+  std::vector<std::pair<Eigen::Matrix3d, double>> turns = {{Eigen::Matrix3d::Identity(), 0.0}};
+  const Symmetry& symmetry = model.symmetry;
+  if (symmetry.type == Symmetry::Type::kContinuous) {
+    for (int k = 1; k < continuous_steps; ++k) {
+      const double angle = 2.0 * M_PI * k / continuous_steps;
+      turns.emplace_back(Eigen::AngleAxisd(angle, symmetry.axis_O).toRotationMatrix(),
+                         angle * 180.0 / M_PI);
+    }
+  } else if (symmetry.type == Symmetry::Type::kDiscrete) {
+    for (const Eigen::Matrix3d& R : symmetry.rotations) {
+      turns.emplace_back(R, Eigen::AngleAxisd(R).angle() * 180.0 / M_PI);
+    }
+  }
+  std::vector<FrameCopy> copies;
+  const auto repeats = [&](const Eigen::Isometry3d& X_OG) {
+    for (const FrameCopy& other : copies) {
+      if ((other.X_OG.translation() - X_OG.translation()).norm() < 1e-3 &&
+          other.X_OG.linear().col(2).dot(X_OG.linear().col(2)) > 0.9999 &&
+          std::abs(other.X_OG.linear().col(1).dot(X_OG.linear().col(1))) > 0.9999) {
+        return true;
+      }
+    }
+    return false;
+  };
+  for (const auto& [R, turn_deg] : turns) {
+    Eigen::Isometry3d S = Eigen::Isometry3d::Identity();
+    S.linear() = R;
+    S.translation() = symmetry.point_O - R * symmetry.point_O;
+    for (size_t f = 0; f < model.grasp_frames.size(); ++f) {
+      const Eigen::Isometry3d X_OG = S * model.grasp_frames[f].X_OG();
+      if (!repeats(X_OG)) copies.push_back({X_OG, static_cast<int>(f), turn_deg});
+    }
+  }
+  return copies;
+}
+
 }  // namespace
 
 void GraspPlannerOptions::Validate() const {
@@ -44,6 +91,7 @@ void GraspPlannerOptions::Validate() const {
   require(std::isfinite(obstacle_inflation_m) && obstacle_inflation_m >= 0.0,
           "obstacle_inflation_m");
   require(max_obstacle_points >= 0, "max_obstacle_points");
+  require(symmetry_steps >= 1 && symmetry_steps <= 360, "symmetry_steps");
   require(std::isfinite(approach_down_weight), "approach_down_weight");
   require(std::isfinite(camera_side_weight), "camera_side_weight");
   require(std::isfinite(torsion_weight) && torsion_weight >= 0.0, "torsion_weight");
@@ -63,12 +111,16 @@ GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
   const Eigen::Vector3d p_WCoM = X_WO * sim::ComputeMeshMassProperties(model.mesh).p_OC;
   const Eigen::Vector3d view_W =
       (X_WO.translation() - scene.camera_position_W).normalized();
-  for (size_t f = 0; f < model.grasp_frames.size(); ++f) {
-    const GraspFrame& frame = model.grasp_frames[f];
+  for (const FrameCopy& copy : SymmetricFrames(model, options.symmetry_steps)) {
+    const GraspFrame& frame = model.grasp_frames[copy.frame];
     GraspCandidate candidate;
-    candidate.frame = static_cast<int>(f);
+    candidate.frame = copy.frame;
+    candidate.symmetry_turn_deg = copy.turn_deg;
     candidate.name = frame.name;
-    candidate.X_WG = X_WO * frame.X_OG();
+    if (copy.turn_deg != 0.0) {
+      candidate.name += "@" + std::to_string(static_cast<int>(std::lround(copy.turn_deg)));
+    }
+    candidate.X_WG = X_WO * copy.X_OG;
     candidate.opening_m = frame.opening_width_m;
     const Eigen::Vector3d approach_W = candidate.X_WG.linear().col(2);
     const Eigen::Vector3d lever_W = p_WCoM - candidate.X_WG.translation();

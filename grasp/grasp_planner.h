@@ -2,6 +2,7 @@
 // Grasp choice: the object's annotated grasp frames (perception/object_model.h) moved by a pose
 // of the object, the ones the gripper cannot execute discarded, the best of the rest taken.
 //
+// Each frame is also tried as the object's symmetry turns it (GraspPlannerOptions::symmetry_steps).
 // A frame is discarded when the gripper cannot open for it (its opening exceeds the stroke), when
 // the open fingers or the palm, anywhere on the straight approach from the pre-grasp pose, would
 // come within table_clearance_m of the table plane, or when they would sweep through points the
@@ -34,13 +35,20 @@ struct GraspPlannerOptions {
   /// bottle held by its neck turned 30-40 degrees out of the grip and dropped below the 10 cm
   /// success height (4 of 5 lying bottles), held by its body it does not.
   double torsion_weight = 1.0;
+  /// An object's symmetry carries its grasp frames too, and the estimate cannot tell the turns of
+  /// a symmetric object apart: each frame is also tried turned by the symmetry, in this many
+  /// steps about a continuous axis (or by each listed rotation of a discrete one). A can lying on
+  /// the table, estimated at some turn about its axis, then still has a frame approaching from
+  /// straight above instead of up to 22 degrees off it (which came within the table clearance).
+  int symmetry_steps = 12;
 
   void Validate() const;
 };
 
 struct GraspCandidate {
   int frame = -1;                     ///< index into ObjectModel::grasp_frames
-  std::string name;
+  double symmetry_turn_deg = 0.0;     ///< the frame turned by the object's symmetry (0 = as annotated)
+  std::string name;                   ///< the frame's name, "@degrees" when turned
   Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
   double opening_m = 0.0;
   double score = 0.0;

@@ -192,7 +192,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
     MethodOutcome outcome;
     outcome.method = method;
     start = Clock::now();
-    outcome.registration = RegisterModel(prepared, cloud, method, detector);
+    outcome.registration = RegisterModel(prepared, cloud, method, detector, &rgbd);
     outcome.register_ms = MillisecondsSince(start);
     if (outcome.registration.status == RegistrationStatus::kOk) {
       const Eigen::Isometry3d& X_CO = outcome.registration.X_CM;

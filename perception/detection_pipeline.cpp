@@ -47,7 +47,7 @@ Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmen
   auto start = std::chrono::steady_clock::now();
   detection.registration =
       RegisterModel(prepared, segment_cloud, options.method,
-                    WithUprightPrior(options, *prepared.model, segmentation));
+                    WithUprightPrior(options, *prepared.model, segmentation), &frame);
   timing->register_ms += MillisecondsSince(start);
   detection.score = detection.registration.fitness;
   if (detection.registration.status == RegistrationStatus::kOk) {
@@ -131,7 +131,8 @@ SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
 }
 
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
-                                 RegistrationMethod method, const DetectorOptions& options) {
+                                 RegistrationMethod method, const DetectorOptions& options,
+                                 const RgbdFrame* view) {
   if (static_cast<int>(segment.cloud.size()) < options.min_segment_points ||
       model.features.cloud.size() < 3) {
     RegistrationResult result;
@@ -141,7 +142,8 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   IcpOptions icp = options.icp;
   switch (method) {
     case RegistrationMethod::kProposed:
-      return RegisterFpfhRansac(model.features, segment.cloud, segment.features, options.ransac, icp);
+      return RegisterFpfhRansac(model.features, segment.cloud, segment.features, options.ransac, icp,
+                                view);
     case RegistrationMethod::kPrerejective:
       return RegisterPrerejective(model.features, segment.cloud, segment.features, options.ransac, icp);
     case RegistrationMethod::kIcpClassic:

@@ -86,9 +86,11 @@ std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation);
 DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectModel& model,
                                  const SegmentationResult& segmentation);
 
-/// Registers a prepared model to a segment cloud with `method`.
+/// Registers a prepared model to a segment cloud with `method`. `view` is the frame the segment
+/// came from, for the proposed method's free-space test (RansacOptions::free_space_check).
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
-                                 RegistrationMethod method, const DetectorOptions& options);
+                                 RegistrationMethod method, const DetectorOptions& options,
+                                 const RgbdFrame* view = nullptr);
 
 /// The class of a segment, as a classifier says (the classifier issue's HOG + linear SVM).
 struct ClassScore {

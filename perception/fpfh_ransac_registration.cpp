@@ -151,6 +151,44 @@ std::vector<int> SpreadSubset(int size, int count, std::uint64_t seed) {
   return indices;
 }
 
+// The turns a refined pose is tried at, about the model's centroid: the 23 quarter-turn
+// rotations of a cube other than identity (a box's faces, an object on its side or upside down),
+// and the eighth-turns about z, upright and upside down (a cup's handle, a teapot's spout; the
+// annotated models stand on z). 31 in all.
+const std::vector<Eigen::Matrix3d>& TurnSet() {
+  static const std::vector<Eigen::Matrix3d> turns = [] {
+    std::vector<Eigen::Matrix3d> out;
+    const auto add = [&](const Eigen::Matrix3d& R) {
+      for (const Eigen::Matrix3d& other : out) {
+        if ((other - R).cwiseAbs().maxCoeff() < 1e-6) return;
+      }
+      out.push_back(R);
+    };
+    const Eigen::Matrix3d flip = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    // Cube group: any z direction (six), then four quarter-turns about it.
+    const Eigen::Matrix3d to_z[6] = {
+        Eigen::Matrix3d::Identity(), flip,
+        Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+        Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+        Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+        Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix()};
+    for (const Eigen::Matrix3d& base : to_z) {
+      for (int k = 0; k < 4; ++k) {
+        add(base * Eigen::AngleAxisd(k * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+      }
+    }
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Matrix3d eighth =
+          Eigen::AngleAxisd(M_PI / 4 + k * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      add(eighth);
+      add(flip * eighth);
+    }
+    out.erase(out.begin());  // identity: the pose itself
+    return out;
+  }();
+  return turns;
+}
+
 PointCloud Select(const PointCloud& cloud, const std::vector<int>& indices) {
   PointCloud out;
   for (int i : indices) {
@@ -166,7 +204,7 @@ PointCloud Select(const PointCloud& cloud, const std::vector<int>& indices) {
 RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& scene,
                                 const std::vector<FpfhDescriptor>& scene_features,
                                 const RansacOptions& ransac, const IcpOptions& icp,
-                                double* score = nullptr) {
+                                const RgbdFrame* view, double* score = nullptr) {
   const auto start = std::chrono::steady_clock::now();
   const CloudKdTree model_tree(model.cloud);
   // A large segment (a box seen close up: thousands of points) is thinned to a spread subset
@@ -220,6 +258,46 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
       seen += scene_tree.Nearest(p, &index, &squared) && squared < 4.0 * ransac.mad * ransac.mad;
     }
     return facing > 0 ? static_cast<double>(seen) / facing : 0.0;
+  };
+  // With the frame at hand, the model is held against the depth image instead (a free-space
+  // test): a model point that faces the camera and projects onto a reading more than
+  // free_space_m behind it says the camera sees through where the model claims surface. A
+  // reading in front of it is an occluder (another object, or the model itself) and says
+  // nothing. The share of points the readings confirm tells a cup's handle turned to the seen
+  // side (it would hide the table), an upside-down cup (its base would hide its inside) and a
+  // teapot with handle and spout swapped from the right pose, where coverage of the segment
+  // within 2 mad cannot.
+  std::vector<int> all_model_points(model.cloud.size());
+  for (size_t i = 0; i < all_model_points.size(); ++i) all_model_points[i] = static_cast<int>(i);
+  const auto consistency = [&](const Eigen::Isometry3d& X_CM, const std::vector<int>& points) {
+    const CameraIntrinsics& K = view->intrinsics;
+    int supported = 0, violated = 0;
+    for (int i : points) {
+      const Eigen::Vector3d p = X_CM * model.cloud.points[i];
+      if (!(p.z() > 0.0)) continue;
+      if (model.cloud.HasNormals() && (X_CM.linear() * model.cloud.normals[i]).dot(-p) <= 0.0) {
+        continue;  // faces away
+      }
+      const Eigen::Vector2d uv = K.Project(p);
+      const long u = std::lround(uv.x()), v = std::lround(uv.y());
+      if (u < 0 || v < 0 || u >= K.width_px || v >= K.height_px) continue;
+      const float z = view->Depth(static_cast<int>(u), static_cast<int>(v));
+      if (!(z > 0.0f)) continue;  // no reading (0 or NaN)
+      const double behind = z - p.z();
+      if (behind > ransac.free_space_m) {
+        ++violated;
+      } else if (behind >= -ransac.free_space_m) {
+        ++supported;
+      }
+    }
+    return static_cast<double>(supported) / (supported + violated + 1.0);
+  };
+  const bool use_view = view != nullptr && ransac.free_space_check;
+  // How well the model's seen side agrees with the view: the free-space test when the frame is
+  // given, else coverage of the segment. `all` = every model point, else the spread probe.
+  const auto agreement = [&](const Eigen::Isometry3d& X_CM, bool all) {
+    if (!use_view) return coverage(X_CM);
+    return consistency(X_CM, all ? all_model_points : model_probe);
   };
   // The upright prior: 1 for a pose whose model z axis is within the tolerance of up, else 0.
   const bool has_up = ransac.upright_axis_C.squaredNorm() > 0.0;
@@ -300,7 +378,7 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
       }
       if (fitness >= ransac.probe_ratio * best_fitness) {
         best_fitness = std::max(best_fitness, fitness);
-        const double score = fitness * coverage(X_CM) * plausible(X_CM);
+        const double score = fitness * agreement(X_CM, false) * plausible(X_CM);
         remember({X_CM, also}, score);
         if (score > best_score) {
           best_score = score;
@@ -316,12 +394,13 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   RegistrationResult result =
       Finish(model_tree, scene_subset, best, iteration, n_pairs, MillisecondsSince(start), ransac,
              icp);
-  double result_score = result.fitness * coverage(result.X_CM) * plausible(result.X_CM);
+  double result_score = result.fitness * agreement(result.X_CM, true) * plausible(result.X_CM);
   // Refines one more start and keeps it when it scores better; ICP time adds up either way.
   const auto compete = [&](const Hypothesis& hypothesis, bool point_to_plane) {
     RegistrationResult other = Finish(model_tree, scene_subset, hypothesis, iteration, n_pairs,
                                       result.ransac_ms, ransac, icp, point_to_plane);
-    const double other_score = other.fitness * coverage(other.X_CM) * plausible(other.X_CM);
+    const double other_score =
+        other.fitness * agreement(other.X_CM, true) * plausible(other.X_CM);
     if (other.status == RegistrationStatus::kOk && other_score > result_score) {
       other.icp_ms += result.icp_ms;
       other.correspondences = result.correspondences;
@@ -338,32 +417,57 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   Eigen::Vector3d model_centroid = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : model.cloud.points) model_centroid += p;
   model_centroid /= static_cast<double>(std::max<size_t>(1, model.cloud.size()));
-  if (ransac.centroid_start && best.also_inliers >= 3) {
+  // The centroid start and the turns compete even when RANSAC found no transform: on a cup's
+  // smooth body every scene descriptor's best match falls on a dozen model points (475 pairs, 13
+  // distinct model points), so no three pairs agree, yet the shape is plain to ICP. Their fits
+  // are judged by min_fitness like any other.
+  const int start_support = std::max(3, best.also_inliers);
+  if (ransac.centroid_start) {
     Eigen::Vector3d scene_centroid = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : scene_subset.points) scene_centroid += p;
     scene_centroid /= static_cast<double>(std::max<size_t>(1, scene_subset.size()));
     Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
     X_CM.translation() = scene_centroid - model_centroid;
-    compete({X_CM, best.also_inliers}, true);
+    compete({X_CM, start_support}, true);
   }
   if (ransac.turned_hypotheses > 0 && result.status == RegistrationStatus::kOk) {
     const Eigen::Vector3d& centroid = model_centroid;
     std::vector<Scored> turned;
+    const auto settle_on_probe = [&](Eigen::Isometry3d X_CM) {
+      std::vector<Eigen::Vector3d> from, to;
+      const double reach_squared = 9.0 * ransac.mad * ransac.mad;
+      for (int step = 0; step < ransac.turn_settle_steps; ++step) {
+        const Eigen::Isometry3d X_MC = X_CM.inverse();
+        from.clear();
+        to.clear();
+        int index = 0;
+        double squared = 0.0;
+        for (int i : probe) {
+          if (model_tree.Nearest(X_MC * scene_subset.points[i], &index, &squared) &&
+              squared < reach_squared) {
+            from.push_back(model.cloud.points[index]);
+            to.push_back(scene_subset.points[i]);
+          }
+        }
+        if (from.size() < 3) break;
+        const Eigen::Isometry3d next = EstimateRigidTransform(from, to);
+        if (!internal::IsFinite(next)) break;
+        X_CM = next;
+      }
+      return X_CM;
+    };
     const auto add_turn = [&](const Eigen::Matrix3d& R) {
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.linear() = R;
       T.translation() = centroid - R * centroid;
-      const Eigen::Isometry3d X_CM = result.X_CM * T;
-      turned.push_back(
-          {{X_CM, best.also_inliers}, probe_fitness(X_CM) * coverage(X_CM) * plausible(X_CM)});
+      // A turn about the centroid leaves the translation as it suited the old pose (a box's
+      // centre sits elsewhere once its sides swap), so a few cheap point-to-point steps on the
+      // probe settle it before the turn is judged.
+      const Eigen::Isometry3d X_CM = settle_on_probe(result.X_CM * T);
+      turned.push_back({{X_CM, start_support},
+                        probe_fitness(X_CM) * agreement(X_CM, false) * plausible(X_CM)});
     };
-    for (int k = 1; k < 8; ++k) {
-      add_turn(Eigen::AngleAxisd(k * M_PI / 4.0, Eigen::Vector3d::UnitZ()).toRotationMatrix());
-    }
-    for (int k = 1; k < 4; ++k) {
-      add_turn(Eigen::AngleAxisd(k * M_PI / 2.0, Eigen::Vector3d::UnitX()).toRotationMatrix());
-      add_turn(Eigen::AngleAxisd(k * M_PI / 2.0, Eigen::Vector3d::UnitY()).toRotationMatrix());
-    }
+    for (const Eigen::Matrix3d& R : TurnSet()) add_turn(R);
     std::stable_sort(turned.begin(), turned.end(),
                      [](const Scored& a, const Scored& b) { return a.score > b.score; });
     for (int k = 0; k < std::min<int>(ransac.turned_hypotheses, turned.size()); ++k) {
@@ -415,11 +519,18 @@ void RansacOptions::Validate() const {
   if (probe_points < 3) fail("probe_points", "must be at least 3");
   if (!(probe_ratio >= 0.0 && probe_ratio <= 1.0)) fail("probe_ratio", "must be in [0, 1]");
   if (refined_hypotheses < 1) fail("refined_hypotheses", "must be at least 1");
-  if (turned_hypotheses < 0 || turned_hypotheses > 13) fail("turned_hypotheses", "must be 0..13");
+  if (turned_hypotheses < 0 || turned_hypotheses > 31) fail("turned_hypotheses", "must be 0..31");
   if (retries < 0 || retries > 10) fail("retries", "must be 0..10");
+  if (!(std::isfinite(free_space_m) && free_space_m > 0.0)) {
+    fail("free_space_m", "must be positive, got " + std::to_string(free_space_m));
+  }
+  if (turn_settle_steps < 0 || turn_settle_steps > 50) fail("turn_settle_steps", "must be 0..50");
   if (!upright_axis_C.allFinite()) fail("upright_axis_C", "must be finite");
   if (!(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= M_PI)) {
     fail("upright_tolerance_rad", "must be in (0, pi]");
+  }
+  if (!(retry_below_score >= 0.0 && retry_below_score <= 1.0)) {
+    fail("retry_below_score", "must be in [0, 1]");
   }
   if (!(retry_below_fitness >= 0.0 && retry_below_fitness <= 1.0)) {
     fail("retry_below_fitness", "must be in [0, 1]");
@@ -428,24 +539,36 @@ void RansacOptions::Validate() const {
 
 RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointCloud& scene,
                                       const std::vector<FpfhDescriptor>& scene_features,
-                                      const RansacOptions& ransac, const IcpOptions& icp) {
+                                      const RansacOptions& ransac, const IcpOptions& icp,
+                                      const RgbdFrame* view) {
   ransac.Validate();
   icp.Validate();
   RegistrationResult result;
   if (!CheckInputs(model, scene, scene_features, &result)) return result;
+  if (view != nullptr) {
+    MESHGRASP_DEMAND(view->depth_m.size() ==
+                     static_cast<size_t>(view->width()) * static_cast<size_t>(view->height()));
+  }
   if (ransac.variant == RansacOptions::Variant::kPaper) {
     return RegisterPaper(model, scene, scene_features, ransac, icp);
   }
   double score = 0.0;
-  result = RegisterFast(model, scene, scene_features, ransac, icp, &score);
+  result = RegisterFast(model, scene, scene_features, ransac, icp, view, &score);
   // A poor fit is often a RANSAC round that stopped on a wrong consensus: draw again.
   Random reseed(ransac.seed ^ 0x2545f4914f6cdd1dULL);
-  for (int retry = 0; retry < ransac.retries && result.fitness < ransac.retry_below_fitness;
-       ++retry) {
+  // With the frame, a fit that leaves much of the model unconfirmed by the depth image is poor
+  // too (a cup fitted across its body: fitness 0.98, two thirds of its seen side confirmed).
+  const bool scored_on_view = view != nullptr && ransac.free_space_check;
+  const auto poor = [&](const RegistrationResult& r, double s) {
+    return r.fitness < ransac.retry_below_fitness ||
+           (scored_on_view && s < ransac.retry_below_score);
+  };
+  for (int retry = 0; retry < ransac.retries && poor(result, score); ++retry) {
     RansacOptions again = ransac;
     again.seed = reseed.Fork();
     double other_score = 0.0;
-    RegistrationResult other = RegisterFast(model, scene, scene_features, again, icp, &other_score);
+    RegistrationResult other =
+        RegisterFast(model, scene, scene_features, again, icp, view, &other_score);
     other.ransac_ms += result.ransac_ms;
     other.icp_ms += result.icp_ms;
     other.ransac_iterations += result.ransac_iterations;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "perception/camera.h"
 #include "perception/fpfh_features.h"
 #include "perception/point_cloud.h"
 
@@ -65,13 +66,16 @@ struct RansacOptions {
   /// kFast: how many of the best distinct hypotheses are refined by ICP; the refined pose with the
   /// best fitness x coverage wins (1 = only the best hypothesis, as Algorithm 2).
   int refined_hypotheses = 3;
-  /// kFast: after ICP, the winner turned about the model's centroid (about its z axis in 45
-  /// degree steps, about x and y in 90 degree steps) is scored too, and the `turned_hypotheses` best
+  /// kFast: after ICP, the winner turned about the model's centroid (the 23 quarter-turns of a
+  /// cube, and eighth-turns about z upright and upside down: 31 turns) is scored too, and the `turned_hypotheses` best
   /// turns are refined by ICP and compete. FPFH pairs come mostly from an object's large smooth
   /// parts, which fit as well turned (a cup's body whatever side the handle is on, a teapot's
   /// body with handle and spout swapped, a box's faces); the turn that also explains the small
   /// distinctive part wins on fitness x coverage. 0 turns this off.
   int turned_hypotheses = 2;
+  /// kFast: point-to-point steps (on the probe points, within 3 mad) that settle each turn's
+  /// translation before it is judged.
+  int turn_settle_steps = 5;
   /// kFast: each hypothesis is refined by the paper's classic ICP and also by point-to-plane ICP,
   /// and the refined poses compete on fitness x coverage. From a start a quarter-turn off,
   /// classic ICP cannot slide a box's faces into place; point-to-plane can, but on 20 single-object
@@ -90,8 +94,19 @@ struct RansacOptions {
   /// upright_tolerance_rad from it score nothing, so an upside-down or toppled fit cannot win.
   /// Set per model by the detector (DetectorOptions::upright_prior); zero = no prior.
   Eigen::Vector3d upright_axis_C = Eigen::Vector3d::Zero();
+  /// kFast, when the frame is given (RegisterFpfhRansac's `view`): the model's camera-facing
+  /// points are held against the depth image, and a reading more than free_space_m behind one
+  /// is seen free space where the model claims surface. Hypotheses then compete on fitness x
+  /// the share of facing points the readings confirm (instead of fitness x coverage of the
+  /// segment). Off, or without a frame, coverage decides as before.
+  bool free_space_check = true;
+  double free_space_m = 0.01;
   double upright_tolerance_rad = 0.5;
   double retry_below_fitness = 0.8;
+  /// With the frame (free_space_check), a round is also run again while its fitness x confirmed
+  /// share is under this (a right fit scores 0.95-0.99; on 12 views each, 0.8 found the teapot's
+  /// spout side in 9, 0.9 in 11).
+  double retry_below_score = 0.9;
   int retries = 2;
   /// After ICP, a fitness below this means the model does not explain the segment: the result is
   /// kNeedsNewViewpoint (the paper's identity case), with the estimate kept for inspection.
@@ -120,10 +135,13 @@ struct ModelFeatures {
 };
 
 /// Algorithm 2: RANSAC over FPFH correspondences, then classic ICP on the result. The scene
-/// cloud must have normals and features from the same options as the model's.
+/// cloud must have normals and features from the same options as the model's. `view`, when
+/// given, is the frame the scene cloud came from (same camera frame C): the fast form then
+/// checks hypotheses against its depth image (RansacOptions::free_space_check).
 RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointCloud& scene,
                                       const std::vector<FpfhDescriptor>& scene_features,
-                                      const RansacOptions& ransac, const IcpOptions& icp);
+                                      const RansacOptions& ransac, const IcpOptions& icp,
+                                      const RgbdFrame* view = nullptr);
 
 /// PCL's SampleConsensusPrerejective (Buch et al. 2013) then classic ICP, for comparison.
 RegistrationResult RegisterPrerejective(const ModelFeatures& model, const PointCloud& scene,

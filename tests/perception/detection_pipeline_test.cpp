@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "perception/pose_error.h"
@@ -77,10 +78,43 @@ TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews)
     std::printf("[ figures  ] %-7s ADD-S<0.1d in %d views: proposed %d, icp-classic %d, "
                 "icp-withnormals %d, icp-nonlinear %d\n",
                 object.name.c_str(), views, passed[0], passed[1], passed[2], passed[3]);
-    // The goal is 18 of 20 for every object. The box misses it (measured 16/20: its flat
-    // faces give FPFH nothing to match, and a narrow face fits inside a large one), so its gate
-    // only guards against regressions until that is solved.
-    EXPECT_GE(passed[0], object.name == "box" ? 15 : 18) << object.name;
+    // The goal: 18 of 20 for every object. Measured: cup, can, teapot and bottle 20, box
+    // 18 (it was 16 before turns were settled on the probe and held against the depth image).
+    EXPECT_GE(passed[0], 18) << object.name;
+  }
+}
+
+// The free-space test (RansacOptions::free_space_check) on the objects without a symmetry, whose
+// fits ADD-S forgives when they are turned (a cup's handle on the far side, a teapot's handle and
+// spout swapped): held against the depth image, the right turn wins. Measured on these 12 views
+// each, within 30 degrees: cup 10 with the check and 6 without, teapot 11 and 8. The cup's two
+// misses include a view with its handle hidden, where no single view can tell.
+TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry) {
+  const int views = 12;
+  for (const char* name : {"cup", "teapot"}) {
+    const ObjectModel& object = *library_->Find(name);
+    int right[2] = {0, 0};  // [without the check, with it]
+    for (int k = 0; k < views; ++k) {
+      const RenderedView view = Render({object.name}, 2000 + k);
+      for (int check = 0; check < 2; ++check) {
+        DetectorOptions options;
+        options.ransac.seed = k;
+        options.ransac.free_space_check = check == 1;
+        const FrameDetections result = DetectObject(view.frame.frame, object, database_, options);
+        if (result.detections.empty() ||
+            result.detections.front().registration.status != RegistrationStatus::kOk) {
+          continue;
+        }
+        const PoseError error =
+            ComputePoseError(object, database_->Get(object).error_points_O,
+                             result.detections.front().registration.X_CM, view.frame.X_CO[0]);
+        right[check] += error.rotation_rad < 30.0 * M_PI / 180.0;
+      }
+    }
+    std::printf("[ figures  ] %-7s rotation within 30 deg in %d views: %d without the free-space "
+                "check, %d with it\n", name, views, right[0], right[1]);
+    EXPECT_GE(right[1], views - 2) << name;
+    EXPECT_GE(right[1], right[0]) << name;
   }
 }
 
