@@ -54,7 +54,7 @@ struct ClassifierFlags {
   std::string classifier;     // load this model file instead of training
   std::string train_data;     // keep (and reuse) the training dataset here
   std::string save_classifier;
-  int train_scenes = 200;
+  int train_scenes = 400;  // 200 scenes: 95-97% of targets classified (seeds 5, 7); 400: 96.7-100%
   bool grey_only = false;
 };
 

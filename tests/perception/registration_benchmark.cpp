@@ -82,16 +82,22 @@ void BM_Registration(benchmark::State& state, const std::string& object_name,
   }
   int runs = 0, passed = 0;
   size_t k = 0;
-  std::vector<double> times_ms;
+  std::vector<double> times_ms, fpfh_ms, ransac_ms, icp_ms;
   for (auto _ : state) {
     // FPFH of the segment is part of the registration stage here (the model's is cached).
     const auto start = std::chrono::steady_clock::now();
     SegmentCloud cloud = clouds[k];
     cloud.features = ComputeFpfh(cloud.cloud, options.fpfh);
-    const RegistrationResult result = RegisterModel(prepared, cloud, method, options);
+    fpfh_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                                start).count());
+    // With the frame, as the pipeline registers (the proposed method's free-space test).
+    const RegistrationResult result = RegisterModel(prepared, cloud, method, options,
+                                                    &fixture.views[object_name][k].frame.frame);
     state.PauseTiming();
     times_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ransac_ms.push_back(result.ransac_ms);
+    icp_ms.push_back(result.icp_ms);
     ++runs;
     passed += result.status == RegistrationStatus::kOk &&
               ComputePoseError(object, prepared.error_points_O, result.X_CM,
@@ -102,6 +108,9 @@ void BM_Registration(benchmark::State& state, const std::string& object_name,
   }
   state.counters["add_s_pass"] = static_cast<double>(passed) / std::max(1, runs);
   state.counters["median_ms"] = Median(times_ms);
+  state.counters["fpfh_ms"] = Median(fpfh_ms);      // the segment's FPFH
+  state.counters["ransac_ms"] = Median(ransac_ms);  // RANSAC rounds, retries included
+  state.counters["icp_ms"] = Median(icp_ms);        // every refined start
   state.counters["segment_points"] = static_cast<double>(clouds[0].cloud.size());
 }
 
