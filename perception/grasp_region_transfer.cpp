@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "perception/error.h"
@@ -15,6 +16,23 @@ class PointGrid {
   PointGrid(const std::vector<Eigen::Vector3d>& points, double cell_m)
       : points_(points), cell_m_(cell_m) {
     for (size_t i = 0; i < points.size(); ++i) cells_[Key(Cell(points[i]))].push_back(static_cast<int>(i));
+  }
+
+  /// Squared distance to the nearest point in the 27 cells around `p` (infinity when none): exact
+  /// up to one cell size, enough to compare against d.
+  double NearestSquared(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3i c = Cell(p);
+    double best = std::numeric_limits<double>::infinity();
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (int i : it->second) best = std::min(best, (points_[i] - p).squaredNorm());
+        }
+      }
+    }
+    return best;
   }
 
   bool AnyWithin(const Eigen::Vector3d& p, double distance_m) const {
@@ -99,6 +117,26 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
       samples.points_O.push_back(s.p_O);
       samples.normals_O.push_back(s.n_O);
     }
+    // The rest of the surface, as densely: where the region meets it (a handle's roots on a cup's
+    // body), a scene point goes to whichever is nearer.
+    TriangleMesh rest;
+    rest.vertices_O = model.mesh.vertices_O;
+    const std::vector<int>& in_region = model.grasp_regions[r].triangles;  // sorted
+    for (size_t t = 0; t < model.mesh.triangles.size(); ++t) {
+      if (!std::binary_search(in_region.begin(), in_region.end(), static_cast<int>(t))) {
+        rest.triangles.push_back(model.mesh.triangles[t]);
+      }
+    }
+    if (!rest.triangles.empty()) {
+      const double density = count / std::max(1e-12, ComputeSurfaceArea(part));
+      const int rest_count = static_cast<int>(std::min(
+          20.0 * count, std::ceil(density * ComputeSurfaceArea(rest))));
+      for (const SurfaceSample& s : SampleSurfaceUniform(rest, std::max(1, rest_count),
+                                                         seed + 1000 + r)) {
+        samples.rest_points_O.push_back(s.p_O);
+        samples.rest_normals_O.push_back(s.n_O);
+      }
+    }
     regions.push_back(std::move(samples));
   }
   return regions;
@@ -142,7 +180,7 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
     transferred.region = region.name;
     transferred.points_C.reserve(region.points_O.size());
     MESHGRASP_DEMAND(region.normals_O.empty() || region.normals_O.size() == region.points_O.size());
-    std::vector<Eigen::Vector3d> facing_C;
+    std::vector<Eigen::Vector3d> facing_C, rest_facing_C;
     for (size_t s = 0; s < region.points_O.size(); ++s) {
       const Eigen::Vector3d p_C = X_CO * region.points_O[s];
       transferred.points_C.push_back(p_C);
@@ -150,6 +188,18 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
         facing_C.push_back(p_C);
       }
     }
+    if (options.nearest_surface) {
+      MESHGRASP_DEMAND(region.rest_normals_O.empty() ||
+                       region.rest_normals_O.size() == region.rest_points_O.size());
+      for (size_t s = 0; s < region.rest_points_O.size(); ++s) {
+        const Eigen::Vector3d p_C = X_CO * region.rest_points_O[s];
+        if (region.rest_normals_O.empty() ||
+            (X_CO.linear() * region.rest_normals_O[s]).dot(p_C) < 0.0) {
+          rest_facing_C.push_back(p_C);
+        }
+      }
+    }
+    const PointGrid rest_grid(rest_facing_C, options.d_m);
     // Only pixels near the region's projection can be within d of it: search that window.
     const PixelRect window = ProjectedBoundingRect(facing_C, k);
     if (!window.Empty()) {
@@ -162,7 +212,10 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
           if (!segment_mask.empty() && segment_mask[i] == 0) continue;
           const float z = frame.depth_m[i];
           if (z <= 0.0f) continue;
-          if (!grid.AnyWithin(k.BackProject(u, v, z), options.d_m)) continue;
+          const Eigen::Vector3d p_C = k.BackProject(u, v, z);
+          const double squared = grid.NearestSquared(p_C);
+          if (squared > options.d_m * options.d_m) continue;
+          if (!rest_facing_C.empty() && rest_grid.NearestSquared(p_C) < squared) continue;
           Include(u, v, &min_u, &min_v, &max_u, &max_v);
           ++transferred.supporting_pixels;
         }

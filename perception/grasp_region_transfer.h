@@ -36,6 +36,10 @@ struct RegionSamples {
   /// Outward surface normals of the samples (same length), or empty: then every sample may be
   /// seen.
   std::vector<Eigen::Vector3d> normals_O;
+  /// Samples of the rest of the object's surface (not this region), as dense, with normals:
+  /// for RegionTransferOptions::nearest_surface. May be empty.
+  std::vector<Eigen::Vector3d> rest_points_O;
+  std::vector<Eigen::Vector3d> rest_normals_O;
 };
 /// `count` area-uniform samples on each region's triangles (seeded).
 std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int count,
@@ -49,6 +53,11 @@ struct RegionTransferOptions {
   /// which matters most for small regions (a bottle's 27 mm neck).
   double d_m = 0.004;
   int min_scene_pixels = 10;  ///< fewer supporting pixels: the region is hidden from the camera
+  /// A scene point within d of the region is claimed only when no camera-facing sample of the
+  /// rest of the surface is nearer (the renderer's truth labels each pixel by its triangle the
+  /// same way). Without it (the paper's rule), a cup's body beside the roots of its handle joins
+  /// the handle, and a handle mostly hidden behind the body got a rectangle from root to root.
+  bool nearest_surface = true;
 
   void Validate() const;
 };

@@ -63,5 +63,41 @@ TEST(GraspRegionTransferTest, RectangleOfTheSceneNearTheTransferredRegion) {
   EXPECT_NEAR(hidden[0].rect.w, 500.0 * 0.05 / 0.8, 2.0);
 }
 
+// Where the region meets the rest of the surface, a scene point goes to whichever is nearer:
+// a 5 cm square region beside a 5 cm square of the rest, on one plane at 0.5 m. With d = 4 mm the
+// paper's rule lets the region claim 4 mm (4 px) of its neighbour; the nearest-surface rule stops
+// at the seam.
+TEST(GraspRegionTransferTest, NearestSurfaceStopsAtTheSeam) {
+  RgbdFrame frame;
+  frame.intrinsics.fx_px = frame.intrinsics.fy_px = 500.0;
+  frame.intrinsics.cx_px = 319.5;
+  frame.intrinsics.cy_px = 239.5;
+  frame.depth_m.assign(640 * 480, 0.5f);
+  RegionSamples region;
+  region.name = "left";
+  for (int i = 0; i <= 50; ++i) {
+    for (int j = 0; j <= 50; ++j) {
+      region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.0);
+      region.normals_O.emplace_back(0.0, 0.0, -1.0);  // towards the camera
+      if (i > 0) {
+        region.rest_points_O.emplace_back(0.05 + 0.001 * i, 0.001 * j, 0.0);
+        region.rest_normals_O.emplace_back(0.0, 0.0, -1.0);
+      }
+    }
+  }
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  X_CO.translation() = Eigen::Vector3d(0, 0, 0.5);
+  RegionTransferOptions options;
+  options.d_m = 0.004;
+  options.nearest_surface = false;
+  const PixelRect paper = TransferGraspRegions({region}, X_CO, frame, {}, options)[0].rect;
+  options.nearest_surface = true;
+  const PixelRect nearest = TransferGraspRegions({region}, X_CO, frame, {}, options)[0].rect;
+  // The region spans columns 320..369 (x = 0..50 mm at 1 px per mm).
+  EXPECT_NEAR(paper.x + paper.w - 1, 369 + 4, 1);
+  EXPECT_NEAR(nearest.x + nearest.w - 1, 369, 1);
+  EXPECT_NEAR(nearest.x, paper.x, 0);  // no rest on the left: both rules reach 4 px past it
+}
+
 }  // namespace
 }  // namespace meshgrasp
