@@ -64,26 +64,31 @@ struct RansacOptions {
   /// the best pair count so far (cheap pairs filter, then the scene decides).
   double probe_ratio = 0.5;
   /// kFast: how many of the best distinct hypotheses are refined by ICP; the refined pose with the
-  /// best fitness x coverage wins (1 = only the best hypothesis, as Algorithm 2).
+  /// best score wins (1 = only the best hypothesis, as Algorithm 2).
   int refined_hypotheses = 3;
   /// kFast: after ICP, the winner turned about the model's centroid (the 23 quarter-turns of a
-  /// cube, and eighth-turns about z upright and upside down: 31 turns) is scored too, and the `turned_hypotheses` best
-  /// turns are refined by ICP and compete. FPFH pairs come mostly from an object's large smooth
-  /// parts, which fit as well turned (a cup's body whatever side the handle is on, a teapot's
-  /// body with handle and spout swapped, a box's faces); the turn that also explains the small
-  /// distinctive part wins on fitness x coverage. 0 turns this off.
+  /// cube, and eighth-turns about z upright and upside down: 31 turns) is scored too, and the
+  /// `turned_hypotheses` best turns are refined by ICP and compete. FPFH pairs come mostly from an
+  /// object's large smooth parts, which fit as well turned (a cup's body whatever side the handle
+  /// is on, a teapot's body with handle and spout swapped, a box's faces); the turn that also
+  /// explains the small distinctive part wins. 0 turns this off.
   int turned_hypotheses = 2;
   /// kFast: point-to-point steps (on the probe points, within 3 mad) that settle each turn's
   /// translation before it is judged.
   int turn_settle_steps = 5;
+  /// kFast, when the frame is given (RegisterFpfhRansac's `view`): the model's camera-facing
+  /// points are held against the depth image, and a reading more than free_space_m behind one
+  /// is seen free space where the model claims surface. Hypotheses then compete on fitness x
+  /// the share of facing points the readings confirm (instead of fitness x coverage of the
+  /// segment). Off, or without a frame, coverage decides as before.
+  bool free_space_check = true;
+  double free_space_m = 0.01;
   /// kFast: each hypothesis is refined by the paper's classic ICP and also by point-to-plane ICP,
-  /// and the refined poses compete on fitness x coverage. From a start a quarter-turn off,
+  /// and the refined poses compete. From a start a quarter-turn off,
   /// classic ICP cannot slide a box's faces into place; point-to-plane can, but on 20 single-object
   /// views it alone lost two boxes that classic ICP found. NaN estimates (PCL's point-to-plane on
   /// cylinders) come back as kDiverged and lose.
   bool point_to_plane_too = true;
-  /// kFast: while the refined fitness is under retry_below_fitness, run the whole round again
-  /// from a new seed (at most `retries` times) and keep the better fitness x coverage.
   /// kFast: one more start competes, the baselines' (model centroid on segment centroid, no
   /// rotation) refined by point-to-plane ICP: on a box seen steeply from above, every FPFH
   /// hypothesis and turn settled a quarter-turn off (fitness 0.91) where this start found the
@@ -94,14 +99,9 @@ struct RansacOptions {
   /// upright_tolerance_rad from it score nothing, so an upside-down or toppled fit cannot win.
   /// Set per model by the detector (DetectorOptions::upright_prior); zero = no prior.
   Eigen::Vector3d upright_axis_C = Eigen::Vector3d::Zero();
-  /// kFast, when the frame is given (RegisterFpfhRansac's `view`): the model's camera-facing
-  /// points are held against the depth image, and a reading more than free_space_m behind one
-  /// is seen free space where the model claims surface. Hypotheses then compete on fitness x
-  /// the share of facing points the readings confirm (instead of fitness x coverage of the
-  /// segment). Off, or without a frame, coverage decides as before.
-  bool free_space_check = true;
-  double free_space_m = 0.01;
   double upright_tolerance_rad = 0.5;
+  /// kFast: while the refined fitness is under retry_below_fitness, run the whole round again
+  /// from a new seed (at most `retries` times) and keep the better score.
   double retry_below_fitness = 0.8;
   /// With the frame (free_space_check), a round is also run again while its fitness x confirmed
   /// share is under this (a right fit scores 0.95-0.99; on 12 views each, 0.8 found the teapot's
