@@ -27,14 +27,20 @@ TEST(JaccardTest, MaskBoundingRect) {
   EXPECT_TRUE(MaskBoundingRect(mask, 20, 10, 5).Empty());
 }
 
-// A fronto-parallel plane at 0.5 m whose "region" is the square x, y in [0, 0.05] m: under the
-// true pose the predicted rectangle is that square's projection, fx * 0.05 / 0.5 = 50 px wide.
-TEST(GraspRegionTransferTest, RectangleOfTheSceneNearTheTransferredRegion) {
+// A 640 x 480 frame (f = 500 px) that sees a fronto-parallel plane at 0.5 m: 1 px per mm.
+RgbdFrame PlaneAtHalfAMetre() {
   RgbdFrame frame;
   frame.intrinsics.fx_px = frame.intrinsics.fy_px = 500.0;
   frame.intrinsics.cx_px = 319.5;
   frame.intrinsics.cy_px = 239.5;
   frame.depth_m.assign(640 * 480, 0.5f);
+  return frame;
+}
+
+// A fronto-parallel plane at 0.5 m whose "region" is the square x, y in [0, 0.05] m: under the
+// true pose the predicted rectangle is that square's projection, fx * 0.05 / 0.5 = 50 px wide.
+TEST(GraspRegionTransferTest, RectangleOfTheSceneNearTheTransferredRegion) {
+  const RgbdFrame frame = PlaneAtHalfAMetre();
   RegionSamples region;
   region.name = "square";
   for (int i = 0; i <= 50; ++i) {
@@ -68,11 +74,7 @@ TEST(GraspRegionTransferTest, RectangleOfTheSceneNearTheTransferredRegion) {
 // paper's rule lets the region claim 4 mm (4 px) of its neighbour; the nearest-surface rule stops
 // at the seam.
 TEST(GraspRegionTransferTest, NearestSurfaceStopsAtTheSeam) {
-  RgbdFrame frame;
-  frame.intrinsics.fx_px = frame.intrinsics.fy_px = 500.0;
-  frame.intrinsics.cx_px = 319.5;
-  frame.intrinsics.cy_px = 239.5;
-  frame.depth_m.assign(640 * 480, 0.5f);
+  const RgbdFrame frame = PlaneAtHalfAMetre();
   RegionSamples region;
   region.name = "left";
   for (int i = 0; i <= 50; ++i) {
