@@ -27,6 +27,89 @@ PclFeatureCloud::Ptr ToPclFeatures(const std::vector<FpfhDescriptor>& features) 
 
 }  // namespace internal
 
+namespace {
+
+// FPFH from the SPFH of the `at` points only (FpfhOptions::spfh_at_points_only): each point of
+// `at` gets its SPFH from all its neighbours in the cloud, as in FPFH, and its descriptor is the
+// distance-weighted sum of the SPFH of its neighbours *within `at`* (PCL's weighting), instead of
+// its neighbours in the whole cloud. PCL's own SPFH and weighting routines do the work.
+std::vector<FpfhDescriptor> SampledFpfh(const PointCloud& cloud, const FpfhOptions& options,
+                                        const std::vector<int>& at) {
+  std::vector<FpfhDescriptor> descriptors(cloud.size(), FpfhDescriptor::Zero());
+  std::vector<int> kept;
+  const internal::PclCloud::Ptr pcl_cloud = internal::ToPclFinite(cloud, &kept);
+  if (pcl_cloud->empty()) return descriptors;
+  std::vector<int> pcl_index(cloud.size(), -1);
+  for (size_t j = 0; j < kept.size(); ++j) pcl_index[kept[j]] = static_cast<int>(j);
+  // The sampled points (PCL indices), each once.
+  pcl::Indices sampled;
+  std::vector<int> row_of(pcl_cloud->size(), -1);
+  for (int i : at) {
+    if (i < 0 || static_cast<size_t>(i) >= cloud.size()) {
+      throw InputError("", "at", "ComputeFpfhAt: index " + std::to_string(i) +
+                                     " outside a cloud of " + std::to_string(cloud.size()));
+    }
+    const int j = pcl_index[i];
+    if (j < 0 || row_of[j] >= 0) continue;  // non-finite (keeps the zero descriptor), or repeated
+    row_of[j] = static_cast<int>(sampled.size());
+    sampled.push_back(j);
+  }
+  if (sampled.empty()) return descriptors;
+  internal::PointKdTree whole, sample_tree;
+  whole.Build(*pcl_cloud);
+  sample_tree.Build(*pcl_cloud, &sampled);
+  pcl::FPFHEstimation<internal::PclPoint, internal::PclPoint, pcl::FPFHSignature33> estimation;
+  int bins1 = 0, bins2 = 0, bins3 = 0;
+  estimation.getNrSubdivisions(bins1, bins2, bins3);
+  const Eigen::Index n = static_cast<Eigen::Index>(sampled.size());
+  Eigen::MatrixXf f1 = Eigen::MatrixXf::Zero(n, bins1), f2 = Eigen::MatrixXf::Zero(n, bins2),
+                  f3 = Eigen::MatrixXf::Zero(n, bins3);
+  pcl::Indices neighbours;
+  std::vector<float> squared;
+  std::vector<char> has_spfh(sampled.size(), 0);
+  for (size_t r = 0; r < sampled.size(); ++r) {
+    const Eigen::Vector3f q = (*pcl_cloud)[sampled[r]].getVector3fMap();
+    if (whole.Radius(q, options.feature_radius_m, &neighbours, &squared) < 2) continue;
+    estimation.computePointSPFHSignature(*pcl_cloud, *pcl_cloud, sampled[r], static_cast<int>(r),
+                                         neighbours, f1, f2, f3);
+    has_spfh[r] = 1;
+  }
+  Eigen::VectorXf histogram;
+  pcl::Indices rows;
+  std::vector<float> row_squared;
+  for (size_t r = 0; r < sampled.size(); ++r) {
+    if (!has_spfh[r]) continue;
+    const Eigen::Vector3f q = (*pcl_cloud)[sampled[r]].getVector3fMap();
+    sample_tree.Radius(q, options.feature_radius_m, &neighbours, &squared);
+    rows.clear();
+    row_squared.clear();
+    for (size_t k = 0; k < neighbours.size(); ++k) {
+      if (!has_spfh[row_of[neighbours[k]]]) continue;
+      rows.push_back(row_of[neighbours[k]]);
+      row_squared.push_back(squared[k]);
+    }
+    // PCL's weighting skips the point itself (distance 0); with no other sampled neighbour, the
+    // point's own SPFH stands for its neighbourhood.
+    bool other = false;
+    for (float d : row_squared) other = other || d > 0.0f;
+    if (!other) {
+      FpfhDescriptor own;
+      own << f1.row(static_cast<Eigen::Index>(r)).transpose(),
+          f2.row(static_cast<Eigen::Index>(r)).transpose(),
+          f3.row(static_cast<Eigen::Index>(r)).transpose();
+      if (own.allFinite()) descriptors[kept[sampled[r]]] = own;
+      continue;
+    }
+    estimation.weightPointSPFHSignature(f1, f2, f3, rows, row_squared, histogram);
+    if (histogram.size() == FpfhDescriptor::RowsAtCompileTime && histogram.allFinite()) {
+      descriptors[kept[sampled[r]]] = histogram;
+    }
+  }
+  return descriptors;
+}
+
+}  // namespace
+
 void FpfhOptions::Validate() const {
   if (!(std::isfinite(feature_radius_m) && feature_radius_m > 0.0)) {
     throw InputError("", "FpfhOptions.feature_radius_m",
@@ -35,6 +118,11 @@ void FpfhOptions::Validate() const {
 }
 
 std::vector<FpfhDescriptor> ComputeFpfh(const PointCloud& cloud, const FpfhOptions& options) {
+  return ComputeFpfhAt(cloud, options, nullptr);
+}
+
+std::vector<FpfhDescriptor> ComputeFpfhAt(const PointCloud& cloud, const FpfhOptions& options,
+                                          const std::vector<int>* at) {
   options.Validate();
   if (!cloud.points.empty() && !cloud.HasNormals()) {
     throw InputError("", "PointCloud.normals",
@@ -57,14 +145,36 @@ std::vector<FpfhDescriptor> ComputeFpfh(const PointCloud& cloud, const FpfhOptio
   estimation.setInputCloud(pcl_cloud);
   estimation.setInputNormals(pcl_cloud);
   estimation.setRadiusSearch(options.feature_radius_m);
+  if (at != nullptr && options.spfh_at_points_only) return SampledFpfh(cloud, options, *at);
+  std::vector<int> where;  // PCL index of each point asked for
+  if (at != nullptr) {
+    std::vector<int> pcl_index(cloud.size(), -1);
+    for (size_t j = 0; j < kept.size(); ++j) pcl_index[kept[j]] = static_cast<int>(j);
+    auto indices = std::make_shared<pcl::Indices>();
+    for (int i : *at) {
+      if (i < 0 || static_cast<size_t>(i) >= cloud.size()) {
+        throw InputError("", "at", "ComputeFpfhAt: index " + std::to_string(i) +
+                                       " outside a cloud of " + std::to_string(cloud.size()));
+      }
+      if (pcl_index[i] < 0) continue;  // non-finite: keeps the zero descriptor
+      indices->push_back(pcl_index[i]);
+      where.push_back(i);
+    }
+    if (indices->empty()) return descriptors;
+    // Histograms at `at` only; their neighbourhoods still come from the whole cloud.
+    estimation.setSearchSurface(pcl_cloud);
+    estimation.setIndices(indices);
+  } else {
+    where = kept;
+  }
   pcl::PointCloud<pcl::FPFHSignature33> features;
   estimation.compute(features);
-  MESHGRASP_DEMAND(features.size() == kept.size());
+  MESHGRASP_DEMAND(features.size() == where.size());
 
   for (size_t j = 0; j < features.size(); ++j) {
     const Eigen::Map<const FpfhDescriptor> histogram(features[j].histogram);
     // PCL fills a point's histogram with NaN when its neighbourhood is too small.
-    if (histogram.allFinite()) descriptors[kept[j]] = histogram;
+    if (histogram.allFinite()) descriptors[where[j]] = histogram;
   }
   return descriptors;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -106,6 +107,69 @@ TEST(FpfhFeaturesTest, InputsAreChecked) {
     EXPECT_EQ(error.field(), "FpfhOptions.feature_radius_m");
   }
   EXPECT_TRUE(ComputeFpfh(PointCloud(), FpfhOptions()).empty());
+}
+
+// ComputeFpfhAt, exact form: the requested points get ComputeFpfh's descriptors (their
+// neighbourhoods still reach into the whole cloud); the rest stay zero.
+TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
+  const PointCloud model = VariedModel();
+  FpfhOptions options;
+  options.spfh_at_points_only = false;
+  const std::vector<FpfhDescriptor> all = ComputeFpfh(model, options);
+  std::vector<int> at;
+  for (int i = 0; i < static_cast<int>(model.size()); i += 7) at.push_back(i);
+  const std::vector<FpfhDescriptor> some = ComputeFpfhAt(model, options, &at);
+  ASSERT_EQ(some.size(), model.size());
+  for (size_t i = 0; i < model.size(); ++i) {
+    if (i % 7 == 0) {
+      EXPECT_LT((some[i] - all[i]).cwiseAbs().maxCoeff(), 1e-3f) << i;
+    } else {
+      EXPECT_TRUE(some[i].isZero()) << i;
+    }
+  }
+}
+
+// ComputeFpfhAt, sampled form (the default): only the requested points' SPFH are computed, and
+// each descriptor weights its requested neighbours. On a sixth of the points they still resemble
+// the exact ones (measured: cosine median 0.994, 10th percentile 0.976).
+TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
+  const PointCloud model = VariedModel();
+  FpfhOptions exact_options;
+  exact_options.spfh_at_points_only = false;
+  const std::vector<FpfhDescriptor> exact = ComputeFpfh(model, exact_options);
+  std::vector<int> at;
+  for (int i = 0; i < static_cast<int>(model.size()); i += 6) at.push_back(i);
+  const FpfhOptions sampled_options;
+  ASSERT_TRUE(sampled_options.spfh_at_points_only);
+  const std::vector<FpfhDescriptor> sampled = ComputeFpfhAt(model, sampled_options, &at);
+  std::vector<double> similarity;
+  for (size_t i = 0; i < model.size(); ++i) {
+    if (i % 6 != 0) {
+      EXPECT_TRUE(sampled[i].isZero()) << i;
+      continue;
+    }
+    ASSERT_TRUE(sampled[i].allFinite()) << i;
+    ASSERT_FALSE(sampled[i].isZero()) << i;
+    EXPECT_NEAR(sampled[i].sum(), 300.0, 1e-2) << i;  // three sub-histograms of 100 each
+    similarity.push_back(CosineSimilarity(sampled[i], exact[i]));
+  }
+  std::sort(similarity.begin(), similarity.end());
+  const double median = similarity[similarity.size() / 2];
+  const double tenth = similarity[similarity.size() / 10];
+  std::printf("  sampled vs exact FPFH at 1/6 of %zu points: cosine median %.3f, 10th pct %.3f\n",
+              model.size(), median, tenth);
+  EXPECT_GT(median, 0.98);
+  EXPECT_GT(tenth, 0.95);
+}
+
+TEST(FpfhFeaturesTest, RequestedPointsOutsideTheCloudAreRefused) {
+  const PointCloud model = VariedModel();
+  const std::vector<int> outside = {0, static_cast<int>(model.size())};
+  for (const bool sampled : {false, true}) {
+    FpfhOptions options;
+    options.spfh_at_points_only = sampled;
+    EXPECT_THROW(ComputeFpfhAt(model, options, &outside), InputError) << sampled;
+  }
 }
 
 // A figure to report, not a timed assertion: 500 points of a scene-like partial view.
