@@ -125,10 +125,44 @@ SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
   out.cloud = EstimateNormals(VoxelDownsample(raw, options.cloud.voxel_size_m), options.cloud,
                               Eigen::Vector3d::Zero());
   if (static_cast<int>(out.cloud.size()) >= options.min_segment_points) {
-    out.features = ComputeFpfh(out.cloud, options.fpfh);
+    ComputeSegmentFeatures(&out, options);
   }
   return out;
 }
+
+void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& options) {
+  std::vector<int> at;
+  if (options.method == RegistrationMethod::kProposed &&
+      options.ransac.variant == RansacOptions::Variant::kFast) {
+    at = RegistrationPoints(static_cast<int>(segment->cloud.size()), options.ransac);
+  }
+  segment->feature_points.clear();
+  if (!at.empty() && at.size() < segment->cloud.size()) {
+    segment->features = ComputeFpfhAt(segment->cloud, options.fpfh, &at);
+    segment->feature_points = std::move(at);
+  } else {
+    segment->features = ComputeFpfh(segment->cloud, options.fpfh);
+  }
+}
+
+namespace {
+
+// The segment's features as `method` reads them: the segment's own when they cover the points it
+// reads, else computed here.
+std::vector<FpfhDescriptor> FeaturesFor(const SegmentCloud& segment, RegistrationMethod method,
+                                        const DetectorOptions& options) {
+  if (segment.feature_points.empty()) return segment.features;
+  if (method == RegistrationMethod::kProposed &&
+      options.ransac.variant == RansacOptions::Variant::kFast) {
+    const std::vector<int> needed =
+        RegistrationPoints(static_cast<int>(segment.cloud.size()), options.ransac);
+    if (needed == segment.feature_points) return segment.features;
+    return ComputeFpfhAt(segment.cloud, options.fpfh, &needed);
+  }
+  return ComputeFpfh(segment.cloud, options.fpfh);
+}
+
+}  // namespace
 
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
                                  RegistrationMethod method, const DetectorOptions& options,
@@ -142,10 +176,11 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   IcpOptions icp = options.icp;
   switch (method) {
     case RegistrationMethod::kProposed:
-      return RegisterFpfhRansac(model.features, segment.cloud, segment.features, options.ransac, icp,
-                                view);
+      return RegisterFpfhRansac(model.features, segment.cloud, FeaturesFor(segment, method, options),
+                                options.ransac, icp, view);
     case RegistrationMethod::kPrerejective:
-      return RegisterPrerejective(model.features, segment.cloud, segment.features, options.ransac, icp);
+      return RegisterPrerejective(model.features, segment.cloud,
+                                  FeaturesFor(segment, method, options), options.ransac, icp);
     case RegistrationMethod::kIcpClassic:
       icp.variant = IcpOptions::Variant::kClassic;
       break;
@@ -158,7 +193,8 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   }
   // The baselines of Table 1 start from the documented initial guess (identity rotation, model
   // centroid on segment centroid) with a correspondence distance large enough to pull in from it.
-  icp.max_correspondence_distance_m = std::max(icp.max_correspondence_distance_m, 0.05);
+  icp.max_correspondence_distance_m =
+      std::max(icp.max_correspondence_distance_m, kBaselineCorrespondenceDistance);
   return RefineIcp(model.features.cloud, segment.cloud,
                    CentroidInitialGuess(model.features.cloud, segment.cloud), icp);
 }

@@ -71,9 +71,15 @@ class ModelDatabase {
 struct SegmentCloud {
   PointCloud cloud;  ///< camera frame C, down-sampled, with normals
   std::vector<FpfhDescriptor> features;
+  /// The points `features` were computed at (ComputeFpfhAt); the rest are zero. Empty = every
+  /// point. MakeSegmentCloud computes only the RegistrationPoints when the proposed method's fast
+  /// form will read no others; RegisterModel computes what a method needs if they differ.
+  std::vector<int> feature_points;
 };
 SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
                               const DetectorOptions& options);
+/// The FPFH features MakeSegmentCloud gives a segment cloud (and its feature_points).
+void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& options);
 
 /// The pixels grasp-region transfer (Fig. 4d) may claim: every scene point off the support
 /// plane (all pixels when no plane was found). Not only the segment's: Algorithm 1 leaves a

@@ -198,31 +198,42 @@ PointCloud Select(const PointCloud& cloud, const std::vector<int>& indices) {
   return out;
 }
 
-// The faster form: correspondences once, 3-point samples with edge-length prerejection, and the
-// promising hypotheses judged by how much of the scene they explain.
-// `score` (optional) receives the winner's fitness x coverage on the thinned segment.
-RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& scene,
-                                const std::vector<FpfhDescriptor>& scene_features,
-                                const RansacOptions& ransac, const IcpOptions& icp,
-                                const RgbdFrame* view, double* score = nullptr) {
-  const auto start = std::chrono::steady_clock::now();
-  const CloudKdTree model_tree(model.cloud);
-  // A large segment (a box seen close up: thousands of points) is thinned to a spread subset
-  // for correspondences and ICP; the final score uses every point.
-  const std::vector<int> subset = SpreadSubset(static_cast<int>(scene.size()),
-                                               ransac.max_scene_points, ransac.seed ^ 0x51ce);
-  const PointCloud scene_subset = Select(scene, subset);
-  std::vector<FpfhDescriptor> subset_features;
-  for (int i : subset) subset_features.push_back(scene_features[i]);
-  // Each scene point's most similar model point (one matrix product of normalised descriptors).
-  const Eigen::MatrixXf similarity =
-      NormalisedFeatures(subset_features).transpose() * NormalisedFeatures(model.features);
-  std::vector<Pair> pairs;
-  for (Eigen::Index s = 0; s < similarity.rows(); ++s) {
-    Eigen::Index m = 0;
-    const float best = similarity.row(s).maxCoeff(&m);
-    if (best > ransac.sim) pairs.push_back({static_cast<int>(m), static_cast<int>(s)});
+// What every round of the fast form shares: retries draw new samples from the same pairs.
+struct FastInputs {
+  FastInputs(const ModelFeatures& model, const PointCloud& scene,
+             const std::vector<FpfhDescriptor>& scene_features, const RansacOptions& ransac)
+      : model_tree(model.cloud) {
+    const std::vector<int> subset = RegistrationPoints(static_cast<int>(scene.size()), ransac);
+    scene_subset = Select(scene, subset);
+    thinned = subset.size() < scene.size();
+    std::vector<FpfhDescriptor> subset_features;
+    for (int i : subset) subset_features.push_back(scene_features[i]);
+    // Each scene point's most similar model point (one product of normalised descriptors).
+    const Eigen::MatrixXf similarity =
+        NormalisedFeatures(subset_features).transpose() * NormalisedFeatures(model.features);
+    for (Eigen::Index s = 0; s < similarity.rows(); ++s) {
+      Eigen::Index m = 0;
+      const float best = similarity.row(s).maxCoeff(&m);
+      if (best > ransac.sim) pairs.push_back({static_cast<int>(m), static_cast<int>(s)});
+    }
   }
+  CloudKdTree model_tree;
+  PointCloud scene_subset;  ///< the RegistrationPoints of the caller's seed (retries keep them)
+  bool thinned = false;     ///< scene_subset is smaller than the scene
+  std::vector<Pair> pairs;
+};
+
+// One round of the faster form: 3-point samples of the correspondences with edge-length
+// prerejection, the promising hypotheses judged by how much of the scene they explain, then the
+// competing ICP starts. `score` (optional) receives the winner's fitness x agreement.
+RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& scene,
+                                const FastInputs& inputs, const RansacOptions& ransac,
+                                const IcpOptions& icp, const RgbdFrame* view,
+                                double* score = nullptr) {
+  const auto start = std::chrono::steady_clock::now();
+  const CloudKdTree& model_tree = inputs.model_tree;
+  const PointCloud& scene_subset = inputs.scene_subset;
+  const std::vector<Pair>& pairs = inputs.pairs;
   const int n_pairs = static_cast<int>(pairs.size());
   // Hypotheses that explain many pairs are then scored on a fixed spread sample of the scene:
   // with flat or symmetric shapes (a box's faces) most pairs are wrong, and the pair count alone
@@ -391,28 +402,17 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
       }
     }
   }
-  RegistrationResult result =
-      Finish(model_tree, scene_subset, best, iteration, n_pairs, MillisecondsSince(start), ransac,
-             icp);
-  double result_score = result.fitness * agreement(result.X_CM, true) * plausible(result.X_CM);
-  // Refines one more start and keeps it when it scores better; ICP time adds up either way.
-  const auto compete = [&](const Hypothesis& hypothesis, bool point_to_plane) {
-    RegistrationResult other = Finish(model_tree, scene_subset, hypothesis, iteration, n_pairs,
-                                      result.ransac_ms, ransac, icp, point_to_plane);
-    const double other_score =
-        other.fitness * agreement(other.X_CM, true) * plausible(other.X_CM);
-    if (other.status == RegistrationStatus::kOk && other_score > result_score) {
-      other.icp_ms += result.icp_ms;
-      other.correspondences = result.correspondences;
-      result = other;
-      result_score = other_score;
-    } else {
-      result.icp_ms += other.icp_ms;
-    }
+  const double ransac_ms = MillisecondsSince(start);
+  // The starts that compete: the best distinct RANSAC hypotheses refined by the paper's classic
+  // ICP (and by point-to-plane ICP), and the centroid start.
+  struct Start {
+    Hypothesis hypothesis;
+    bool point_to_plane = false;
   };
-  for (size_t k = 1; k < top.size(); ++k) compete(top[k].hypothesis, false);
+  std::vector<Start> starts;
+  for (const Scored& scored : top) starts.push_back({scored.hypothesis, false});
   if (ransac.point_to_plane_too) {
-    for (const Scored& scored : top) compete(scored.hypothesis, true);
+    for (const Scored& scored : top) starts.push_back({scored.hypothesis, true});
   }
   Eigen::Vector3d model_centroid = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : model.cloud.points) model_centroid += p;
@@ -428,11 +428,63 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     scene_centroid /= static_cast<double>(std::max<size_t>(1, scene_subset.size()));
     Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
     X_CM.translation() = scene_centroid - model_centroid;
-    compete({X_CM, start_support}, true);
+    starts.push_back({{X_CM, start_support}, true});
   }
+  RegistrationResult result;  // kNeedsNewViewpoint until a start refines to a fit
+  result.ransac_iterations = iteration;
+  result.correspondences = n_pairs;
+  result.ransac_ms = ransac_ms;
+  double result_score = -1.0;
+  double icp_ms = 0.0;  // every refinement, screened or not
+  const auto judge = [&](const RegistrationResult& r) {
+    return r.status == RegistrationStatus::kOk
+               ? r.fitness * agreement(r.X_CM, true) * plausible(r.X_CM)
+               : -1.0;
+  };
+  // Refines one start to convergence and keeps it when it scores better.
+  const auto compete = [&](const Hypothesis& hypothesis, bool point_to_plane,
+                           const IcpOptions& options) {
+    RegistrationResult other = Finish(model_tree, scene_subset, hypothesis, iteration, n_pairs,
+                                      ransac_ms, ransac, options, point_to_plane);
+    icp_ms += other.icp_ms;
+    const double other_score = judge(other);
+    if (other_score > result_score) {
+      result = other;
+      result_score = other_score;
+    }
+  };
+  // Refines `candidates`: each in full when there are no more than `finalists` of them (or no
+  // screening), else a few ICP iterations on the probe points from every one tell the promising
+  // ones, and only those go on to converge (a start that ends far off tends to use all
+  // max_iterations getting there).
+  IcpOptions screen = icp;
+  screen.max_iterations = std::max(1, ransac.screen_iterations);
+  const PointCloud probe_cloud = Select(scene_subset, probe);
+  const auto refine = [&](const std::vector<Start>& candidates, int finalists) {
+    if (ransac.screen_iterations <= 0 || static_cast<int>(candidates.size()) <= finalists) {
+      for (const Start& s : candidates) compete(s.hypothesis, s.point_to_plane, icp);
+      return;
+    }
+    std::vector<std::pair<double, Start>> screened;
+    for (const Start& s : candidates) {
+      const RegistrationResult early = Finish(model_tree, probe_cloud, s.hypothesis, iteration,
+                                              n_pairs, ransac_ms, ransac, screen, s.point_to_plane);
+      icp_ms += early.icp_ms;
+      if (early.status != RegistrationStatus::kOk) continue;
+      screened.push_back({judge(early), {{early.X_CM, s.hypothesis.also_inliers}, s.point_to_plane}});
+    }
+    std::stable_sort(screened.begin(), screened.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (int k = 0; k < std::min<int>(finalists, screened.size()); ++k) {
+      compete(screened[k].second.hypothesis, screened[k].second.point_to_plane, icp);
+    }
+  };
+  refine(starts, ransac.screen_finalists);
   if (ransac.turned_hypotheses > 0 && result.status == RegistrationStatus::kOk) {
     const Eigen::Vector3d& centroid = model_centroid;
     std::vector<Scored> turned;
+    // Every third probe point is enough to settle a translation.
+    constexpr size_t kSettleStride = 3;
     const auto settle_on_probe = [&](Eigen::Isometry3d X_CM) {
       std::vector<Eigen::Vector3d> from, to;
       const double reach_squared = 9.0 * ransac.mad * ransac.mad;
@@ -442,17 +494,22 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
         to.clear();
         int index = 0;
         double squared = 0.0;
-        for (int i : probe) {
-          if (model_tree.Nearest(X_MC * scene_subset.points[i], &index, &squared) &&
-              squared < reach_squared) {
+        for (size_t k = 0; k < probe.size(); k += kSettleStride) {
+          const Eigen::Vector3d& p = scene_subset.points[probe[k]];
+          if (model_tree.Nearest(X_MC * p, &index, &squared) && squared < reach_squared) {
             from.push_back(model.cloud.points[index]);
-            to.push_back(scene_subset.points[i]);
+            to.push_back(p);
           }
         }
         if (from.size() < 3) break;
         const Eigen::Isometry3d next = EstimateRigidTransform(from, to);
         if (!internal::IsFinite(next)) break;
+        const Eigen::Isometry3d step_motion = next * X_CM.inverse();
         X_CM = next;
+        if (step_motion.translation().norm() < 0.1 * ransac.mad &&
+            Eigen::AngleAxisd(step_motion.linear()).angle() < 0.01) {
+          break;  // settled
+        }
       }
       return X_CM;
     };
@@ -470,12 +527,14 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     for (const Eigen::Matrix3d& R : TurnSet()) add_turn(R);
     std::stable_sort(turned.begin(), turned.end(),
                      [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    std::vector<Start> turn_starts;
     for (int k = 0; k < std::min<int>(ransac.turned_hypotheses, turned.size()); ++k) {
-      compete(turned[k].hypothesis, ransac.point_to_plane_too);
+      turn_starts.push_back({turned[k].hypothesis, ransac.point_to_plane_too});
     }
+    refine(turn_starts, 1);
   }
   if (result.status == RegistrationStatus::kOk || result.status == RegistrationStatus::kNeedsNewViewpoint) {
-    if (result.fitness > 0.0 && subset.size() < scene.size()) {
+    if (result.fitness > 0.0 && inputs.thinned) {
       // Judge the refined pose on the whole segment.
       const internal::AlignmentScore score =
           internal::ScoreAlignment(model_tree, scene, result.X_CM, icp.inlier_distance_m);
@@ -485,6 +544,10 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
                                                           : RegistrationStatus::kOk;
     }
   }
+  result.icp_ms = icp_ms;
+  result.correspondences = n_pairs;
+  result.ransac_iterations = iteration;
+  result.ransac_ms = ransac_ms;
   if (score != nullptr) *score = result.status == RegistrationStatus::kOk ? result_score : 0.0;
   return result;
 }
@@ -502,6 +565,13 @@ bool CheckInputs(const ModelFeatures& model, const PointCloud& scene,
 }
 
 }  // namespace
+
+std::vector<int> RegistrationPoints(int scene_size, const RansacOptions& ransac) {
+  if (ransac.variant == RansacOptions::Variant::kPaper) return SpreadSubset(scene_size, scene_size, 0);
+  // A large segment (a box seen close up: thousands of points) is thinned to a spread subset
+  // for correspondences and ICP; the final score uses every point.
+  return SpreadSubset(scene_size, ransac.max_scene_points, ransac.seed ^ 0x51ce);
+}
 
 void RansacOptions::Validate() const {
   const auto fail = [](const char* field, const std::string& message) {
@@ -524,6 +594,8 @@ void RansacOptions::Validate() const {
   if (!(std::isfinite(free_space_m) && free_space_m > 0.0)) {
     fail("free_space_m", "must be positive, got " + std::to_string(free_space_m));
   }
+  if (screen_iterations < 0) fail("screen_iterations", "must not be negative");
+  if (screen_finalists < 1) fail("screen_finalists", "must be at least 1");
   if (turn_settle_steps < 0 || turn_settle_steps > 50) fail("turn_settle_steps", "must be 0..50");
   if (!upright_axis_C.allFinite()) fail("upright_axis_C", "must be finite");
   if (!(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= M_PI)) {
@@ -553,7 +625,10 @@ RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointClo
     return RegisterPaper(model, scene, scene_features, ransac, icp);
   }
   double score = 0.0;
-  result = RegisterFast(model, scene, scene_features, ransac, icp, view, &score);
+  const auto start = std::chrono::steady_clock::now();
+  const FastInputs inputs(model, scene, scene_features, ransac);
+  const double inputs_ms = MillisecondsSince(start);  // the pairs: counted as RANSAC time
+  result = RegisterFast(model, scene, inputs, ransac, icp, view, &score);
   // A poor fit is often a RANSAC round that stopped on a wrong consensus: draw again.
   Random reseed(ransac.seed ^ 0x2545f4914f6cdd1dULL);
   // With the frame, a fit that leaves much of the model unconfirmed by the depth image is poor
@@ -568,7 +643,7 @@ RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointClo
     again.seed = reseed.Fork();
     double other_score = 0.0;
     RegistrationResult other =
-        RegisterFast(model, scene, scene_features, again, icp, view, &other_score);
+        RegisterFast(model, scene, inputs, again, icp, view, &other_score);
     other.ransac_ms += result.ransac_ms;
     other.icp_ms += result.icp_ms;
     other.ransac_iterations += result.ransac_iterations;
@@ -581,6 +656,7 @@ RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointClo
       result.ransac_iterations = other.ransac_iterations;
     }
   }
+  result.ransac_ms += inputs_ms;
   return result;
 }
 

@@ -58,7 +58,9 @@ struct RansacOptions {
   int subset_size = 100;         ///< kPaper: |mrs| = |pcrs|
   double edge_similarity = 0.9;  ///< kFast: min ratio of corresponding edge lengths
   double confidence = 0.999;     ///< kFast: probability of having drawn one all-inlier sample
-  int max_scene_points = 500;    ///< kFast: larger segments are thinned to this for RANSAC and ICP
+  /// kFast: larger segments are thinned to this many RegistrationPoints for correspondences and
+  /// ICP (their features are all it reads); the final score uses every point.
+  int max_scene_points = 500;
   int probe_points = 150;        ///< kFast: scene points a promising hypothesis is scored on
   /// kFast: a hypothesis is scored on the probe points when it explains at least this share of
   /// the best pair count so far (cheap pairs filter, then the scene decides).
@@ -89,6 +91,13 @@ struct RansacOptions {
   /// views it alone lost two boxes that classic ICP found. NaN estimates (PCL's point-to-plane on
   /// cylinders) come back as kDiverged and lose.
   bool point_to_plane_too = true;
+  /// kFast: every start (the refined hypotheses, each by classic and point-to-plane ICP, and the
+  /// centroid start) first runs `screen_iterations` ICP iterations; the `screen_finalists` best
+  /// by score then go on to converge; of the turned hypotheses, the best screened one does. A
+  /// start that ends far off tends to spend all of ICP's max_iterations getting there. 0 = every
+  /// start converges (each is refined in full).
+  int screen_iterations = 10;
+  int screen_finalists = 2;
   /// kFast: one more start competes, the baselines' (model centroid on segment centroid, no
   /// rotation) refined by point-to-plane ICP: on a box seen steeply from above, every FPFH
   /// hypothesis and turn settled a quarter-turn off (fitness 0.91) where this start found the
@@ -134,6 +143,10 @@ struct ModelFeatures {
   std::vector<FpfhDescriptor> features;
 };
 
+/// The ICP correspondence distance the Table 1 baselines use from their centroid start (a start
+/// centimetres off needs more than IcpOptions' default 2 cm to pull in).
+constexpr double kBaselineCorrespondenceDistance = 0.05;
+
 /// Algorithm 2: RANSAC over FPFH correspondences, then classic ICP on the result. The scene
 /// cloud must have normals and features from the same options as the model's. `view`, when
 /// given, is the frame the scene cloud came from (same camera frame C): the fast form then
@@ -142,6 +155,12 @@ RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointClo
                                       const std::vector<FpfhDescriptor>& scene_features,
                                       const RansacOptions& ransac, const IcpOptions& icp,
                                       const RgbdFrame* view = nullptr);
+
+/// The scene points (indices, ascending) whose features RegisterFpfhRansac reads: for kFast, a
+/// spread subset of at most `max_scene_points` drawn from `seed` (every point of a smaller
+/// segment); for kPaper, all. Features elsewhere may be left zero (ComputeFpfhAt), which saves
+/// most of the segment's FPFH time on a large segment.
+std::vector<int> RegistrationPoints(int scene_size, const RansacOptions& ransac);
 
 /// PCL's SampleConsensusPrerejective (Buch et al. 2013) then classic ICP, for comparison.
 RegistrationResult RegisterPrerejective(const ModelFeatures& model, const PointCloud& scene,

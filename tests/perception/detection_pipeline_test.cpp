@@ -146,6 +146,36 @@ TEST_F(DetectionPipelineTest, SegmentationSeparatesThreeObjectsOnATable) {
   }
 }
 
+// MakeSegmentCloud computes FPFH only at the RegistrationPoints when the proposed method's fast
+// form is all that will read them; a method that reads every point (PCL's prerejective) still
+// gets them all from RegisterModel, so it registers as on a cloud made for it.
+TEST_F(DetectionPipelineTest, SegmentFeaturesSuitTheMethodThatReadsThem) {
+  const RenderedView view = Render({"box"}, 1003);
+  DetectorOptions proposed;
+  const SegmentationResult segmentation = SegmentDepth(view.frame.frame, proposed.segmentation);
+  ASSERT_FALSE(segmentation.segments.empty());
+  const Segment* largest = &segmentation.segments.front();
+  for (const Segment& segment : segmentation.segments) {
+    if (segment.pixel_count > largest->pixel_count) largest = &segment;
+  }
+  const SegmentCloud thin = MakeSegmentCloud(view.frame.frame, *largest, proposed);
+  ASSERT_GT(thin.cloud.size(), static_cast<size_t>(proposed.ransac.max_scene_points));
+  EXPECT_EQ(thin.feature_points,
+            RegistrationPoints(static_cast<int>(thin.cloud.size()), proposed.ransac));
+  DetectorOptions prerejective = proposed;
+  prerejective.method = RegistrationMethod::kPrerejective;
+  prerejective.ransac.mi = 2000;
+  const SegmentCloud full = MakeSegmentCloud(view.frame.frame, *largest, prerejective);
+  EXPECT_TRUE(full.feature_points.empty());
+  const PreparedModel& model = database_->Get(*library_->Find("box"));
+  const RegistrationResult a =
+      RegisterModel(model, thin, RegistrationMethod::kPrerejective, prerejective, &view.frame.frame);
+  const RegistrationResult b =
+      RegisterModel(model, full, RegistrationMethod::kPrerejective, prerejective, &view.frame.frame);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 1e-9));
+}
+
 TEST_F(DetectionPipelineTest, BlackDepthGivesNoDetections) {
   RgbdFrame frame;
   frame.intrinsics = sim::LoadCameraPreset(sim::kDefaultCameraPreset).intrinsics;

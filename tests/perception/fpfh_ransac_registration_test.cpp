@@ -2,6 +2,7 @@
 // side, moved by a known pose, with noise.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "perception/error.h"
@@ -79,6 +80,76 @@ TEST_F(RegistrationTest, FastVariantRecoversKnownPoses) {
     // measured on rendered frames in detection_pipeline_test).
     EXPECT_GE(passed, views - 1) << name;
   }
+}
+
+// Screening (RansacOptions::screen_iterations) refines only the most promising starts to
+// convergence; turned off, every start converges. Both recover the poses.
+TEST_F(RegistrationTest, ScreenedAndUnscreenedStartsBothRecoverPoses) {
+  const ObjectModel& object = *library_->Find("teapot");
+  const ModelFeatures model = Model(object);
+  std::vector<Eigen::Vector3d> points;
+  for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 1000, 5)) points.push_back(s.p_O);
+  for (const int screen : {10, 0}) {
+    int passed = 0;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Isometry3d X_CM = Pose(300 + k);
+      const PointCloud scene = PartialView(object, X_CM, 400 + k);
+      RansacOptions ransac;
+      ransac.seed = k;
+      ransac.screen_iterations = screen;
+      const RegistrationResult result =
+          RegisterFpfhRansac(model, scene, ComputeFpfh(scene, FpfhOptions{}), ransac, IcpOptions{});
+      passed += result.status == RegistrationStatus::kOk &&
+                ComputePoseError(object, points, result.X_CM, X_CM).add_s_pass;
+    }
+    EXPECT_GE(passed, 3) << "screen_iterations " << screen;
+  }
+  RansacOptions bad;
+  bad.screen_iterations = -1;
+  EXPECT_THROW(bad.Validate(), InputError);
+  bad = RansacOptions();
+  bad.screen_finalists = 0;
+  EXPECT_THROW(bad.Validate(), InputError);
+}
+
+// The fast form reads the features of its RegistrationPoints only: features computed there alone
+// (ComputeFpfhAt, exact form) give the very same result as features everywhere.
+TEST_F(RegistrationTest, FeaturesAtTheRegistrationPointsAreAllItReads) {
+  const ObjectModel& object = *library_->Find("box");
+  const ModelFeatures model = Model(object);
+  const PointCloud scene = PartialView(object, Pose(6), 7);
+  RansacOptions ransac;
+  ransac.seed = 3;
+  ransac.max_scene_points = 200;
+  const std::vector<int> at = RegistrationPoints(static_cast<int>(scene.size()), ransac);
+  ASSERT_LT(at.size(), scene.size());
+  FpfhOptions exact;
+  exact.spfh_at_points_only = false;
+  const RegistrationResult all =
+      RegisterFpfhRansac(model, scene, ComputeFpfh(scene, exact), ransac, IcpOptions{});
+  const RegistrationResult some =
+      RegisterFpfhRansac(model, scene, ComputeFpfhAt(scene, exact, &at), ransac, IcpOptions{});
+  EXPECT_EQ(all.status, some.status);
+  EXPECT_TRUE(all.X_CM.isApprox(some.X_CM, 1e-9));
+  EXPECT_EQ(all.correspondences, some.correspondences);
+}
+
+TEST(RegistrationPointsTest, ASeededSpreadSubsetOfLargeSegmentsOnly) {
+  RansacOptions ransac;
+  ransac.max_scene_points = 300;
+  ransac.seed = 11;
+  const std::vector<int> a = RegistrationPoints(2000, ransac);
+  ASSERT_EQ(a.size(), 300u);
+  EXPECT_TRUE(std::is_sorted(a.begin(), a.end()));
+  EXPECT_EQ(std::adjacent_find(a.begin(), a.end()), a.end());  // no repeats
+  EXPECT_GE(a.front(), 0);
+  EXPECT_LT(a.back(), 2000);
+  EXPECT_EQ(a, RegistrationPoints(2000, ransac));  // the same seed, the same points
+  ransac.seed = 12;
+  EXPECT_NE(a, RegistrationPoints(2000, ransac));
+  EXPECT_EQ(RegistrationPoints(250, ransac).size(), 250u);  // a small segment: every point
+  ransac.variant = RansacOptions::Variant::kPaper;
+  EXPECT_EQ(RegistrationPoints(2000, ransac).size(), 2000u);  // Algorithm 2 draws from all
 }
 
 TEST_F(RegistrationTest, SameSeedSameResult) {

@@ -64,13 +64,16 @@ const Segment* ObjectSegment(const SegmentationResult& segmentation, const sim::
   return best;
 }
 
+// `tweak` changes the options before the run (the side-by-side variants of the proposed method).
 void BM_Registration(benchmark::State& state, const std::string& object_name,
-                     RegistrationMethod method, RansacOptions::Variant variant) {
+                     RegistrationMethod method, RansacOptions::Variant variant,
+                     void (*tweak)(DetectorOptions*)) {
   Fixture& fixture = Shared();
   const ObjectModel& object = *fixture.library.Find(object_name);
   DetectorOptions options;
   options.method = method;
   options.ransac.variant = variant;
+  if (tweak != nullptr) tweak(&options);
   ModelDatabase database(options);
   const PreparedModel& prepared = database.Get(object);
   std::vector<SegmentCloud> clouds;
@@ -87,7 +90,7 @@ void BM_Registration(benchmark::State& state, const std::string& object_name,
     // FPFH of the segment is part of the registration stage here (the model's is cached).
     const auto start = std::chrono::steady_clock::now();
     SegmentCloud cloud = clouds[k];
-    cloud.features = ComputeFpfh(cloud.cloud, options.fpfh);
+    ComputeSegmentFeatures(&cloud, options);
     fpfh_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
                                                                 start).count());
     // With the frame, as the pipeline registers (the proposed method's free-space test).
@@ -137,19 +140,34 @@ void Register() {
   for (const char* name : {"cup", "can", "teapot", "box", "bottle"}) {
     const std::string object = name;
     benchmark::RegisterBenchmark(("proposed_fast/" + object).c_str(), BM_Registration, object,
-                                 RegistrationMethod::kProposed, RansacOptions::Variant::kFast)
+                                 RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
+                                 nullptr)
+        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+    // The fast form without each of its two time savers, to show what each buys.
+    benchmark::RegisterBenchmark(
+        ("proposed_fast_exact_fpfh/" + object).c_str(), BM_Registration, object,
+        RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
+        +[](DetectorOptions* options) { options->fpfh.spfh_at_points_only = false; })
+        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+    benchmark::RegisterBenchmark(
+        ("proposed_fast_unscreened/" + object).c_str(), BM_Registration, object,
+        RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
+        +[](DetectorOptions* options) { options->ransac.screen_iterations = 0; })
         ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(("proposed_paper/" + object).c_str(), BM_Registration, object,
-                                 RegistrationMethod::kProposed, RansacOptions::Variant::kPaper)
+                                 RegistrationMethod::kProposed, RansacOptions::Variant::kPaper,
+                                 nullptr)
         ->Unit(benchmark::kMillisecond)->Iterations(kViewsPerObject);
     benchmark::RegisterBenchmark(("prerejective/" + object).c_str(), BM_Registration, object,
-                                 RegistrationMethod::kPrerejective, RansacOptions::Variant::kFast)
+                                 RegistrationMethod::kPrerejective, RansacOptions::Variant::kFast,
+                                 nullptr)
         ->Unit(benchmark::kMillisecond)->Iterations(kViewsPerObject);
     for (RegistrationMethod method : {RegistrationMethod::kIcpClassic,
                                       RegistrationMethod::kIcpWithNormals,
                                       RegistrationMethod::kIcpNonLinear}) {
       benchmark::RegisterBenchmark((std::string(ToString(method)) + "/" + object).c_str(),
-                                   BM_Registration, object, method, RansacOptions::Variant::kFast)
+                                   BM_Registration, object, method, RansacOptions::Variant::kFast,
+                                   nullptr)
           ->Unit(benchmark::kMillisecond)->Iterations(kViewsPerObject);
     }
     benchmark::RegisterBenchmark(("whole_frame/" + object).c_str(), BM_WholeFrame, object)
