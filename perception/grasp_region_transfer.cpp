@@ -146,6 +146,10 @@ void RegionTransferOptions::Validate() const {
   if (!(std::isfinite(d_m) && d_m > 0.0)) {
     throw InputError("", "RegionTransferOptions.d_m", "must be positive, got " + std::to_string(d_m));
   }
+  if (!(std::isfinite(occlusion_m) && occlusion_m > 0.0)) {
+    throw InputError("", "RegionTransferOptions.occlusion_m",
+                     "must be positive, got " + std::to_string(occlusion_m));
+  }
   if (min_scene_pixels < 1) {
     throw InputError("", "RegionTransferOptions.min_scene_pixels", "must be at least 1");
   }
@@ -164,6 +168,30 @@ PixelRect ProjectedBoundingRect(const std::vector<Eigen::Vector3d>& points_C,
   }
   return FromBounds(min_u, min_v, max_u, max_v);
 }
+
+namespace {
+
+// Bounding box of the projections of `facing_C` that the depth image does not show to be behind
+// something: a reading more than occlusion_m in front of a sample hides it; no reading (a thin
+// or grazing surface the sensor dropped) does not.
+PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C, const RgbdFrame& frame,
+                                const RegionTransferOptions& options) {
+  const CameraIntrinsics& k = frame.intrinsics;
+  int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
+  for (const Eigen::Vector3d& p : facing_C) {
+    if (p.z() <= 0.0) continue;
+    const Eigen::Vector2d uv = k.Project(p);
+    const int u = static_cast<int>(std::lround(uv.x()));
+    const int v = static_cast<int>(std::lround(uv.y()));
+    if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) continue;
+    const float z = frame.depth_m[static_cast<size_t>(v) * k.width_px + u];
+    if (z > 0.0f && z < p.z() - options.occlusion_m) continue;  // behind something
+    Include(u, v, &min_u, &min_v, &max_u, &max_v);
+  }
+  return FromBounds(min_u, min_v, max_u, max_v);
+}
+
+}  // namespace
 
 std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamples>& regions,
                                                     const Eigen::Isometry3d& X_CO,
@@ -224,7 +252,9 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
     }
     if (transferred.supporting_pixels < options.min_scene_pixels) {
       transferred.hidden = true;
-      transferred.rect = ProjectedBoundingRect(transferred.points_C, k);
+      transferred.rect = options.visible_fallback ? VisibleProjectionRect(facing_C, frame, options)
+                                                  : PixelRect();
+      if (transferred.rect.Empty()) transferred.rect = ProjectedBoundingRect(transferred.points_C, k);
     }
     out.push_back(std::move(transferred));
   }

@@ -58,6 +58,13 @@ struct RegionTransferOptions {
   /// same way). Without it (the paper's rule), a cup's body beside the roots of its handle joins
   /// the handle, and a handle mostly hidden behind the body got a rectangle from root to root.
   bool nearest_surface = true;
+  /// For a region with too few supporting scene points (`hidden`): its rectangle bounds the
+  /// projections of its camera-facing samples that the depth image does not put behind
+  /// something (a reading more than occlusion_m in front; a pixel without a reading does not
+  /// hide). Without it, the projection of all its samples. A bottle's body seen from 80 degrees
+  /// is a thin arc the sensor drops at that grazing angle (truth 69 x 29 px, all samples 86 x 91).
+  bool visible_fallback = true;
+  double occlusion_m = 0.01;
 
   void Validate() const;
 };
@@ -68,8 +75,9 @@ struct TransferredRegion {
   PixelRect rect;         ///< the predicted rectangle
   int supporting_pixels = 0;
   /// The region is hidden (fewer than min_scene_pixels scene points near it): `rect` is then the
-  /// bounding box of the transferred samples' projections instead (the rule for hidden regions;
-  /// GroundTruthRegionRect applies the same rule to the truth, on its own visible pixels).
+  /// bounding box of the projections of its visible samples (RegionTransferOptions::
+  /// visible_fallback), or of all of them when none is visible (the rule for hidden regions;
+  /// GroundTruthRegionRect applies that rule to the truth, on its own visible pixels).
   bool hidden = false;
 };
 

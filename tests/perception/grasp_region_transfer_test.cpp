@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "perception/error.h"
+
 namespace meshgrasp {
 namespace {
 
@@ -99,6 +101,45 @@ TEST(GraspRegionTransferTest, NearestSurfaceStopsAtTheSeam) {
   EXPECT_NEAR(paper.x + paper.w - 1, 369 + 4, 1);
   EXPECT_NEAR(nearest.x + nearest.w - 1, 369, 1);
   EXPECT_NEAR(nearest.x, paper.x, 0);  // no rest on the left: both rules reach 4 px past it
+}
+
+// A region the sensor returned no readings for (a grazing or thin surface) has no supporting
+// scene points, so it is hidden; its rectangle then bounds its samples that nothing is seen in
+// front of: the 5 cm square at 0.5 m without readings, its left half behind a surface at 0.4 m.
+TEST(GraspRegionTransferTest, HiddenRegionKeepsItsVisibleProjection) {
+  RgbdFrame frame = PlaneAtHalfAMetre();
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      float& z = frame.depth_m[static_cast<size_t>(v) * 640 + u];
+      if (u >= 300 && u < 345 && v >= 230 && v < 300) z = 0.4f;        // in front: hides
+      else if (u >= 315 && u < 375 && v >= 235 && v < 295) z = 0.0f;  // no reading
+    }
+  }
+  RegionSamples region;
+  region.name = "square";
+  for (int i = 0; i <= 50; ++i) {
+    for (int j = 0; j <= 50; ++j) {
+      region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.0);
+      region.normals_O.emplace_back(0.0, 0.0, -1.0);
+    }
+  }
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  X_CO.translation() = Eigen::Vector3d(0, 0, 0.5);
+  RegionTransferOptions options;
+  const TransferredRegion visible = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
+  EXPECT_TRUE(visible.hidden);
+  // Columns 320..369 project the square; 320..344 are hidden behind the nearer surface.
+  EXPECT_NEAR(visible.rect.x, 345, 1);
+  EXPECT_NEAR(visible.rect.x + visible.rect.w - 1, 370, 1);
+  EXPECT_NEAR(visible.rect.y, 240, 1);
+  EXPECT_NEAR(visible.rect.h, 51, 1);
+  options.visible_fallback = false;  // the projection of every sample
+  const TransferredRegion all = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
+  EXPECT_TRUE(all.hidden);
+  EXPECT_NEAR(all.rect.x, 320, 1);
+  EXPECT_NEAR(all.rect.w, 51, 1);
+  options.occlusion_m = 0.0;
+  EXPECT_THROW(TransferGraspRegions({region}, X_CO, frame, {}, options), InputError);
 }
 
 }  // namespace
