@@ -248,6 +248,19 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
           ++transferred.supporting_pixels;
         }
       }
+      if (options.unread_pixels_join && transferred.supporting_pixels >= options.min_scene_pixels) {
+        // Pixels without a reading under the region's facing samples: the sensor dropped them
+        // (a shadow band, a grazing or thin surface) and nothing contradicts the region there.
+        for (const Eigen::Vector3d& p : facing_C) {
+          const Eigen::Vector2d uv = k.Project(p);
+          const int u = static_cast<int>(std::lround(uv.x()));
+          const int v = static_cast<int>(std::lround(uv.y()));
+          if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) continue;
+          const float z = frame.depth_m[static_cast<size_t>(v) * k.width_px + u];
+          if (z > 0.0f) continue;
+          Include(u, v, &min_u, &min_v, &max_u, &max_v);
+        }
+      }
       transferred.rect = FromBounds(min_u, min_v, max_u, max_v);
     }
     if (transferred.supporting_pixels < options.min_scene_pixels) {

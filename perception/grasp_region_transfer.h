@@ -64,6 +64,12 @@ struct RegionTransferOptions {
   /// hide). Without it, the projection of all its samples. A bottle's body seen from 80 degrees
   /// is a thin arc the sensor drops at that grazing angle (truth 69 x 29 px, all samples 86 x 91).
   bool visible_fallback = true;
+  /// For a region with scene support: pixels without a depth reading onto which its
+  /// camera-facing samples project join its rectangle. The sensor drops what the image still
+  /// shows (the projector's shadow band beside an object, grazing and thin surfaces): a teapot's
+  /// handle at 1 m beside a box had readings only along its top (22 x 4 px, truth 27 x 28). Off,
+  /// with nearest_surface and visible_fallback off: the paper's rule.
+  bool unread_pixels_join = true;
   double occlusion_m = 0.01;
 
   void Validate() const;

@@ -142,5 +142,35 @@ TEST(GraspRegionTransferTest, HiddenRegionKeepsItsVisibleProjection) {
   EXPECT_THROW(TransferGraspRegions({region}, X_CO, frame, {}, options), InputError);
 }
 
+// A supported region whose right half the sensor returned no readings for (a shadow band): those
+// pixels join its rectangle under its projection, so it spans the whole square again.
+TEST(GraspRegionTransferTest, UnreadPixelsUnderTheRegionJoinItsRectangle) {
+  RgbdFrame frame = PlaneAtHalfAMetre();
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 345; u < 400; ++u) frame.depth_m[static_cast<size_t>(v) * 640 + u] = 0.0f;
+  }
+  RegionSamples region;
+  region.name = "square";
+  for (int i = 0; i <= 50; ++i) {
+    for (int j = 0; j <= 50; ++j) {
+      region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.0);
+      region.normals_O.emplace_back(0.0, 0.0, -1.0);
+    }
+  }
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  X_CO.translation() = Eigen::Vector3d(0, 0, 0.5);
+  RegionTransferOptions options;
+  options.unread_pixels_join = false;
+  const TransferredRegion read = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
+  EXPECT_FALSE(read.hidden);
+  EXPECT_NEAR(read.rect.x + read.rect.w - 1, 344, 1);  // the readings stop at column 344
+  options.unread_pixels_join = true;
+  const TransferredRegion joined = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
+  EXPECT_FALSE(joined.hidden);
+  EXPECT_NEAR(joined.rect.x + joined.rect.w - 1, 370, 1);  // the square's projection ends at 370
+  EXPECT_EQ(joined.rect.x, read.rect.x);
+  EXPECT_EQ(joined.supporting_pixels, read.supporting_pixels);
+}
+
 }  // namespace
 }  // namespace meshgrasp
