@@ -29,10 +29,11 @@ PclFeatureCloud::Ptr ToPclFeatures(const std::vector<FpfhDescriptor>& features) 
 
 namespace {
 
-// FPFH from the SPFH of the `at` points only (FpfhOptions::spfh_at_points_only): each point of
-// `at` gets its SPFH from all its neighbours in the cloud, as in FPFH, and its descriptor is the
-// distance-weighted sum of the SPFH of its neighbours *within `at`* (PCL's weighting), instead of
-// its neighbours in the whole cloud. PCL's own SPFH and weighting routines do the work.
+// FPFH from the SPFH of a sample of the cloud (FpfhOptions::spfh_points): the `at` points and
+// evenly strided others, spfh_points in all. Each sampled point gets its SPFH from all its
+// neighbours in the cloud, as in FPFH, and each `at` point's descriptor is the distance-weighted
+// sum of the SPFH of its neighbours *within the sample* (PCL's weighting), instead of its
+// neighbours in the whole cloud. PCL's own SPFH and weighting routines do the work.
 std::vector<FpfhDescriptor> SampledFpfh(const PointCloud& cloud, const FpfhOptions& options,
                                         const std::vector<int>& at) {
   std::vector<FpfhDescriptor> descriptors(cloud.size(), FpfhDescriptor::Zero());
@@ -55,6 +56,23 @@ std::vector<FpfhDescriptor> SampledFpfh(const PointCloud& cloud, const FpfhOptio
     sampled.push_back(j);
   }
   if (sampled.empty()) return descriptors;
+  std::vector<char> wanted(sampled.size(), 1);  // the `at` points: they get descriptors
+  const size_t target = std::max<size_t>(sampled.size(), options.spfh_points);
+  const size_t free_points = pcl_cloud->size() - sampled.size();
+  if (target > sampled.size() && free_points > 0) {
+    // Every stride-th point not yet sampled, until the sample holds `target` points.
+    const double stride = static_cast<double>(free_points) / (target - sampled.size());
+    double next = 0.0;
+    size_t free_index = 0;
+    for (size_t j = 0; j < pcl_cloud->size() && sampled.size() < target; ++j) {
+      if (row_of[j] >= 0) continue;
+      if (static_cast<double>(free_index++) < next) continue;
+      next += stride;
+      row_of[j] = static_cast<int>(sampled.size());
+      sampled.push_back(static_cast<int>(j));
+      wanted.push_back(0);
+    }
+  }
   internal::PointKdTree whole, sample_tree;
   whole.Build(*pcl_cloud);
   sample_tree.Build(*pcl_cloud, &sampled);
@@ -78,7 +96,7 @@ std::vector<FpfhDescriptor> SampledFpfh(const PointCloud& cloud, const FpfhOptio
   pcl::Indices rows;
   std::vector<float> row_squared;
   for (size_t r = 0; r < sampled.size(); ++r) {
-    if (!has_spfh[r]) continue;
+    if (!has_spfh[r] || !wanted[r]) continue;
     const Eigen::Vector3f q = (*pcl_cloud)[sampled[r]].getVector3fMap();
     sample_tree.Radius(q, options.feature_radius_m, &neighbours, &squared);
     rows.clear();
@@ -111,6 +129,10 @@ std::vector<FpfhDescriptor> SampledFpfh(const PointCloud& cloud, const FpfhOptio
 }  // namespace
 
 void FpfhOptions::Validate() const {
+  if (spfh_points < 0) {
+    throw InputError("", "FpfhOptions.spfh_points", "must not be negative, got " +
+                                                        std::to_string(spfh_points));
+  }
   if (!(std::isfinite(feature_radius_m) && feature_radius_m > 0.0)) {
     throw InputError("", "FpfhOptions.feature_radius_m",
                      "must be positive and finite, got " + std::to_string(feature_radius_m));
@@ -145,7 +167,9 @@ std::vector<FpfhDescriptor> ComputeFpfhAt(const PointCloud& cloud, const FpfhOpt
   estimation.setInputCloud(pcl_cloud);
   estimation.setInputNormals(pcl_cloud);
   estimation.setRadiusSearch(options.feature_radius_m);
-  if (at != nullptr && options.spfh_at_points_only) return SampledFpfh(cloud, options, *at);
+  if (at != nullptr && options.spfh_points > 0 && cloud.size() > static_cast<size_t>(options.spfh_points)) {
+    return SampledFpfh(cloud, options, *at);
+  }
   std::vector<int> where;  // PCL index of each point asked for
   if (at != nullptr) {
     std::vector<int> pcl_index(cloud.size(), -1);

@@ -13,11 +13,12 @@ using FpfhDescriptor = Eigen::Matrix<float, 33, 1>;
 
 struct FpfhOptions {
   double feature_radius_m = 0.025;  ///< neighbourhood for the histograms (~5 voxels)
-  /// ComputeFpfhAt only: compute the SPFH (the per-point histograms FPFH sums) of the requested
-  /// points alone, and weight each descriptor over its requested neighbours instead of all its
-  /// neighbours. On a segment of N points with a requested subset of k, the cost is ~k/N of the
-  /// exact FPFH's; the descriptors are sparser estimates of the same histograms.
-  bool spfh_at_points_only = true;
+  /// ComputeFpfhAt only, on a cloud of more points than this: the SPFH (the per-point histograms
+  /// FPFH sums) are computed at the requested points and evenly strided others, spfh_points in
+  /// all, and each descriptor weights its neighbours among them instead of all its neighbours.
+  /// The cost is then that of spfh_points points whatever the cloud's size; the descriptors are
+  /// sparser estimates of the same histograms. 0 = exact FPFH at the requested points.
+  int spfh_points = 1500;
 
   void Validate() const;
 };

@@ -114,7 +114,7 @@ TEST(FpfhFeaturesTest, InputsAreChecked) {
 TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
   const PointCloud model = VariedModel();
   FpfhOptions options;
-  options.spfh_at_points_only = false;
+  options.spfh_points = 0;
   const std::vector<FpfhDescriptor> all = ComputeFpfh(model, options);
   std::vector<int> at;
   for (int i = 0; i < static_cast<int>(model.size()); i += 7) at.push_back(i);
@@ -129,18 +129,20 @@ TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
   }
 }
 
-// ComputeFpfhAt, sampled form (the default): only the requested points' SPFH are computed, and
-// each descriptor weights its requested neighbours. On a sixth of the points they still resemble
-// the exact ones (measured: cosine median 0.994, 10th percentile 0.976).
+// ComputeFpfhAt, sampled form (the default on a cloud larger than spfh_points): the SPFH of the
+// requested points and strided others, spfh_points in all, and each descriptor weights its
+// neighbours among them. Requested at a sixth of the points, with SPFH at a fifth, they still
+// resemble the exact ones (measured: cosine median 0.995, 10th percentile 0.978).
 TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
   const PointCloud model = VariedModel();
   FpfhOptions exact_options;
-  exact_options.spfh_at_points_only = false;
+  exact_options.spfh_points = 0;
   const std::vector<FpfhDescriptor> exact = ComputeFpfh(model, exact_options);
   std::vector<int> at;
   for (int i = 0; i < static_cast<int>(model.size()); i += 6) at.push_back(i);
-  const FpfhOptions sampled_options;
-  ASSERT_TRUE(sampled_options.spfh_at_points_only);
+  FpfhOptions sampled_options;
+  sampled_options.spfh_points = static_cast<int>(model.size() / 5);
+  ASSERT_LT(sampled_options.spfh_points, static_cast<int>(model.size()));
   const std::vector<FpfhDescriptor> sampled = ComputeFpfhAt(model, sampled_options, &at);
   std::vector<double> similarity;
   for (size_t i = 0; i < model.size(); ++i) {
@@ -165,9 +167,9 @@ TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
 TEST(FpfhFeaturesTest, RequestedPointsOutsideTheCloudAreRefused) {
   const PointCloud model = VariedModel();
   const std::vector<int> outside = {0, static_cast<int>(model.size())};
-  for (const bool sampled : {false, true}) {
+  for (const int sampled : {0, 100}) {
     FpfhOptions options;
-    options.spfh_at_points_only = sampled;
+    options.spfh_points = sampled;
     EXPECT_THROW(ComputeFpfhAt(model, options, &outside), InputError) << sampled;
   }
 }

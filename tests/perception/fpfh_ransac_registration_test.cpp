@@ -124,7 +124,7 @@ TEST_F(RegistrationTest, FeaturesAtTheRegistrationPointsAreAllItReads) {
   const std::vector<int> at = RegistrationPoints(static_cast<int>(scene.size()), ransac);
   ASSERT_LT(at.size(), scene.size());
   FpfhOptions exact;
-  exact.spfh_at_points_only = false;
+  exact.spfh_points = 0;
   const RegistrationResult all =
       RegisterFpfhRansac(model, scene, ComputeFpfh(scene, exact), ransac, IcpOptions{});
   const RegistrationResult some =

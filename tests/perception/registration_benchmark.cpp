@@ -147,7 +147,7 @@ void Register() {
     benchmark::RegisterBenchmark(
         ("proposed_fast_exact_fpfh/" + object).c_str(), BM_Registration, object,
         RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
-        +[](DetectorOptions* options) { options->fpfh.spfh_at_points_only = false; })
+        +[](DetectorOptions* options) { options->fpfh.spfh_points = 0; })
         ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(
         ("proposed_fast_unscreened/" + object).c_str(), BM_Registration, object,
