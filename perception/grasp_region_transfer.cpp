@@ -66,6 +66,15 @@ class PointGrid {
   std::unordered_map<std::int64_t, std::vector<int>> cells_;
 };
 
+// The pixel a camera-frame point projects to; false behind the camera or outside the image.
+bool PixelOf(const CameraIntrinsics& k, const Eigen::Vector3d& p_C, int* u, int* v) {
+  if (!(p_C.z() > 0.0)) return false;
+  const Eigen::Vector2d uv = k.Project(p_C);
+  *u = static_cast<int>(std::lround(uv.x()));
+  *v = static_cast<int>(std::lround(uv.y()));
+  return *u >= 0 && *v >= 0 && *u < k.width_px && *v < k.height_px;
+}
+
 // Grows a rectangle to include pixel (u, v).
 void Include(int u, int v, int* min_u, int* min_v, int* max_u, int* max_v) {
   *min_u = std::min(*min_u, u);
@@ -158,13 +167,9 @@ void RegionTransferOptions::Validate() const {
 PixelRect ProjectedBoundingRect(const std::vector<Eigen::Vector3d>& points_C,
                                 const CameraIntrinsics& intrinsics) {
   int min_u = intrinsics.width_px, min_v = intrinsics.height_px, max_u = -1, max_v = -1;
+  int u = 0, v = 0;
   for (const Eigen::Vector3d& p : points_C) {
-    if (p.z() <= 0.0) continue;
-    const Eigen::Vector2d uv = intrinsics.Project(p);
-    const int u = static_cast<int>(std::lround(uv.x()));
-    const int v = static_cast<int>(std::lround(uv.y()));
-    if (u < 0 || v < 0 || u >= intrinsics.width_px || v >= intrinsics.height_px) continue;
-    Include(u, v, &min_u, &min_v, &max_u, &max_v);
+    if (PixelOf(intrinsics, p, &u, &v)) Include(u, v, &min_u, &min_v, &max_u, &max_v);
   }
   return FromBounds(min_u, min_v, max_u, max_v);
 }
@@ -178,12 +183,9 @@ PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C, co
                                 const RegionTransferOptions& options) {
   const CameraIntrinsics& k = frame.intrinsics;
   int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
+  int u = 0, v = 0;
   for (const Eigen::Vector3d& p : facing_C) {
-    if (p.z() <= 0.0) continue;
-    const Eigen::Vector2d uv = k.Project(p);
-    const int u = static_cast<int>(std::lround(uv.x()));
-    const int v = static_cast<int>(std::lround(uv.y()));
-    if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) continue;
+    if (!PixelOf(k, p, &u, &v)) continue;
     const float z = frame.depth_m[static_cast<size_t>(v) * k.width_px + u];
     if (z > 0.0f && z < p.z() - options.occlusion_m) continue;  // behind something
     Include(u, v, &min_u, &min_v, &max_u, &max_v);
@@ -251,14 +253,11 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
       if (options.unread_pixels_join && transferred.supporting_pixels >= options.min_scene_pixels) {
         // Pixels without a reading under the region's facing samples: the sensor dropped them
         // (a shadow band, a grazing or thin surface) and nothing contradicts the region there.
+        int u = 0, v = 0;
         for (const Eigen::Vector3d& p : facing_C) {
-          const Eigen::Vector2d uv = k.Project(p);
-          const int u = static_cast<int>(std::lround(uv.x()));
-          const int v = static_cast<int>(std::lround(uv.y()));
-          if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) continue;
-          const float z = frame.depth_m[static_cast<size_t>(v) * k.width_px + u];
-          if (z > 0.0f) continue;
-          Include(u, v, &min_u, &min_v, &max_u, &max_v);
+          if (PixelOf(k, p, &u, &v) && !(frame.depth_m[static_cast<size_t>(v) * k.width_px + u] > 0.0f)) {
+            Include(u, v, &min_u, &min_v, &max_u, &max_v);
+          }
         }
       }
       transferred.rect = FromBounds(min_u, min_v, max_u, max_v);

@@ -103,6 +103,20 @@ TEST(GraspRegionTransferTest, NearestSurfaceStopsAtTheSeam) {
   EXPECT_NEAR(nearest.x, paper.x, 0);  // no rest on the left: both rules reach 4 px past it
 }
 
+// The square x, y in [0, 0.05] m of the plane z = 0, sampled every millimetre, facing -z (the
+// camera, under a pose that only moves it along z).
+RegionSamples FacingSquare() {
+  RegionSamples region;
+  region.name = "square";
+  for (int i = 0; i <= 50; ++i) {
+    for (int j = 0; j <= 50; ++j) {
+      region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.0);
+      region.normals_O.emplace_back(0.0, 0.0, -1.0);
+    }
+  }
+  return region;
+}
+
 // A region the sensor returned no readings for (a grazing or thin surface) has no supporting
 // scene points, so it is hidden; its rectangle then bounds its samples that nothing is seen in
 // front of: the 5 cm square at 0.5 m without readings, its left half behind a surface at 0.4 m.
@@ -115,14 +129,7 @@ TEST(GraspRegionTransferTest, HiddenRegionKeepsItsVisibleProjection) {
       else if (u >= 315 && u < 375 && v >= 235 && v < 295) z = 0.0f;  // no reading
     }
   }
-  RegionSamples region;
-  region.name = "square";
-  for (int i = 0; i <= 50; ++i) {
-    for (int j = 0; j <= 50; ++j) {
-      region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.0);
-      region.normals_O.emplace_back(0.0, 0.0, -1.0);
-    }
-  }
+  const RegionSamples region = FacingSquare();
   Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
   X_CO.translation() = Eigen::Vector3d(0, 0, 0.5);
   RegionTransferOptions options;
@@ -149,14 +156,7 @@ TEST(GraspRegionTransferTest, UnreadPixelsUnderTheRegionJoinItsRectangle) {
   for (int v = 0; v < 480; ++v) {
     for (int u = 345; u < 400; ++u) frame.depth_m[static_cast<size_t>(v) * 640 + u] = 0.0f;
   }
-  RegionSamples region;
-  region.name = "square";
-  for (int i = 0; i <= 50; ++i) {
-    for (int j = 0; j <= 50; ++j) {
-      region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.0);
-      region.normals_O.emplace_back(0.0, 0.0, -1.0);
-    }
-  }
+  const RegionSamples region = FacingSquare();
   Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
   X_CO.translation() = Eigen::Vector3d(0, 0, 0.5);
   RegionTransferOptions options;
