@@ -148,18 +148,22 @@ void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& option
 namespace {
 
 // The segment's features as `method` reads them: the segment's own when they cover the points it
-// reads, else computed here.
-std::vector<FpfhDescriptor> FeaturesFor(const SegmentCloud& segment, RegistrationMethod method,
-                                        const DetectorOptions& options) {
+// reads, else computed into `storage`.
+const std::vector<FpfhDescriptor>& FeaturesFor(const SegmentCloud& segment,
+                                               RegistrationMethod method,
+                                               const DetectorOptions& options,
+                                               std::vector<FpfhDescriptor>* storage) {
   if (segment.feature_points.empty()) return segment.features;
   if (method == RegistrationMethod::kProposed &&
       options.ransac.variant == RansacOptions::Variant::kFast) {
     const std::vector<int> needed =
         RegistrationPoints(static_cast<int>(segment.cloud.size()), options.ransac);
     if (needed == segment.feature_points) return segment.features;
-    return ComputeFpfhAt(segment.cloud, options.fpfh, &needed);
+    *storage = ComputeFpfhAt(segment.cloud, options.fpfh, &needed);
+  } else {
+    *storage = ComputeFpfh(segment.cloud, options.fpfh);
   }
-  return ComputeFpfh(segment.cloud, options.fpfh);
+  return *storage;
 }
 
 }  // namespace
@@ -174,13 +178,16 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
     return result;
   }
   IcpOptions icp = options.icp;
+  std::vector<FpfhDescriptor> computed;  // features a method needs that the segment lacks
   switch (method) {
     case RegistrationMethod::kProposed:
-      return RegisterFpfhRansac(model.features, segment.cloud, FeaturesFor(segment, method, options),
-                                options.ransac, icp, view);
+      return RegisterFpfhRansac(model.features, segment.cloud,
+                                FeaturesFor(segment, method, options, &computed), options.ransac,
+                                icp, view);
     case RegistrationMethod::kPrerejective:
       return RegisterPrerejective(model.features, segment.cloud,
-                                  FeaturesFor(segment, method, options), options.ransac, icp);
+                                  FeaturesFor(segment, method, options, &computed), options.ransac,
+                                  icp);
     case RegistrationMethod::kIcpClassic:
       icp.variant = IcpOptions::Variant::kClassic;
       break;
