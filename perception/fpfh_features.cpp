@@ -29,33 +29,41 @@ PclFeatureCloud::Ptr ToPclFeatures(const std::vector<FpfhDescriptor>& features) 
 
 namespace {
 
-// FPFH from the SPFH of a sample of the cloud (FpfhOptions::spfh_points): the `at` points and
-// evenly strided others, spfh_points in all. Each sampled point gets its SPFH from all its
-// neighbours in the cloud, as in FPFH, and each `at` point's descriptor is the distance-weighted
-// sum of the SPFH of its neighbours *within the sample* (PCL's weighting), instead of its
-// neighbours in the whole cloud. PCL's own SPFH and weighting routines do the work.
-std::vector<FpfhDescriptor> SampledFpfh(const PointCloud& cloud, const FpfhOptions& options,
-                                        const std::vector<int>& at) {
-  std::vector<FpfhDescriptor> descriptors(cloud.size(), FpfhDescriptor::Zero());
-  std::vector<int> kept;
-  const internal::PclCloud::Ptr pcl_cloud = internal::ToPclFinite(cloud, &kept);
-  if (pcl_cloud->empty()) return descriptors;
-  std::vector<int> pcl_index(cloud.size(), -1);
+// The PCL indices of the finite points of `at`, each once (`kept`: each PCL point's index in the
+// cloud of `cloud_size` points, as ToPclFinite gives it). An index outside the cloud is refused.
+pcl::Indices RequestedPclIndices(const std::vector<int>& at, size_t cloud_size,
+                                 const std::vector<int>& kept) {
+  std::vector<int> pcl_index(cloud_size, -1);
   for (size_t j = 0; j < kept.size(); ++j) pcl_index[kept[j]] = static_cast<int>(j);
-  // The sampled points (PCL indices), each once.
-  pcl::Indices sampled;
-  std::vector<int> row_of(pcl_cloud->size(), -1);
+  std::vector<char> taken(kept.size(), 0);
+  pcl::Indices out;
   for (int i : at) {
-    if (i < 0 || static_cast<size_t>(i) >= cloud.size()) {
+    if (i < 0 || static_cast<size_t>(i) >= cloud_size) {
       throw InputError("", "at", "ComputeFpfhAt: index " + std::to_string(i) +
-                                     " outside a cloud of " + std::to_string(cloud.size()));
+                                     " outside a cloud of " + std::to_string(cloud_size));
     }
     const int j = pcl_index[i];
-    if (j < 0 || row_of[j] >= 0) continue;  // non-finite (keeps the zero descriptor), or repeated
-    row_of[j] = static_cast<int>(sampled.size());
-    sampled.push_back(j);
+    if (j < 0 || taken[j]) continue;  // non-finite (keeps the zero descriptor), or repeated
+    taken[j] = 1;
+    out.push_back(j);
   }
-  if (sampled.empty()) return descriptors;
+  return out;
+}
+
+// FPFH from the SPFH of a sample of the cloud (FpfhOptions::spfh_points): the `requested` points
+// and evenly strided others, spfh_points in all. Each sampled point gets its SPFH from all its
+// neighbours in the cloud, as in FPFH, and each requested point's descriptor is the
+// distance-weighted sum of the SPFH of its neighbours *within the sample* (PCL's weighting),
+// instead of its neighbours in the whole cloud. PCL's own SPFH and weighting routines do the
+// work. Writes descriptors[kept[j]] for each requested PCL index j.
+void SampledFpfh(const internal::PclCloud::Ptr& pcl_cloud, const std::vector<int>& kept,
+                 const pcl::Indices& requested, const FpfhOptions& options,
+                 std::vector<FpfhDescriptor>* descriptors_out) {
+  std::vector<FpfhDescriptor>& descriptors = *descriptors_out;
+  pcl::Indices sampled = requested;
+  std::vector<int> row_of(pcl_cloud->size(), -1);
+  for (size_t r = 0; r < sampled.size(); ++r) row_of[sampled[r]] = static_cast<int>(r);
+  if (sampled.empty()) return;
   std::vector<char> wanted(sampled.size(), 1);  // the `at` points: they get descriptors
   const size_t target = std::max<size_t>(sampled.size(), options.spfh_points);
   const size_t free_points = pcl_cloud->size() - sampled.size();
@@ -123,7 +131,6 @@ std::vector<FpfhDescriptor> SampledFpfh(const PointCloud& cloud, const FpfhOptio
       descriptors[kept[sampled[r]]] = histogram;
     }
   }
-  return descriptors;
 }
 
 }  // namespace
@@ -167,24 +174,16 @@ std::vector<FpfhDescriptor> ComputeFpfhAt(const PointCloud& cloud, const FpfhOpt
   estimation.setInputCloud(pcl_cloud);
   estimation.setInputNormals(pcl_cloud);
   estimation.setRadiusSearch(options.feature_radius_m);
-  if (at != nullptr && options.spfh_points > 0 && cloud.size() > static_cast<size_t>(options.spfh_points)) {
-    return SampledFpfh(cloud, options, *at);
-  }
-  std::vector<int> where;  // PCL index of each point asked for
+  std::vector<int> where;  // cloud index of each point asked for
   if (at != nullptr) {
-    std::vector<int> pcl_index(cloud.size(), -1);
-    for (size_t j = 0; j < kept.size(); ++j) pcl_index[kept[j]] = static_cast<int>(j);
-    auto indices = std::make_shared<pcl::Indices>();
-    for (int i : *at) {
-      if (i < 0 || static_cast<size_t>(i) >= cloud.size()) {
-        throw InputError("", "at", "ComputeFpfhAt: index " + std::to_string(i) +
-                                       " outside a cloud of " + std::to_string(cloud.size()));
-      }
-      if (pcl_index[i] < 0) continue;  // non-finite: keeps the zero descriptor
-      indices->push_back(pcl_index[i]);
-      where.push_back(i);
-    }
+    auto indices =
+        std::make_shared<pcl::Indices>(RequestedPclIndices(*at, cloud.size(), kept));
     if (indices->empty()) return descriptors;
+    if (options.spfh_points > 0 && cloud.size() > static_cast<size_t>(options.spfh_points)) {
+      SampledFpfh(pcl_cloud, kept, *indices, options, &descriptors);
+      return descriptors;
+    }
+    for (int j : *indices) where.push_back(kept[j]);
     // Histograms at `at` only; their neighbourhoods still come from the whole cloud.
     estimation.setSearchSurface(pcl_cloud);
     estimation.setIndices(indices);

@@ -109,6 +109,13 @@ TEST(FpfhFeaturesTest, InputsAreChecked) {
   EXPECT_TRUE(ComputeFpfh(PointCloud(), FpfhOptions()).empty());
 }
 
+// Indices 0, k, 2k, ... below n.
+std::vector<int> EveryKth(size_t n, int k) {
+  std::vector<int> out;
+  for (int i = 0; i < static_cast<int>(n); i += k) out.push_back(i);
+  return out;
+}
+
 // ComputeFpfhAt, exact form: the requested points get ComputeFpfh's descriptors (their
 // neighbourhoods still reach into the whole cloud); the rest stay zero.
 TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
@@ -116,8 +123,7 @@ TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
   FpfhOptions options;
   options.spfh_points = 0;
   const std::vector<FpfhDescriptor> all = ComputeFpfh(model, options);
-  std::vector<int> at;
-  for (int i = 0; i < static_cast<int>(model.size()); i += 7) at.push_back(i);
+  const std::vector<int> at = EveryKth(model.size(), 7);
   const std::vector<FpfhDescriptor> some = ComputeFpfhAt(model, options, &at);
   ASSERT_EQ(some.size(), model.size());
   for (size_t i = 0; i < model.size(); ++i) {
@@ -138,8 +144,7 @@ TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
   FpfhOptions exact_options;
   exact_options.spfh_points = 0;
   const std::vector<FpfhDescriptor> exact = ComputeFpfh(model, exact_options);
-  std::vector<int> at;
-  for (int i = 0; i < static_cast<int>(model.size()); i += 6) at.push_back(i);
+  const std::vector<int> at = EveryKth(model.size(), 6);
   FpfhOptions sampled_options;
   sampled_options.spfh_points = static_cast<int>(model.size() / 5);
   ASSERT_LT(sampled_options.spfh_points, static_cast<int>(model.size()));
