@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "perception/error.h"
@@ -50,9 +51,29 @@ pcl::Indices RequestedPclIndices(const std::vector<int>& at, size_t cloud_size,
   return out;
 }
 
+// Keeps at most `cap` of `neighbours` (0 = all): `self` and an evenly strided share of the others,
+// in their order (a k-d tree's, so the share spreads over the neighbourhood). PCL's SPFH divides by
+// the count less one, taking the point itself to be among them: it is kept so.
+void ThinNeighbours(int self, int cap, pcl::Indices* neighbours) {
+  if (cap <= 0 || neighbours->size() <= static_cast<size_t>(cap)) return;
+  const size_t others = neighbours->size() - 1;
+  const double stride = static_cast<double>(others) / (cap - 1);
+  pcl::Indices kept = {self};
+  double next = 0.0;
+  size_t other = 0;
+  for (int j : *neighbours) {
+    if (j == self) continue;
+    if (static_cast<double>(other++) < next) continue;
+    next += stride;
+    if (kept.size() < static_cast<size_t>(cap)) kept.push_back(j);
+  }
+  *neighbours = std::move(kept);
+}
+
 // FPFH from the SPFH of a sample of the cloud (FpfhOptions::spfh_points): the `requested` points
-// and evenly strided others, spfh_points in all. Each sampled point gets its SPFH from all its
-// neighbours in the cloud, as in FPFH, and each requested point's descriptor is the
+// and evenly strided others, spfh_points in all (every point when spfh_points is 0 or the cloud
+// is no larger). Each sampled point gets its SPFH from its neighbours in the cloud, as in FPFH
+// (at most spfh_neighbours of them, ThinNeighbours), and each requested point's descriptor is the
 // distance-weighted sum of the SPFH of its neighbours *within the sample* (PCL's weighting),
 // instead of its neighbours in the whole cloud. PCL's own SPFH and weighting routines do the
 // work. Writes descriptors[kept[j]] for each requested PCL index j.
@@ -65,7 +86,10 @@ void SampledFpfh(const internal::PclCloud::Ptr& pcl_cloud, const std::vector<int
   for (size_t r = 0; r < sampled.size(); ++r) row_of[sampled[r]] = static_cast<int>(r);
   if (sampled.empty()) return;
   std::vector<char> wanted(sampled.size(), 1);  // the `at` points: they get descriptors
-  const size_t target = std::max<size_t>(sampled.size(), options.spfh_points);
+  // spfh_points 0 (with a neighbour cap): SPFH at every point.
+  const size_t target = options.spfh_points > 0
+                            ? std::max<size_t>(sampled.size(), options.spfh_points)
+                            : pcl_cloud->size();
   const size_t free_points = pcl_cloud->size() - sampled.size();
   if (target > sampled.size() && free_points > 0) {
     // Every stride-th point not yet sampled, until the sample holds `target` points.
@@ -96,6 +120,7 @@ void SampledFpfh(const internal::PclCloud::Ptr& pcl_cloud, const std::vector<int
   for (size_t r = 0; r < sampled.size(); ++r) {
     const Eigen::Vector3f q = (*pcl_cloud)[sampled[r]].getVector3fMap();
     if (whole.Radius(q, options.feature_radius_m, &neighbours, &squared) < 2) continue;
+    ThinNeighbours(sampled[r], options.spfh_neighbours, &neighbours);
     estimation.computePointSPFHSignature(*pcl_cloud, *pcl_cloud, sampled[r], static_cast<int>(r),
                                          neighbours, f1, f2, f3);
     has_spfh[r] = 1;
@@ -140,6 +165,10 @@ void FpfhOptions::Validate() const {
     throw InputError("", "FpfhOptions.spfh_points", "must not be negative, got " +
                                                         std::to_string(spfh_points));
   }
+  if (spfh_neighbours < 0 || spfh_neighbours == 1) {
+    throw InputError("", "FpfhOptions.spfh_neighbours",
+                     "must be 0 (all) or at least 2, got " + std::to_string(spfh_neighbours));
+  }
   if (!(std::isfinite(feature_radius_m) && feature_radius_m > 0.0)) {
     throw InputError("", "FpfhOptions.feature_radius_m",
                      "must be positive and finite, got " + std::to_string(feature_radius_m));
@@ -179,7 +208,8 @@ std::vector<FpfhDescriptor> ComputeFpfhAt(const PointCloud& cloud, const FpfhOpt
     auto indices =
         std::make_shared<pcl::Indices>(RequestedPclIndices(*at, cloud.size(), kept));
     if (indices->empty()) return descriptors;
-    if (options.spfh_points > 0 && cloud.size() > static_cast<size_t>(options.spfh_points)) {
+    if (options.spfh_neighbours > 0 ||
+        (options.spfh_points > 0 && cloud.size() > static_cast<size_t>(options.spfh_points))) {
       SampledFpfh(pcl_cloud, kept, *indices, options, &descriptors);
       return descriptors;
     }

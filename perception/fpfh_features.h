@@ -19,6 +19,12 @@ struct FpfhOptions {
   /// The cost is then that of spfh_points points whatever the cloud's size; the descriptors are
   /// sparser estimates of the same histograms. 0 = exact FPFH at the requested points.
   int spfh_points = 1500;
+  /// ComputeFpfhAt only: each SPFH pairs its point with at most this many of its neighbours, an
+  /// evenly strided share of them (the point itself always counts), instead of all of them. The
+  /// histogram is then an unbiased estimate of the full one from fewer pair features, which are
+  /// what FPFH's time goes to (two arc-cosines and an arc-tangent each; a 25 mm neighbourhood at
+  /// 5 mm voxels holds about 80 points). 0 = every neighbour (exact, as ComputeFpfh).
+  int spfh_neighbours = 32;
 
   void Validate() const;
 };
@@ -28,8 +34,9 @@ struct FpfhOptions {
 std::vector<FpfhDescriptor> ComputeFpfh(const PointCloud& cloud, const FpfhOptions& options);
 
 /// Like ComputeFpfh, but only the points listed in `at` (indices into `cloud`; null = all) get a
-/// descriptor; the others are zero. Each histogram is the same as ComputeFpfh's: neighbourhoods
-/// still come from the whole cloud.
+/// descriptor; the others are zero. Neighbourhoods still come from the whole cloud. With `at` given,
+/// spfh_points and spfh_neighbours apply (estimates of ComputeFpfh's histograms from fewer pair
+/// features); with both 0, or `at` null, each histogram is exactly ComputeFpfh's.
 std::vector<FpfhDescriptor> ComputeFpfhAt(const PointCloud& cloud, const FpfhOptions& options,
                                           const std::vector<int>* at);
 

@@ -208,13 +208,24 @@ struct FastInputs {
     thinned = subset.size() < scene.size();
     std::vector<FpfhDescriptor> subset_features;
     for (int i : subset) subset_features.push_back(scene_features[i]);
-    // Each scene point's most similar model point (one product of normalised descriptors).
-    const Eigen::MatrixXf similarity =
-        NormalisedFeatures(subset_features).transpose() * NormalisedFeatures(model.features);
-    for (Eigen::Index s = 0; s < similarity.rows(); ++s) {
-      Eigen::Index m = 0;
-      const float best = similarity.row(s).maxCoeff(&m);
-      if (best > ransac.sim) pairs.push_back({static_cast<int>(m), static_cast<int>(s)});
+    // Each scene point's most similar model point: products of normalised descriptors, a block
+    // of scene points at a time so that each block's similarities (a column per scene point)
+    // stay in cache while their maxima are read.
+    const Eigen::MatrixXf model_features = NormalisedFeatures(model.features);  // 33 x model
+    const Eigen::MatrixXf scene_features_n = NormalisedFeatures(subset_features);
+    constexpr Eigen::Index kBlock = 32;
+    Eigen::MatrixXf similarity;
+    for (Eigen::Index first = 0; first < scene_features_n.cols(); first += kBlock) {
+      const Eigen::Index count = std::min(kBlock, scene_features_n.cols() - first);
+      similarity.noalias() =
+          model_features.transpose() * scene_features_n.middleCols(first, count);
+      for (Eigen::Index c = 0; c < count; ++c) {
+        Eigen::Index m = 0;
+        const float best = similarity.col(c).maxCoeff(&m);
+        if (best > ransac.sim) {
+          pairs.push_back({static_cast<int>(m), static_cast<int>(first + c)});
+        }
+      }
     }
   }
   CloudKdTree model_tree;
@@ -459,10 +470,14 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   // max_iterations getting there).
   IcpOptions screen = icp;
   screen.max_iterations = std::max(1, ransac.screen_iterations);
+  IcpOptions converge = icp;
+  if (ransac.converge_iterations > 0) {
+    converge.max_iterations = std::min(icp.max_iterations, ransac.converge_iterations);
+  }
   const PointCloud probe_cloud = Select(scene_subset, probe);
   const auto refine = [&](const std::vector<Start>& candidates, int finalists) {
     if (ransac.screen_iterations <= 0 || static_cast<int>(candidates.size()) <= finalists) {
-      for (const Start& s : candidates) compete(s.hypothesis, s.point_to_plane, icp);
+      for (const Start& s : candidates) compete(s.hypothesis, s.point_to_plane, converge);
       return;
     }
     std::vector<std::pair<double, Start>> screened;
@@ -476,7 +491,7 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     std::stable_sort(screened.begin(), screened.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
     for (int k = 0; k < std::min<int>(finalists, screened.size()); ++k) {
-      compete(screened[k].second.hypothesis, screened[k].second.point_to_plane, icp);
+      compete(screened[k].second.hypothesis, screened[k].second.point_to_plane, converge);
     }
   };
   refine(starts, ransac.screen_finalists);
@@ -596,6 +611,7 @@ void RansacOptions::Validate() const {
   }
   if (screen_iterations < 0) fail("screen_iterations", "must not be negative");
   if (screen_finalists < 1) fail("screen_finalists", "must be at least 1");
+  if (converge_iterations < 0) fail("converge_iterations", "must not be negative");
   if (turn_settle_steps < 0 || turn_settle_steps > 50) fail("turn_settle_steps", "must be 0..50");
   if (!upright_axis_C.allFinite()) fail("upright_axis_C", "must be finite");
   if (!(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= M_PI)) {

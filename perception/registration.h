@@ -73,8 +73,12 @@ struct RansacOptions {
   /// `turned_hypotheses` best turns are refined by ICP and compete. FPFH pairs come mostly from an
   /// object's large smooth parts, which fit as well turned (a cup's body whatever side the handle
   /// is on, a teapot's body with handle and spout swapped, a box's faces); the turn that also
-  /// explains the small distinctive part wins. 0 turns this off.
-  int turned_hypotheses = 2;
+  /// explains the small distinctive part wins. 0 turns this off. The turns' settled scores rank
+  /// them only roughly (a teapot turned end for end needs ICP's rotation, not just a settled
+  /// translation, before it fits), so six are screened by ICP: on bench seeds 0, 5 and 7 (10, 30
+  /// and 20 trials) the teapot's Jaccard rose from 0.60 / 0.81 / 0.76 with two to
+  /// 0.76 / 0.87 / 0.80.
+  int turned_hypotheses = 6;
   /// kFast: point-to-point steps (on the probe points, within 3 mad) that settle each turn's
   /// translation before it is judged.
   int turn_settle_steps = 5;
@@ -98,6 +102,12 @@ struct RansacOptions {
   /// start converges (each is refined in full).
   int screen_iterations = 10;
   int screen_finalists = 2;
+  /// kFast: the most ICP iterations a start converges with (0 = IcpOptions::max_iterations).
+  /// From a start the screening kept, ICP mostly settles within 20 iterations or never meets
+  /// PCL's convergence test at all: on a can it turns about the axis (which no score can see)
+  /// until max_iterations. Of 210 converging starts on cup, can and box views, 84 ran all 50
+  /// iterations and 10 stopped between 25 and 50.
+  int converge_iterations = 25;
   /// kFast: one more start competes, the baselines' (model centroid on segment centroid, no
   /// rotation) refined by point-to-plane ICP: on a box seen steeply from above, every FPFH
   /// hypothesis and turn settled a quarter-turn off (fitness 0.91) where this start found the

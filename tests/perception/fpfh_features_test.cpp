@@ -122,6 +122,7 @@ TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
   const PointCloud model = VariedModel();
   FpfhOptions options;
   options.spfh_points = 0;
+  options.spfh_neighbours = 0;
   const std::vector<FpfhDescriptor> all = ComputeFpfh(model, options);
   const std::vector<int> at = EveryKth(model.size(), 7);
   const std::vector<FpfhDescriptor> some = ComputeFpfhAt(model, options, &at);
@@ -143,10 +144,12 @@ TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
   const PointCloud model = VariedModel();
   FpfhOptions exact_options;
   exact_options.spfh_points = 0;
+  exact_options.spfh_neighbours = 0;
   const std::vector<FpfhDescriptor> exact = ComputeFpfh(model, exact_options);
   const std::vector<int> at = EveryKth(model.size(), 6);
   FpfhOptions sampled_options;
   sampled_options.spfh_points = static_cast<int>(model.size() / 5);
+  sampled_options.spfh_neighbours = 0;  // the sample alone (CappedNeighbours... adds the cap)
   ASSERT_LT(sampled_options.spfh_points, static_cast<int>(model.size()));
   const std::vector<FpfhDescriptor> sampled = ComputeFpfhAt(model, sampled_options, &at);
   std::vector<double> similarity;
@@ -169,12 +172,51 @@ TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
   EXPECT_GT(tenth, 0.95);
 }
 
+// FpfhOptions::spfh_neighbours: each SPFH from an evenly strided share of at most that many
+// neighbours, at every point of the cloud (spfh_points 0) or at the sample (the pipeline's
+// default), still resembles the exact descriptor, and keeps its three sub-histograms' sums.
+TEST(FpfhFeaturesTest, CappedNeighboursResembleTheExactOnes) {
+  const PointCloud model = VariedModel();
+  FpfhOptions exact_options;
+  exact_options.spfh_points = 0;
+  exact_options.spfh_neighbours = 0;
+  const std::vector<FpfhDescriptor> exact = ComputeFpfh(model, exact_options);
+  const std::vector<int> at = EveryKth(model.size(), 6);
+  for (const int spfh_points : {0, static_cast<int>(model.size() / 5)}) {
+    for (const int cap : {16, 24, 32}) {
+      FpfhOptions capped = exact_options;
+      capped.spfh_points = spfh_points;
+      capped.spfh_neighbours = cap;
+      const std::vector<FpfhDescriptor> thinned = ComputeFpfhAt(model, capped, &at);
+      std::vector<double> similarity;
+      for (int i : at) {
+        ASSERT_FALSE(thinned[i].isZero()) << i;
+        EXPECT_NEAR(thinned[i].sum(), 300.0, 1e-2) << i;
+        similarity.push_back(CosineSimilarity(thinned[i], exact[i]));
+      }
+      std::sort(similarity.begin(), similarity.end());
+      const double median = similarity[similarity.size() / 2];
+      const double tenth = similarity[similarity.size() / 10];
+      std::printf("  SPFH at %d points (0 = all), at most %d neighbours: cosine median %.3f, "
+                  "10th pct %.3f\n", spfh_points, cap, median, tenth);
+      if (cap == 32) {
+        EXPECT_GT(median, 0.98);
+        EXPECT_GT(tenth, 0.95);
+      }
+    }
+  }
+  FpfhOptions bad;
+  bad.spfh_neighbours = 1;
+  EXPECT_THROW(bad.Validate(), InputError);
+}
+
 TEST(FpfhFeaturesTest, RequestedPointsOutsideTheCloudAreRefused) {
   const PointCloud model = VariedModel();
   const std::vector<int> outside = {0, static_cast<int>(model.size())};
   for (const int sampled : {0, 100}) {
     FpfhOptions options;
     options.spfh_points = sampled;
+    options.spfh_neighbours = sampled == 0 ? 0 : 32;  // the exact form, then the sampled one
     EXPECT_THROW(ComputeFpfhAt(model, options, &outside), InputError) << sampled;
   }
 }

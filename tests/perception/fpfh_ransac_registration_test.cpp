@@ -125,6 +125,7 @@ TEST_F(RegistrationTest, FeaturesAtTheRegistrationPointsAreAllItReads) {
   ASSERT_LT(at.size(), scene.size());
   FpfhOptions exact;
   exact.spfh_points = 0;
+  exact.spfh_neighbours = 0;
   const RegistrationResult all =
       RegisterFpfhRansac(model, scene, ComputeFpfh(scene, exact), ransac, IcpOptions{});
   const RegistrationResult some =

@@ -143,11 +143,24 @@ void Register() {
                                  RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
                                  nullptr)
         ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
-    // The fast form without each of its two time savers, to show what each buys.
+    // The fast form without each of its time savers, to show what each buys.
     benchmark::RegisterBenchmark(
         ("proposed_fast_exact_fpfh/" + object).c_str(), BM_Registration, object,
         RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
-        +[](DetectorOptions* options) { options->fpfh.spfh_points = 0; })
+        +[](DetectorOptions* options) {
+          options->fpfh.spfh_points = 0;
+          options->fpfh.spfh_neighbours = 0;
+        })
+        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+    benchmark::RegisterBenchmark(
+        ("proposed_fast_all_neighbours/" + object).c_str(), BM_Registration, object,
+        RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
+        +[](DetectorOptions* options) { options->fpfh.spfh_neighbours = 0; })
+        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+    benchmark::RegisterBenchmark(
+        ("proposed_fast_converge50/" + object).c_str(), BM_Registration, object,
+        RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
+        +[](DetectorOptions* options) { options->ransac.converge_iterations = 0; })
         ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(
         ("proposed_fast_unscreened/" + object).c_str(), BM_Registration, object,
