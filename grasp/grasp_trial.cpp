@@ -163,14 +163,32 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   }
   const Segment& segment = detections.segmentation.segments[result.segment];
 
-  // Classify the target's segment.
+  // The target's segment cloud, for verification by model fit and for registration.
+  DetectorOptions detector = WithUprightPrior(options_.detector, target, detections.segmentation);
+  detector.ransac.seed = seed;
+  start = Clock::now();
+  const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);
+  const double cloud_ms = MillisecondsSince(start);
+
+  // Classify the target's segment: the classifier, then model fit where it hesitates.
   start = Clock::now();
   if (classifier_ != nullptr) {
-    const ClassScore score = classifier_->Classify(rgbd, segment);
-    result.predicted_class = score.class_id;
-    result.class_score = score.score;
+    result.class_ranking = classifier_->Rank(rgbd, segment);
+    MESHGRASP_DEMAND(!result.class_ranking.empty());
+    result.svm_classified = result.class_ranking.front().class_id == target.class_id;
+    DetectorOptions verify = options_.detector;
+    verify.ransac.seed = seed;
+    const ClassDecision decision = DecideClass(result.class_ranking, rgbd, detections.segmentation,
+                                               cloud, library_, database_.get(), verify);
+    result.predicted_class = decision.class_id;
+    result.class_fits = decision.fits;
+    result.class_score = decision.classifier.score;
+    for (const ClassScore& c : result.class_ranking) {
+      if (c.class_id == decision.class_id) result.class_score = c.score;
+    }
   } else {
     result.predicted_class = target.class_id;
+    result.svm_classified = true;
   }
   result.timing.classify_ms = MillisecondsSince(start);
   result.classified = result.predicted_class == target.class_id;
@@ -181,11 +199,6 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   result.predicted_name = predicted != nullptr ? predicted->name : "background";
 
   // Register the true class's model with every method on the same segment cloud.
-  DetectorOptions detector = WithUprightPrior(options_.detector, target, detections.segmentation);
-  detector.ransac.seed = seed;
-  start = Clock::now();
-  const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);
-  const double cloud_ms = MillisecondsSince(start);
   const PreparedModel& prepared = database_->Get(target);
   const std::vector<std::uint8_t> transfer_mask = TransferMask(detections.segmentation);
   for (const RegistrationMethod method : kTrialMethods) {

@@ -111,7 +111,12 @@ struct TrialResult {
   int predicted_class = -1;
   std::string predicted_name;
   double class_score = 0.0;
-  bool classified = false;     ///< the classifier named the target's class
+  /// The classifier's every class, best first (SegmentClassifier::Rank); empty without one.
+  std::vector<ClassScore> class_ranking;
+  /// The classes whose models were registered to decide (DecideClass), with their fit scores.
+  std::vector<std::pair<int, double>> class_fits;
+  bool classified = false;      ///< the decided class (predicted_class) is the target's
+  bool svm_classified = false;  ///< the classifier's own answer is (before verification)
   std::vector<MethodOutcome> methods;  ///< kTrialMethods' order; empty when not segmented
   GraspOutcome proposed, oracle;
   TrialTiming timing;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "perception/error.h"
 #include "perception/stopwatch.h"
@@ -95,6 +96,10 @@ void DetectorOptions::Validate() const {
   if (model_samples < 100) throw InputError("", "DetectorOptions.model_samples", "at least 100");
   if (region_samples < 10) throw InputError("", "DetectorOptions.region_samples", "at least 10");
   if (min_segment_points < 3) throw InputError("", "DetectorOptions.min_segment_points", "at least 3");
+  if (!(std::isfinite(verify_margin) && verify_margin >= 0.0)) {
+    throw InputError("", "DetectorOptions.verify_margin", "must be finite and non-negative");
+  }
+  if (verify_classes < 2) throw InputError("", "DetectorOptions.verify_classes", "at least 2");
 }
 
 ModelDatabase::ModelDatabase(const DetectorOptions& options) : options_(options) {
@@ -147,6 +152,12 @@ void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& option
 
 namespace {
 
+// RegistrationResult::score for the methods without a judge of their own: the fitness.
+RegistrationResult WithFitnessScore(RegistrationResult result) {
+  result.score = result.status == RegistrationStatus::kOk ? result.fitness : 0.0;
+  return result;
+}
+
 // The segment's features as `method` reads them: the segment's own when they cover the points it
 // reads, else computed into `storage`.
 const std::vector<FpfhDescriptor>& FeaturesFor(const SegmentCloud& segment,
@@ -181,13 +192,18 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   std::vector<FpfhDescriptor> computed;  // features a method needs that the segment lacks
   switch (method) {
     case RegistrationMethod::kProposed:
-      return RegisterFpfhRansac(model.features, segment.cloud,
-                                FeaturesFor(segment, method, options, &computed), options.ransac,
-                                icp, view);
+      if (options.ransac.variant == RansacOptions::Variant::kFast) {
+        return RegisterFpfhRansac(model.features, segment.cloud,
+                                  FeaturesFor(segment, method, options, &computed),
+                                  options.ransac, icp, view);  // sets its own score
+      }
+      return WithFitnessScore(RegisterFpfhRansac(model.features, segment.cloud,
+                                                 FeaturesFor(segment, method, options, &computed),
+                                                 options.ransac, icp, view));
     case RegistrationMethod::kPrerejective:
-      return RegisterPrerejective(model.features, segment.cloud,
-                                  FeaturesFor(segment, method, options, &computed), options.ransac,
-                                  icp);
+      return WithFitnessScore(RegisterPrerejective(
+          model.features, segment.cloud, FeaturesFor(segment, method, options, &computed),
+          options.ransac, icp));
     case RegistrationMethod::kIcpClassic:
       icp.variant = IcpOptions::Variant::kClassic;
       break;
@@ -202,8 +218,8 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   // centroid on segment centroid) with a correspondence distance large enough to pull in from it.
   icp.max_correspondence_distance_m =
       std::max(icp.max_correspondence_distance_m, kBaselineCorrespondenceDistance);
-  return RefineIcp(model.features.cloud, segment.cloud,
-                   CentroidInitialGuess(model.features.cloud, segment.cloud), icp);
+  return WithFitnessScore(RefineIcp(model.features.cloud, segment.cloud,
+                                    CentroidInitialGuess(model.features.cloud, segment.cloud), icp));
 }
 
 FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
@@ -227,6 +243,39 @@ FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
   return out;
 }
 
+ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFrame& frame,
+                          const SegmentationResult& segmentation, const SegmentCloud& cloud,
+                          const ObjectLibrary& library, ModelDatabase* database,
+                          const DetectorOptions& options) {
+  MESHGRASP_DEMAND(!ranking.empty());
+  ClassDecision decision;
+  decision.classifier = ranking.front();
+  decision.class_id = ranking.front().class_id;
+  if (decision.class_id <= 0 || options.verify_margin <= 0.0) return decision;
+  std::vector<const ObjectModel*> rivals;
+  for (const ClassScore& c : ranking) {
+    if (c.class_id <= 0) continue;
+    if (decision.classifier.score - c.score > options.verify_margin) break;  // ranking is sorted
+    if (const ObjectModel* model = library.FindClass(c.class_id)) rivals.push_back(model);
+    if (static_cast<int>(rivals.size()) == options.verify_classes) break;
+  }
+  if (rivals.size() < 2) return decision;
+  DetectorOptions proposed = options;
+  proposed.method = RegistrationMethod::kProposed;
+  double best = -1.0;
+  for (const ObjectModel* model : rivals) {
+    const RegistrationResult fit =
+        RegisterModel(database->Get(*model), cloud, RegistrationMethod::kProposed,
+                      WithUprightPrior(proposed, *model, segmentation), &frame);
+    decision.fits.push_back({model->class_id, fit.score});
+    if (fit.score > best) {  // ties keep the classifier's order
+      best = fit.score;
+      decision.class_id = model->class_id;
+    }
+  }
+  return decision;
+}
+
 FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary& library,
                                      const SegmentClassifier& classifier, ModelDatabase* database,
                                      const DetectorOptions& options) {
@@ -238,16 +287,27 @@ FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary
   out.timing.segment_ms = MillisecondsSince(stage);
   for (size_t s = 0; s < out.segmentation.segments.size(); ++s) {
     stage = std::chrono::steady_clock::now();
-    const ClassScore label = classifier.Classify(frame, out.segmentation.segments[s]);
+    const std::vector<ClassScore> ranking = classifier.Rank(frame, out.segmentation.segments[s]);
+    MESHGRASP_DEMAND(!ranking.empty());
     out.timing.classify_ms += MillisecondsSince(stage);
-    const ObjectModel* model = label.class_id > 0 ? library.FindClass(label.class_id) : nullptr;
-    if (model == nullptr) continue;
+    const ClassScore& label = ranking.front();
+    if (label.class_id <= 0 || library.FindClass(label.class_id) == nullptr) continue;
     stage = std::chrono::steady_clock::now();
     const SegmentCloud cloud = MakeSegmentCloud(frame, out.segmentation.segments[s], options);
     out.timing.cloud_ms += MillisecondsSince(stage);
+    stage = std::chrono::steady_clock::now();
+    const ClassDecision decision =
+        DecideClass(ranking, frame, out.segmentation, cloud, library, database, options);
+    out.timing.classify_ms += MillisecondsSince(stage);
+    const ObjectModel* model = library.FindClass(decision.class_id);
+    MESHGRASP_DEMAND(model != nullptr);
     Detection detection = MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
                                         database->Get(*model), options, &out.timing);
+    // The classifier's score for the class decided.
     detection.score = label.score;
+    for (const ClassScore& c : ranking) {
+      if (c.class_id == decision.class_id) detection.score = c.score;
+    }
     out.detections.push_back(std::move(detection));
   }
   std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);

@@ -42,6 +42,16 @@ struct DetectorOptions {
   /// 7 with 30, 10, 20 trials) it raised the cup's Jaccard (0.51 -> 0.61, 0.57 -> 0.54,
   /// 0.61 -> 0.68) but not its grasp success (+2, -1, -1 trials), and the teapot's neither.
   bool upright_prior = false;
+  /// Class verification by model fit (DecideClass). When the classifier's best class is an
+  /// object and the next object classes score within verify_margin of it (in SVM decision
+  /// units), each of their models (at most verify_classes, the best first) is registered to the
+  /// segment by the proposed method and the class whose fit explains the view best
+  /// (RegistrationResult::score) is taken. 0 = the classifier alone, as in the paper. On 350
+  /// bench trials (seeds 0, 1, 5, 7 with one 400-scene classifier) the SVM confused two objects
+  /// three times, at margins 0.55 and 0.72 (bottles read as cans; the third was a cup read as
+  /// background, which verification leaves alone), while 13 right answers had margins under 1.
+  double verify_margin = 1.0;
+  int verify_classes = 2;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -107,7 +117,29 @@ class SegmentClassifier {
  public:
   virtual ~SegmentClassifier() = default;
   virtual ClassScore Classify(const RgbdFrame& frame, const Segment& segment) const = 0;
+  /// Every class the classifier scores, best first (the front is Classify's answer). The default
+  /// knows only that answer.
+  virtual std::vector<ClassScore> Rank(const RgbdFrame& frame, const Segment& segment) const {
+    return {Classify(frame, segment)};
+  }
 };
+
+/// A segment's class: the classifier's answer, re-decided by model fit where the classifier
+/// hesitates between objects (DetectorOptions::verify_margin).
+struct ClassDecision {
+  ClassScore classifier;  ///< the classifier's answer (the ranking's front)
+  int class_id = 0;       ///< the decision (0 = background)
+  /// Each class whose model was registered to decide, with its RegistrationResult::score, in the
+  /// classifier's order; empty when the classifier's answer stood alone.
+  std::vector<std::pair<int, double>> fits;
+};
+/// `ranking` is SegmentClassifier::Rank's (best first, not empty); `cloud` the segment's
+/// (MakeSegmentCloud) and `segmentation` the frame's, for the upright prior. A verified class
+/// missing from `library` is skipped.
+ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFrame& frame,
+                          const SegmentationResult& segmentation, const SegmentCloud& cloud,
+                          const ObjectLibrary& library, ModelDatabase* database,
+                          const DetectorOptions& options);
 
 struct DetectionTiming {
   double segment_ms = 0.0;

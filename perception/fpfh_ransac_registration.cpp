@@ -673,6 +673,7 @@ RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointClo
     }
   }
   result.ransac_ms += inputs_ms;
+  result.score = result.status == RegistrationStatus::kOk ? score : 0.0;
   return result;
 }
 

@@ -277,9 +277,13 @@ ClassScore HogSvmClassifier::ClassifyCrop(const std::vector<std::uint8_t>& gray,
 }
 
 ClassScore HogSvmClassifier::ClassifyCrop(const LabelledCrop& crop) const {
+  return RankCrop(crop).front();
+}
+
+std::vector<ClassScore> HogSvmClassifier::RankCrop(const LabelledCrop& crop) const {
   const cv::Mat features = Features(impl_->hog, impl_->context_hog,
                                     {use_depth_, use_size_, use_context_, size_weight_}, crop);
-  ClassScore best{class_ids_.front(), -1e300};
+  std::vector<ClassScore> ranked;
   for (size_t c = 0; c < impl_->svms.size(); ++c) {
     cv::Mat raw;
     impl_->svms[c]->predict(features, raw, cv::ml::StatModel::RAW_OUTPUT);
@@ -289,13 +293,21 @@ ClassScore HogSvmClassifier::ClassifyCrop(const LabelledCrop& crop) const {
     impl_->svms[c]->predict(features, label);
     const double distance = std::abs(raw.at<float>(0));
     const double score = label.at<float>(0) > 0 ? distance : -distance;
-    if (score > best.score) best = {class_ids_[c], score};
+    ranked.push_back({class_ids_[c], score});
   }
-  return best;
+  // Best first; a tie keeps the class order (the first class wins, as before).
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const ClassScore& a, const ClassScore& b) { return a.score > b.score; });
+  return ranked;
 }
 
 ClassScore HogSvmClassifier::Classify(const RgbdFrame& frame, const Segment& segment) const {
-  return ClassifyCrop(
+  return Rank(frame, segment).front();
+}
+
+std::vector<ClassScore> HogSvmClassifier::Rank(const RgbdFrame& frame,
+                                               const Segment& segment) const {
+  return RankCrop(
       MakeSegmentCrop(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m));
 }
 

@@ -129,6 +129,9 @@ class HogSvmClassifier : public SegmentClassifier {
                           const std::vector<std::uint8_t>& depth) const;
   ClassScore ClassifyCrop(const LabelledCrop& crop) const;
   ClassScore Classify(const RgbdFrame& frame, const Segment& segment) const override;
+  /// Every class with its SVM decision value, best first.
+  std::vector<ClassScore> RankCrop(const LabelledCrop& crop) const;
+  std::vector<ClassScore> Rank(const RgbdFrame& frame, const Segment& segment) const override;
 
   ClassifierEvaluation Evaluate(const std::vector<LabelledCrop>& crops) const;
 

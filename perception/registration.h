@@ -29,6 +29,10 @@ struct RegistrationResult {
   Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();  ///< model frame M in camera frame C
   double fitness = 0.0;      ///< fraction of scene points with a model point within the inlier distance
   double inlier_rmse_m = 0.0;
+  /// How well the pose explains the view, in [0, 1]: the proposed fast form's own judge (fitness
+  /// x the share of camera-facing model points the depth image confirms, when the frame is
+  /// given; else x coverage of the segment); every other method's fitness. 0 unless kOk.
+  double score = 0.0;
   int ransac_iterations = 0;
   int icp_iterations = 0;
   int correspondences = 0;   ///< feature correspondences RANSAC drew from

@@ -99,6 +99,14 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
     }
     methods.push_back(method);
   }
+  json ranking = json::array();
+  for (const ClassScore& c : t.class_ranking) {
+    ranking.push_back({{"class_id", c.class_id}, {"score", c.score}});
+  }
+  json fits = json::array();
+  for (const auto& [class_id, score] : t.class_fits) {
+    fits.push_back({{"class_id", class_id}, {"fit", score}});
+  }
   return {{"object", t.object},
           {"class_id", t.class_id},
           {"index", index},
@@ -120,6 +128,9 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
            {{"predicted", t.predicted_name},
             {"predicted_class_id", t.predicted_class},
             {"score", t.class_score},
+            {"ranking", ranking},
+            {"verified", fits},
+            {"svm_correct", t.svm_classified},
             {"correct", t.classified}}},
           {"methods", methods},
           {"grasp", {{"proposed", GraspJson(t.proposed)}, {"oracle", GraspJson(t.oracle)}}},
@@ -202,15 +213,16 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
   json classes = json::array();
   std::map<std::string, std::vector<double>> stage_ms;
   double trial_ms_sum = 0.0;
-  std::string failures_text;
+  std::string failures_text, svm_text;
   for (const ObjectModel& model : library.objects()) {
-    int samples = 0, classified = 0, grasped = 0, oracle = 0;
+    int samples = 0, classified = 0, svm_classified = 0, grasped = 0, oracle = 0;
     std::map<std::string, double> jaccard, pose;
     std::map<std::string, int> proposed_failures, oracle_failures;
     for (const json& t : trials) {
       if (t["object"] != model.name) continue;
       ++samples;
       classified += t["classification"]["correct"].get<bool>();
+      svm_classified += t["classification"].value("svm_correct", t["classification"]["correct"].get<bool>());
       const json& g = t["grasp"];
       grasped += g["proposed"]["success"].get<bool>();
       oracle += g["oracle"]["success"].get<bool>();
@@ -256,6 +268,8 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
     };
     failures_text += "  " + model.name + ": proposed " + list(proposed_failures) + "; oracle " +
                      list(oracle_failures) + "\n";
+    svm_text += (svm_text.empty() ? "" : ", ") + model.name + " " +
+                Percent(static_cast<double>(svm_classified) / samples);
   }
   json timing;
   for (const char* stage : {"render", "segment", "classify", "register", "grasp", "trial"}) {
@@ -296,6 +310,8 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
                   Percent(c["pose_success"]["icp_nonlinear"]).c_str());
     text += line;
   }
+  text += "\nClassification is the SVM's class, re-decided by model fit where it hesitates between "
+          "objects\n(DetectorOptions::verify_margin). The SVM alone: " + svm_text + "\n";
   text += "\nFailures:\n" + failures_text;
   std::snprintf(line, sizeof(line),
                 "\nMedian ms per trial: render %.1f, segment %.1f, classify %.1f, register %.1f, "

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "perception/pose_error.h"
 #include "sim/scene_simulation.h"
@@ -174,6 +176,87 @@ TEST_F(DetectionPipelineTest, SegmentFeaturesSuitTheMethodThatReadsThem) {
       RegisterModel(model, full, RegistrationMethod::kPrerejective, prerejective, &view.frame.frame);
   EXPECT_EQ(a.status, b.status);
   EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 1e-9));
+}
+
+// A classifier that answers a fixed ranking, to drive DecideClass.
+class FixedRanking : public SegmentClassifier {
+ public:
+  explicit FixedRanking(std::vector<ClassScore> ranking) : ranking_(std::move(ranking)) {}
+  ClassScore Classify(const RgbdFrame&, const Segment&) const override { return ranking_.front(); }
+  std::vector<ClassScore> Rank(const RgbdFrame&, const Segment&) const override { return ranking_; }
+
+ private:
+  std::vector<ClassScore> ranking_;
+};
+
+// Verification by model fit: where the classifier ranks a rival object first by less than
+// verify_margin, registering both models gives the class back to the object in view, the
+// confusion the bench shows (a bottle seen end-on read as a can, and the other way round); past
+// the margin, with background first, or with verification off, the classifier's answer stands.
+TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
+  const int can = library_->Find("can")->class_id, bottle = library_->Find("bottle")->class_id;
+  int right = 0, views = 0;
+  for (const auto& [object, rival] : {std::pair{bottle, can}, std::pair{can, bottle}}) {
+    for (std::uint64_t seed : {1000, 1001, 1002}) {
+      const RenderedView view = Render({library_->FindClass(object)->name}, seed);
+      DetectorOptions options;
+      options.ransac.seed = seed;
+      const SegmentationResult segmentation = SegmentDepth(view.frame.frame, options.segmentation);
+      ASSERT_FALSE(segmentation.segments.empty());
+      const Segment* largest = &segmentation.segments.front();
+      for (const Segment& segment : segmentation.segments) {
+        if (segment.pixel_count > largest->pixel_count) largest = &segment;
+      }
+      const SegmentCloud cloud = MakeSegmentCloud(view.frame.frame, *largest, options);
+      const std::vector<ClassScore> ranking = {{rival, 0.4}, {object, -0.2}, {0, -0.5}};
+      const ClassDecision decision = DecideClass(ranking, view.frame.frame, segmentation, cloud,
+                                                 *library_, database_, options);
+      EXPECT_EQ(decision.classifier.class_id, rival);
+      ASSERT_EQ(decision.fits.size(), 2u);
+      EXPECT_EQ(decision.fits[0].first, rival);
+      EXPECT_EQ(decision.fits[1].first, object);
+      ++views;
+      right += decision.class_id == object;
+      std::printf("[ figures  ] %s view %d: fit %.3f as %s, %.3f as %s\n",
+                  library_->FindClass(object)->name.c_str(), static_cast<int>(seed),
+                  decision.fits[1].second, library_->FindClass(object)->name.c_str(),
+                  decision.fits[0].second, library_->FindClass(rival)->name.c_str());
+
+      // Past the margin, behind background, or with verification off: no registration.
+      DetectorOptions narrow = options;
+      narrow.verify_margin = 0.5;
+      EXPECT_TRUE(DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_,
+                              database_, narrow).fits.empty());
+      DetectorOptions off = options;
+      off.verify_margin = 0.0;
+      const ClassDecision alone =
+          DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_, database_, off);
+      EXPECT_EQ(alone.class_id, rival);
+      EXPECT_TRUE(alone.fits.empty());
+      const ClassDecision background =
+          DecideClass({{0, 0.1}, {rival, 0.0}, {object, -0.1}}, view.frame.frame, segmentation,
+                      cloud, *library_, database_, options);
+      EXPECT_EQ(background.class_id, 0);
+      EXPECT_TRUE(background.fits.empty());
+    }
+  }
+  EXPECT_EQ(right, views);
+
+  // DetectWithClassifier decides the same way.
+  const RenderedView view = Render({"bottle"}, 1000);
+  const FixedRanking classifier({{can, 0.4}, {bottle, -0.2}, {0, -0.5}});
+  const FrameDetections detections =
+      DetectWithClassifier(view.frame.frame, *library_, classifier, database_, DetectorOptions{});
+  ASSERT_FALSE(detections.detections.empty());
+  for (const Detection& detection : detections.detections) {
+    if (detection.registration.status != RegistrationStatus::kOk) continue;
+    const Segment& segment = detections.segmentation.segments[detection.segment];
+    int bottle_pixels = 0;
+    for (size_t i = 0; i < segment.mask.size(); ++i) {
+      bottle_pixels += segment.mask[i] && view.frame.instance[i] == 1;
+    }
+    if (bottle_pixels > segment.pixel_count / 2) EXPECT_EQ(detection.class_id, bottle);
+  }
 }
 
 TEST_F(DetectionPipelineTest, BlackDepthGivesNoDetections) {
