@@ -50,7 +50,10 @@ Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmen
       RegisterModel(prepared, segment_cloud, options.method,
                     WithUprightPrior(options, *prepared.model, segmentation), &frame);
   timing->register_ms += MillisecondsSince(start);
-  detection.score = detection.registration.fitness;
+  // The registration's own judge: for the proposed method the fitness x the share of facing
+  // model points the depth image confirms, so that a small segment a model swallows whole
+  // (fitness 1, most of the model unseen where the camera looks) does not outrank the object.
+  detection.score = detection.registration.score;
   if (detection.registration.status == RegistrationStatus::kOk) {
     start = std::chrono::steady_clock::now();
     detection.regions = TransferGraspRegions(prepared.regions, detection.registration.X_CM, frame,

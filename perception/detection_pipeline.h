@@ -153,7 +153,7 @@ struct DetectionTiming {
 struct Detection {
   int class_id = 0;
   std::string class_name;
-  double score = 0.0;        ///< the classifier's score, else the registration's fitness
+  double score = 0.0;        ///< the classifier's score, else RegistrationResult::score
   int segment = -1;          ///< index into SegmentationResult::segments
   RegistrationResult registration;
   std::vector<TransferredRegion> regions;  ///< empty unless the registration succeeded
@@ -161,7 +161,7 @@ struct Detection {
 
 struct FrameDetections {
   SegmentationResult segmentation;
-  std::vector<Detection> detections;  ///< best first: registered ones by fitness, then the rest
+  std::vector<Detection> detections;  ///< best first: registered ones by score, then the rest
   DetectionTiming timing;
 };
 

@@ -433,6 +433,7 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   // distinct model points), so no three pairs agree, yet the shape is plain to ICP. Their fits
   // are judged by min_fitness like any other.
   const int start_support = std::max(3, best.also_inliers);
+  std::vector<Start> deeper_starts;  // tried only when the others fit poorly (below)
   if (ransac.centroid_start) {
     Eigen::Vector3d scene_centroid = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : scene_subset.points) scene_centroid += p;
@@ -440,6 +441,18 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
     X_CM.translation() = scene_centroid - model_centroid;
     starts.push_back({{X_CM, start_support}, true});
+    // The camera sees the near side only, so the object's centre lies behind the centroid of what
+    // it sees, by up to its radius (a can seen from above: its top, 61 mm above its centre).
+    double radius = 0.0;
+    for (const Eigen::Vector3d& p : model.cloud.points) {
+      radius = std::max(radius, (p - model_centroid).norm());
+    }
+    const Eigen::Vector3d ray = scene_centroid.normalized();
+    for (int k = 1; k <= ransac.centroid_depth_starts && ray.allFinite(); ++k) {
+      Eigen::Isometry3d X_deeper = X_CM;
+      X_deeper.translation() += ray * (radius * k / ransac.centroid_depth_starts);
+      deeper_starts.push_back({{X_deeper, start_support}, true});
+    }
   }
   RegistrationResult result;  // kNeedsNewViewpoint until a start refines to a fit
   result.ransac_iterations = iteration;
@@ -495,6 +508,11 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     }
   };
   refine(starts, ransac.screen_finalists);
+  // Only when no start fits the segment: on a cup with its handle hidden, the deeper starts' turn
+  // of the body scores as well as the right one and cost 2 of 12 views their turn.
+  if (result.status != RegistrationStatus::kOk || result.fitness < ransac.retry_below_fitness) {
+    refine(deeper_starts, 1);
+  }
   if (ransac.turned_hypotheses > 0 && result.status == RegistrationStatus::kOk) {
     const Eigen::Vector3d& centroid = model_centroid;
     std::vector<Scored> turned;
@@ -612,6 +630,9 @@ void RansacOptions::Validate() const {
   if (screen_iterations < 0) fail("screen_iterations", "must not be negative");
   if (screen_finalists < 1) fail("screen_finalists", "must be at least 1");
   if (converge_iterations < 0) fail("converge_iterations", "must not be negative");
+  if (centroid_depth_starts < 0 || centroid_depth_starts > 10) {
+    fail("centroid_depth_starts", "must be 0..10");
+  }
   if (turn_settle_steps < 0 || turn_settle_steps > 50) fail("turn_settle_steps", "must be 0..50");
   if (!upright_axis_C.allFinite()) fail("upright_axis_C", "must be finite");
   if (!(upright_tolerance_rad > 0.0 && upright_tolerance_rad <= M_PI)) {

@@ -117,6 +117,13 @@ struct RansacOptions {
   /// hypothesis and turn settled a quarter-turn off (fitness 0.91) where this start found the
   /// pose (0.99).
   bool centroid_start = true;
+  /// kFast, with centroid_start: that start also moved this many steps away from the camera
+  /// along the ray through the segment's centroid, in equal steps up to the model's radius (the
+  /// camera sees only the near side: a can seen from above shows its top, 61 mm above its centre,
+  /// and a start there is further from every model point than ICP's correspondence distance).
+  /// Tried only when no other start refines to a fit (or its fitness is under
+  /// retry_below_fitness).
+  int centroid_depth_starts = 2;
   /// kFast: when non-zero, the up direction in C (the support plane's normal, towards the
   /// camera) for an object that can only stand upright: poses whose model z axis leans more than
   /// upright_tolerance_rad from it score nothing, so an upside-down or toppled fit cannot win.

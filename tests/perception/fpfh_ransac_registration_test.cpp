@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "perception/error.h"
 #include "perception/object_library.h"
@@ -80,6 +81,53 @@ TEST_F(RegistrationTest, FastVariantRecoversKnownPoses) {
     // measured on rendered frames in detection_pipeline_test).
     EXPECT_GE(passed, views - 1) << name;
   }
+}
+
+// A can seen from straight above shows only its top: a flat disk, whose FPFH pairs agree on
+// nothing, and whose centroid is 61 mm above the can's centre, further than ICP's correspondence
+// distance from every model point. The deeper centroid starts (RansacOptions::
+// centroid_depth_starts) find it in 3 of 4 views; without them none is found.
+TEST_F(RegistrationTest, DeeperCentroidStartsFindATopSeenAlone) {
+  const ObjectModel& object = *library_->Find("can");
+  const ModelFeatures model = Model(object);
+  std::vector<Eigen::Vector3d> points;
+  for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 1000, 5)) points.push_back(s.p_O);
+  int found[2] = {0, 0};
+  const int views = 4;
+  for (int k = 0; k < views; ++k) {
+    // The camera at the origin looks along +z; the can's axis points back at it, slightly tilted.
+    Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+    X_CM.linear() = (Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                     Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(0.7 * k, Eigen::Vector3d::UnitZ()))
+                        .toRotationMatrix();
+    X_CM.translation() = Eigen::Vector3d(0.02 * k - 0.03, 0.01 * k, 0.65);
+    Random random(700 + k);
+    PointCloud top;  // the surface facing the camera within 30 degrees: the lid alone
+    for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 30000, 800 + k)) {
+      const Eigen::Vector3d p = X_CM * s.p_O;
+      if ((X_CM.linear() * s.n_O).dot(-p.normalized()) < std::cos(M_PI / 6)) continue;
+      top.points.push_back(p + 0.001 * Eigen::Vector3d(random.Normal(), random.Normal(),
+                                                       random.Normal()));
+    }
+    const CloudOptions cloud_options;
+    const PointCloud scene =
+        EstimateNormals(VoxelDownsample(top, cloud_options.voxel_size_m), cloud_options);
+    ASSERT_GT(scene.size(), 50u);
+    for (const int deeper : {0, 2}) {
+      RansacOptions ransac;
+      ransac.seed = k;
+      ransac.centroid_depth_starts = deeper;
+      const RegistrationResult result =
+          RegisterFpfhRansac(model, scene, ComputeFpfh(scene, FpfhOptions{}), ransac, IcpOptions{});
+      found[deeper / 2] += result.status == RegistrationStatus::kOk &&
+                           ComputePoseError(object, points, result.X_CM, X_CM).add_s_pass;
+    }
+  }
+  std::printf("[ figures  ] can top alone, %d views: found %d without deeper starts, %d with\n",
+              views, found[0], found[1]);
+  EXPECT_GE(found[1], views - 1);
+  EXPECT_LT(found[0], found[1]);
 }
 
 // Screening (RansacOptions::screen_iterations) refines only the most promising starts to
