@@ -1,6 +1,7 @@
 #include "perception/hog_svm_classifier.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <opencv2/core.hpp>
@@ -17,7 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kFormat = "meshgrasp-hog-svm-2";
+// Format 3 stores each linear SVM as its weight vector and offset; format 2 stored OpenCV's SVM
+// objects, whose files also kept every uncompressed support vector (about 220 MB for a bench
+// classifier). Format 2 is still read (and converted).
+constexpr const char* kFormat = "meshgrasp-hog-svm-3";
+constexpr const char* kFormatOpenCvSvm = "meshgrasp-hog-svm-2";
 
 // HOG as Dalal and Triggs: 16 px blocks of 2 x 2 cells of 8 px, 8 px block stride, 9 bins:
 // (64/8 - 1)^2 = 49 blocks x 36 = 1764 features per crop.
@@ -121,13 +126,57 @@ cv::Mat Features(const cv::HOGDescriptor& hog, const cv::HOGDescriptor& context_
   return row;
 }
 
+// A trained linear SVM as its decision function: score = weights . x - rho, positive on the
+// class's side.
+struct LinearSvm {
+  cv::Mat weights;  // 1 x features, CV_32F
+  double rho = 0.0;
+};
+
+// The decision function of a trained linear OpenCV SVM, oriented so that a positive score is the
+// label +1 (this class). OpenCV's raw output is sum(alpha_k sv_k . x) - rho with its sign tied
+// to the order it met the labels in; the orientation is read from its own prediction of a point
+// far on the positive side of the hyperplane, and the magnitude checked against its raw output.
+LinearSvm ToLinear(const cv::ml::SVM& svm) {
+  const cv::Mat support = svm.getSupportVectors();  // compressed: one row for a linear SVM
+  cv::Mat alpha, index;
+  const double rho = svm.getDecisionFunction(0, alpha, index);
+  alpha.convertTo(alpha, CV_64F);
+  cv::Mat w = cv::Mat::zeros(1, support.cols, CV_64F);
+  for (int k = 0; k < static_cast<int>(index.total()); ++k) {
+    cv::Mat row;
+    support.row(index.at<int>(k)).convertTo(row, CV_64F);
+    w += alpha.at<double>(k) * row;
+  }
+  const double norm_squared = w.dot(w);
+  MESHGRASP_DEMAND(norm_squared > 0.0);
+  cv::Mat probe;
+  w.convertTo(probe, CV_32F);
+  probe *= static_cast<float>(2.0 * (std::abs(rho) + 1.0) / norm_squared);  // w.x - rho >= |rho| + 2
+  cv::Mat raw, label;
+  svm.predict(probe, raw, cv::ml::StatModel::RAW_OUTPUT);
+  svm.predict(probe, label);
+  cv::Mat probe64;
+  probe.convertTo(probe64, CV_64F);
+  const double mine = w.dot(probe64) - rho;
+  MESHGRASP_DEMAND(std::abs(std::abs(mine) - std::abs(raw.at<float>(0))) <=
+                   1e-3 * (1.0 + std::abs(mine)));
+  const double orientation = label.at<float>(0) > 0 ? 1.0 : -1.0;
+  LinearSvm linear;
+  cv::Mat oriented = orientation * w;
+  oriented.convertTo(linear.weights, CV_32F);
+  linear.rho = orientation * rho;
+  return linear;
+}
+
 }  // namespace
 
 struct HogSvmClassifier::Impl {
   cv::HOGDescriptor hog = MakeHog();
   cv::HOGDescriptor context_hog = MakeContextHog();
-  std::vector<cv::Ptr<cv::ml::SVM>> svms;  // one per class, same order as class_ids_
+  std::vector<LinearSvm> svms;  // one per class, same order as class_ids_
 };
+
 
 HogSvmClassifier::HogSvmClassifier() : impl_(std::make_unique<Impl>()) {}
 HogSvmClassifier::HogSvmClassifier(HogSvmClassifier&&) noexcept = default;
@@ -263,7 +312,7 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
     svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS,
                                           options.max_iterations, options.epsilon));
     svm->train(features, cv::ml::ROW_SAMPLE, labels);
-    classifier.impl_->svms.push_back(svm);
+    classifier.impl_->svms.push_back(ToLinear(*svm));
   }
   return classifier;
 }
@@ -284,15 +333,11 @@ std::vector<ClassScore> HogSvmClassifier::RankCrop(const LabelledCrop& crop) con
   const cv::Mat features = Features(impl_->hog, impl_->context_hog,
                                     {use_depth_, use_size_, use_context_, size_weight_}, crop);
   std::vector<ClassScore> ranked;
+  cv::Mat x;
+  features.convertTo(x, CV_32F);
   for (size_t c = 0; c < impl_->svms.size(); ++c) {
-    cv::Mat raw;
-    impl_->svms[c]->predict(features, raw, cv::ml::StatModel::RAW_OUTPUT);
-    // OpenCV's raw output is the signed distance with the sign flipped for the class labelled
-    // first in training order; recover "positive = this class" from the predicted label.
-    cv::Mat label;
-    impl_->svms[c]->predict(features, label);
-    const double distance = std::abs(raw.at<float>(0));
-    const double score = label.at<float>(0) > 0 ? distance : -distance;
+    const LinearSvm& svm = impl_->svms[c];
+    const double score = svm.weights.dot(x) - svm.rho;
     ranked.push_back({class_ids_[c], score});
   }
   // Best first; a tie keeps the class order (the first class wins, as before).
@@ -351,7 +396,8 @@ void HogSvmClassifier::Save(const std::string& path) const {
     storage << "class_names" << class_names_;
     for (size_t c = 0; c < impl_->svms.size(); ++c) {
       storage << ("svm_" + std::to_string(c)) << "{";
-      impl_->svms[c]->write(storage);
+      storage << "weights" << impl_->svms[c].weights;
+      storage << "rho" << impl_->svms[c].rho;
       storage << "}";
     }
   }
@@ -367,12 +413,13 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
     if (!storage.isOpened()) throw InputError(path, "", "not a readable classifier file");
     std::string format;
     storage["format"] >> format;
-    if (format.rfind("meshgrasp-hog-svm-", 0) == 0 && format != kFormat) {
+    const bool opencv_svms = format == kFormatOpenCvSvm;
+    if (format.rfind("meshgrasp-hog-svm-", 0) == 0 && format != kFormat && !opencv_svms) {
       throw InputError(path, "format",
                        "a meshgrasp HOG+SVM model of another version ('" + format + "', this build "
                        "reads '" + std::string(kFormat) + "'); train it again");
     }
-    if (format != kFormat) {
+    if (format != kFormat && !opencv_svms) {
       throw InputError(path, "format", "not a meshgrasp HOG+SVM model (format '" + format + "')");
     }
     int crop_size = 0;
@@ -404,15 +451,37 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
       throw InputError(path, "class_ids", "missing, or not matching class_names");
     }
     for (size_t c = 0; c < classifier.class_ids_.size(); ++c) {
-      const cv::FileNode node = storage["svm_" + std::to_string(c)];
-      if (node.empty()) throw InputError(path, "svm_" + std::to_string(c), "missing");
-      cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
-      svm->read(node);
+      const std::string field = "svm_" + std::to_string(c);
+      const cv::FileNode node = storage[field];
+      if (node.empty()) throw InputError(path, field, "missing");
       const int features = FeatureCount({classifier.use_depth_, classifier.use_size_,
                                          classifier.use_context_, classifier.size_weight_});
-      if (!svm->isTrained() || svm->getVarCount() != features) {
-        throw InputError(path, "svm_" + std::to_string(c), "not a trained SVM of HOG features");
+      if (opencv_svms) {
+        cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
+        svm->read(node);
+        if (!svm->isTrained() || svm->getVarCount() != features ||
+            svm->getKernelType() != cv::ml::SVM::LINEAR) {
+          throw InputError(path, field, "not a trained linear SVM of HOG features");
+        }
+        classifier.impl_->svms.push_back(ToLinear(*svm));
+        continue;
       }
+      LinearSvm svm;
+      try {
+        node["weights"] >> svm.weights;
+      } catch (const cv::Exception& error) {
+        throw InputError(path, field + ".weights", std::string("unreadable: ") + error.what());
+      }
+      const cv::FileNode rho = node["rho"];
+      if (svm.weights.rows != 1 || svm.weights.cols != features ||
+          svm.weights.type() != CV_32F || !cv::checkRange(svm.weights)) {
+        throw InputError(path, field + ".weights",
+                         "missing, or not " + std::to_string(features) + " finite floats");
+      }
+      if (!rho.isReal() || !std::isfinite(static_cast<double>(rho))) {
+        throw InputError(path, field + ".rho", "missing or not a finite number");
+      }
+      svm.rho = static_cast<double>(rho);
       classifier.impl_->svms.push_back(svm);
     }
   } catch (const cv::Exception& error) {

@@ -114,7 +114,9 @@ class HogSvmClassifier : public SegmentClassifier {
   /// Loads a model file written by Save. Throws InputError naming the file (and the field) for a
   /// missing, corrupt or foreign file.
   static HogSvmClassifier Load(const std::string& path);
-  /// Writes the model (classes, HOG parameters, the SVMs) to one YAML file, atomically.
+  /// Writes the model (classes, HOG parameters, each SVM as its weight vector and offset: a few
+  /// hundred KB) to one YAML file, atomically. Load also reads the previous format, which held
+  /// OpenCV's SVM objects (and every support vector: about 220 MB).
   void Save(const std::string& path) const;
 
   /// Refuses (InputError naming the model file) a model trained for other classes than the

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 
 #include "perception/error.h"
@@ -112,6 +114,26 @@ TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
     EXPECT_EQ(a.class_id, b.class_id);
     EXPECT_NEAR(a.score, b.score, 1e-5);
   }
+  // One weight vector and offset per class (format 3): a few hundred KB, where OpenCV's own SVM
+  // files also kept every uncompressed support vector (about 220 MB for a bench classifier).
+  const auto bytes = std::filesystem::file_size(dir.File("model.yml"));
+  std::ifstream in(dir.File("model.yml"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("meshgrasp-hog-svm-3"), std::string::npos);
+  EXPECT_EQ(text.find("support_vectors"), std::string::npos);
+  EXPECT_LT(bytes, 100u * 1024u * kIds.size()) << bytes;
+  // A weight vector of the wrong length is refused, naming the field.
+  std::string short_weights = text;
+  const size_t at = short_weights.find("cols: ");
+  ASSERT_NE(at, std::string::npos);
+  short_weights.replace(at, 6, "cols: 1");
+  try {
+    HogSvmClassifier::Load(dir.Write("short.yml", short_weights));
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), dir.File("short.yml"));
+    EXPECT_NE(error.field().find("svm_0"), std::string::npos) << error.what();
+  }
   EXPECT_THROW(loaded.ClassifyCrop(crops[0].gray, {}), InputError);
   EXPECT_THROW(loaded.ClassifyCrop(crops[0].gray, crops[0].depth), InputError);  // no size
   LabelledCrop no_context = crops[0];
@@ -185,7 +207,7 @@ TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
   expect_refused(dir.Write("truncated.yml", text.substr(0, text.size() / 2)));
   // A model of another format version is refused, naming the field.
   std::string old_version = text;
-  old_version.replace(old_version.find("meshgrasp-hog-svm-2"), 19, "meshgrasp-hog-svm-1");
+  old_version.replace(old_version.find("meshgrasp-hog-svm-3"), 19, "meshgrasp-hog-svm-1");
   try {
     HogSvmClassifier::Load(dir.Write("old.yml", old_version));
     FAIL();
