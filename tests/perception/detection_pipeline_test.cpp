@@ -42,6 +42,14 @@ class DetectionPipelineTest : public ::testing::Test {
     return view;
   }
 
+  static const Segment& LargestSegment(const SegmentationResult& segmentation) {
+    const Segment* largest = &segmentation.segments.front();
+    for (const Segment& segment : segmentation.segments) {
+      if (segment.pixel_count > largest->pixel_count) largest = &segment;
+    }
+    return *largest;
+  }
+
   static ObjectLibrary* library_;
   static sim::SceneRenderer* renderer_;
   static ModelDatabase* database_;
@@ -156,18 +164,15 @@ TEST_F(DetectionPipelineTest, SegmentFeaturesSuitTheMethodThatReadsThem) {
   DetectorOptions proposed;
   const SegmentationResult segmentation = SegmentDepth(view.frame.frame, proposed.segmentation);
   ASSERT_FALSE(segmentation.segments.empty());
-  const Segment* largest = &segmentation.segments.front();
-  for (const Segment& segment : segmentation.segments) {
-    if (segment.pixel_count > largest->pixel_count) largest = &segment;
-  }
-  const SegmentCloud thin = MakeSegmentCloud(view.frame.frame, *largest, proposed);
+  const Segment& largest = LargestSegment(segmentation);
+  const SegmentCloud thin = MakeSegmentCloud(view.frame.frame, largest, proposed);
   ASSERT_GT(thin.cloud.size(), static_cast<size_t>(proposed.ransac.max_scene_points));
   EXPECT_EQ(thin.feature_points,
             RegistrationPoints(static_cast<int>(thin.cloud.size()), proposed.ransac));
   DetectorOptions prerejective = proposed;
   prerejective.method = RegistrationMethod::kPrerejective;
   prerejective.ransac.mi = 2000;
-  const SegmentCloud full = MakeSegmentCloud(view.frame.frame, *largest, prerejective);
+  const SegmentCloud full = MakeSegmentCloud(view.frame.frame, largest, prerejective);
   EXPECT_TRUE(full.feature_points.empty());
   const PreparedModel& model = database_->Get(*library_->Find("box"));
   const RegistrationResult a =
@@ -203,11 +208,8 @@ TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
       options.ransac.seed = seed;
       const SegmentationResult segmentation = SegmentDepth(view.frame.frame, options.segmentation);
       ASSERT_FALSE(segmentation.segments.empty());
-      const Segment* largest = &segmentation.segments.front();
-      for (const Segment& segment : segmentation.segments) {
-        if (segment.pixel_count > largest->pixel_count) largest = &segment;
-      }
-      const SegmentCloud cloud = MakeSegmentCloud(view.frame.frame, *largest, options);
+      const SegmentCloud cloud =
+          MakeSegmentCloud(view.frame.frame, LargestSegment(segmentation), options);
       const std::vector<ClassScore> ranking = {{rival, 0.4}, {object, -0.2}, {0, -0.5}};
       const ClassDecision decision = DecideClass(ranking, view.frame.frame, segmentation, cloud,
                                                  *library_, database_, options);

@@ -109,6 +109,14 @@ TEST(FpfhFeaturesTest, InputsAreChecked) {
   EXPECT_TRUE(ComputeFpfh(PointCloud(), FpfhOptions()).empty());
 }
 
+// Exact FPFH whatever is asked for: every point's SPFH from every neighbour.
+FpfhOptions ExactOptions() {
+  FpfhOptions options;
+  options.spfh_points = 0;
+  options.spfh_neighbours = 0;
+  return options;
+}
+
 // Indices 0, k, 2k, ... below n.
 std::vector<int> EveryKth(size_t n, int k) {
   std::vector<int> out;
@@ -120,9 +128,7 @@ std::vector<int> EveryKth(size_t n, int k) {
 // neighbourhoods still reach into the whole cloud); the rest stay zero.
 TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
   const PointCloud model = VariedModel();
-  FpfhOptions options;
-  options.spfh_points = 0;
-  options.spfh_neighbours = 0;
+  const FpfhOptions options = ExactOptions();
   const std::vector<FpfhDescriptor> all = ComputeFpfh(model, options);
   const std::vector<int> at = EveryKth(model.size(), 7);
   const std::vector<FpfhDescriptor> some = ComputeFpfhAt(model, options, &at);
@@ -142,9 +148,7 @@ TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
 // resemble the exact ones (measured: cosine median 0.995, 10th percentile 0.978).
 TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
   const PointCloud model = VariedModel();
-  FpfhOptions exact_options;
-  exact_options.spfh_points = 0;
-  exact_options.spfh_neighbours = 0;
+  const FpfhOptions exact_options = ExactOptions();
   const std::vector<FpfhDescriptor> exact = ComputeFpfh(model, exact_options);
   const std::vector<int> at = EveryKth(model.size(), 6);
   FpfhOptions sampled_options;
@@ -177,9 +181,7 @@ TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
 // default), still resembles the exact descriptor, and keeps its three sub-histograms' sums.
 TEST(FpfhFeaturesTest, CappedNeighboursResembleTheExactOnes) {
   const PointCloud model = VariedModel();
-  FpfhOptions exact_options;
-  exact_options.spfh_points = 0;
-  exact_options.spfh_neighbours = 0;
+  const FpfhOptions exact_options = ExactOptions();
   const std::vector<FpfhDescriptor> exact = ComputeFpfh(model, exact_options);
   const std::vector<int> at = EveryKth(model.size(), 6);
   for (const int spfh_points : {0, static_cast<int>(model.size() / 5)}) {
