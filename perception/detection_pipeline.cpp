@@ -103,6 +103,9 @@ void DetectorOptions::Validate() const {
     throw InputError("", "DetectorOptions.verify_margin", "must be finite and non-negative");
   }
   if (verify_classes < 2) throw InputError("", "DetectorOptions.verify_classes", "at least 2");
+  if (!(verify_min_score >= 0.0 && verify_min_score <= 1.0)) {
+    throw InputError("", "DetectorOptions.verify_min_score", "must be in [0, 1]");
+  }
 }
 
 ModelDatabase::ModelDatabase(const DetectorOptions& options) : options_(options) {
@@ -265,14 +268,18 @@ ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFram
   if (rivals.size() < 2) return decision;
   DetectorOptions proposed = options;
   proposed.method = RegistrationMethod::kProposed;
+  // The classifier's class stands unless a rival's model explains the view (verify_min_score)
+  // better than its own: where no model fits (a failed registration), fits decide nothing.
   double best = -1.0;
   for (const ObjectModel* model : rivals) {
     const RegistrationResult fit =
         RegisterModel(database->Get(*model), cloud, RegistrationMethod::kProposed,
                       WithUprightPrior(proposed, *model, segmentation), &frame);
     decision.fits.push_back({model->class_id, fit.score});
-    if (fit.score > best) {  // ties keep the classifier's order
-      best = fit.score;
+    if (model->class_id == decision.classifier.class_id) {
+      best = std::max(best, fit.score);
+    } else if (fit.score >= options.verify_min_score && fit.score > best) {
+      best = fit.score;  // ties keep the classifier's order
       decision.class_id = model->class_id;
     }
   }

@@ -46,12 +46,18 @@ struct DetectorOptions {
   /// object and the next object classes score within verify_margin of it (in SVM decision
   /// units), each of their models (at most verify_classes, the best first) is registered to the
   /// segment by the proposed method and the class whose fit explains the view best
-  /// (RegistrationResult::score) is taken. 0 = the classifier alone, as in the paper. On 350
+  /// (RegistrationResult::score, at least verify_min_score for a rival) is taken. 0 = the
+  /// classifier alone, as in the paper. On 350
   /// bench trials (seeds 0, 1, 5, 7 with one 400-scene classifier) the SVM confused two objects
   /// three times, at margins 0.55 and 0.72 (bottles read as cans; the third was a cup read as
   /// background, which verification leaves alone), while 13 right answers had margins under 1.
   double verify_margin = 1.0;
   int verify_classes = 2;
+  /// A rival overrules the classifier only with a fit that explains the view: score at least
+  /// this (and above the classifier's class's own). On bench seed 1 a cup whose registration
+  /// failed (fit 0.14) was otherwise handed to the bottle (0.16); the bottles it rescues fit
+  /// at 0.98.
+  double verify_min_score = 0.8;
 
   /// Throws InputError naming the field.
   void Validate() const;

@@ -229,6 +229,13 @@ TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
       narrow.verify_margin = 0.5;
       EXPECT_TRUE(DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_,
                               database_, narrow).fits.empty());
+      // A rival needs a fit that explains the view: past any fit, the classifier's class stands.
+      DetectorOptions strict = options;
+      strict.verify_min_score = 1.0;
+      const ClassDecision kept =
+          DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_, database_, strict);
+      EXPECT_EQ(kept.class_id, rival);
+      EXPECT_EQ(kept.fits.size(), 2u);
       DetectorOptions off = options;
       off.verify_margin = 0.0;
       const ClassDecision alone =
