@@ -182,10 +182,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
                                                cloud, library_, database_.get(), verify);
     result.predicted_class = decision.class_id;
     result.class_fits = decision.fits;
-    result.class_score = decision.classifier.score;
-    for (const ClassScore& c : result.class_ranking) {
-      if (c.class_id == decision.class_id) result.class_score = c.score;
-    }
+    result.class_score = decision.score;
   } else {
     result.predicted_class = target.class_id;
     result.svm_classified = true;

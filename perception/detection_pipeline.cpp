@@ -257,6 +257,7 @@ ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFram
   ClassDecision decision;
   decision.classifier = ranking.front();
   decision.class_id = ranking.front().class_id;
+  decision.score = ranking.front().score;
   if (decision.class_id <= 0 || options.verify_margin <= 0.0) return decision;
   std::vector<const ObjectModel*> rivals;
   for (const ClassScore& c : ranking) {
@@ -282,6 +283,9 @@ ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFram
       best = fit.score;  // ties keep the classifier's order
       decision.class_id = model->class_id;
     }
+  }
+  for (const ClassScore& c : ranking) {
+    if (c.class_id == decision.class_id) decision.score = c.score;
   }
   return decision;
 }
@@ -313,11 +317,7 @@ FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary
     MESHGRASP_DEMAND(model != nullptr);
     Detection detection = MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
                                         database->Get(*model), options, &out.timing);
-    // The classifier's score for the class decided.
-    detection.score = label.score;
-    for (const ClassScore& c : ranking) {
-      if (c.class_id == decision.class_id) detection.score = c.score;
-    }
+    detection.score = decision.score;
     out.detections.push_back(std::move(detection));
   }
   std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);

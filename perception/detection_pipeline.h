@@ -135,6 +135,7 @@ class SegmentClassifier {
 struct ClassDecision {
   ClassScore classifier;  ///< the classifier's answer (the ranking's front)
   int class_id = 0;       ///< the decision (0 = background)
+  double score = 0.0;     ///< the classifier's score for the decided class
   /// Each class whose model was registered to decide, with its RegistrationResult::score, in the
   /// classifier's order; empty when the classifier's answer stood alone.
   std::vector<std::pair<int, double>> fits;

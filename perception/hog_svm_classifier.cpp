@@ -177,7 +177,6 @@ struct HogSvmClassifier::Impl {
   std::vector<LinearSvm> svms;  // one per class, same order as class_ids_
 };
 
-
 HogSvmClassifier::HogSvmClassifier() : impl_(std::make_unique<Impl>()) {}
 HogSvmClassifier::HogSvmClassifier(HogSvmClassifier&&) noexcept = default;
 HogSvmClassifier& HogSvmClassifier::operator=(HogSvmClassifier&&) noexcept = default;

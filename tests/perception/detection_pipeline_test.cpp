@@ -219,6 +219,8 @@ TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
       EXPECT_EQ(decision.fits[1].first, object);
       ++views;
       right += decision.class_id == object;
+      // The classifier's score of the class decided.
+      EXPECT_DOUBLE_EQ(decision.score, decision.class_id == object ? -0.2 : 0.4);
       std::printf("[ figures  ] %s view %d: fit %.3f as %s, %.3f as %s\n",
                   library_->FindClass(object)->name.c_str(), static_cast<int>(seed),
                   decision.fits[1].second, library_->FindClass(object)->name.c_str(),
@@ -264,7 +266,9 @@ TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
     for (size_t i = 0; i < segment.mask.size(); ++i) {
       bottle_pixels += segment.mask[i] && view.frame.instance[i] == 1;
     }
-    if (bottle_pixels > segment.pixel_count / 2) EXPECT_EQ(detection.class_id, bottle);
+    if (bottle_pixels > segment.pixel_count / 2) {
+      EXPECT_EQ(detection.class_id, bottle);
+    }
   }
 }
 
