@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <Eigen/Eigenvalues>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ml.hpp>
@@ -46,37 +48,64 @@ cv::Mat HogOf(const cv::HOGDescriptor& hog, const std::vector<std::uint8_t>& cro
   return cv::Mat(descriptor, true).reshape(1, 1);
 }
 
-// Soft bins of a log size: a value between two bin centres splits its unit weight between them
-// (linear interpolation), so the features vary smoothly with the size.
+// Soft bins of a log value: a value between two bin centres splits its unit weight between them
+// (linear interpolation), so the features vary smoothly with it. `bins` centres span [low, high]
+// in log scale; values outside are clamped to it.
+void SoftBin(double value, double low, double high, int bins, int* first, double* share) {
+  const double t = std::log(std::clamp(value, low, high) / low) / std::log(high / low) * (bins - 1);
+  *first = std::min(static_cast<int>(t), bins - 2);
+  *share = 1.0 - (t - *first);
+}
+
+void AddSoftBins(double value, double low, double high, int bins, float* f) {
+  int first = 0;
+  double share = 0.0;
+  SoftBin(value, low, high, bins, &first, &share);
+  f[first] += share;
+  f[first + 1] += 1.0 - share;
+}
+
+// The same for two values together, on a bins x bins grid (bilinear).
+void AddJointSoftBins(double a, double b, double low, double high, int bins, float* f) {
+  int a0 = 0, b0 = 0;
+  double as = 0.0, bs = 0.0;
+  SoftBin(a, low, high, bins, &a0, &as);
+  SoftBin(b, low, high, bins, &b0, &bs);
+  f[a0 * bins + b0] += as * bs;
+  f[a0 * bins + b0 + 1] += as * (1.0 - bs);
+  f[(a0 + 1) * bins + b0] += (1.0 - as) * bs;
+  f[(a0 + 1) * bins + b0 + 1] += (1.0 - as) * (1.0 - bs);
+}
+
+// The box size: log width, log height, and both together.
 constexpr double kSizeMinM = 0.015, kSizeMaxM = 0.45;
 constexpr int kSizeBins = 12;     // each of log width and log height
 constexpr int kJointBins = 8;     // per axis of (log width, log height) together
 constexpr int kSizeFeatures = 2 * kSizeBins + kJointBins * kJointBins;
 
-// The two bins and the share of the first, for `size_m` on `bins` centres spanning the range.
-void SoftBin(double size_m, int bins, int* first, double* share) {
-  const double t = std::log(std::clamp(size_m, kSizeMinM, kSizeMaxM) / kSizeMinM) /
-                   std::log(kSizeMaxM / kSizeMinM) * (bins - 1);
-  *first = std::min(static_cast<int>(t), bins - 2);
-  *share = 1.0 - (t - *first);
-}
-
 cv::Mat SizeFeatures(double width_m, double height_m, double weight) {
   cv::Mat row = cv::Mat::zeros(1, kSizeFeatures, CV_32F);
   float* f = row.ptr<float>();
-  int w0 = 0, h0 = 0;
-  double ws = 0.0, hs = 0.0;
-  SoftBin(width_m, kSizeBins, &w0, &ws);
-  SoftBin(height_m, kSizeBins, &h0, &hs);
-  f[w0] += ws, f[w0 + 1] += 1.0 - ws;
-  f[kSizeBins + h0] += hs, f[kSizeBins + h0 + 1] += 1.0 - hs;
-  SoftBin(width_m, kJointBins, &w0, &ws);
-  SoftBin(height_m, kJointBins, &h0, &hs);
-  float* joint = f + 2 * kSizeBins;
-  joint[w0 * kJointBins + h0] += ws * hs;
-  joint[w0 * kJointBins + h0 + 1] += ws * (1.0 - hs);
-  joint[(w0 + 1) * kJointBins + h0] += (1.0 - ws) * hs;
-  joint[(w0 + 1) * kJointBins + h0 + 1] += (1.0 - ws) * (1.0 - hs);
+  AddSoftBins(width_m, kSizeMinM, kSizeMaxM, kSizeBins, f);
+  AddSoftBins(height_m, kSizeMinM, kSizeMaxM, kSizeBins, f + kSizeBins);
+  AddJointSoftBins(width_m, height_m, kSizeMinM, kSizeMaxM, kJointBins, f + 2 * kSizeBins);
+  return row * weight;
+}
+
+// The extents: log of each of the three, and of the two largest together (the third, the depth
+// of the visible surface, is a few mm on a flat face and about a radius on a cylinder).
+constexpr double kExtentMinM = 0.005, kExtentMaxM = 0.4;
+constexpr int kExtentBins = 12;
+constexpr int kExtentFeatures = 3 * kExtentBins + kJointBins * kJointBins;
+
+cv::Mat ExtentFeatures(const std::array<double, 3>& extents, double weight) {
+  cv::Mat row = cv::Mat::zeros(1, kExtentFeatures, CV_32F);
+  float* f = row.ptr<float>();
+  for (int a = 0; a < 3; ++a) {
+    AddSoftBins(extents[a], kExtentMinM, kExtentMaxM, kExtentBins, f + a * kExtentBins);
+  }
+  AddJointSoftBins(extents[0], extents[1], kExtentMinM, kExtentMaxM, kJointBins,
+                   f + 3 * kExtentBins);
   return row * weight;
 }
 
@@ -84,6 +113,7 @@ struct FeatureKind {
   bool use_depth = false;
   bool use_size = false;
   bool use_context = false;
+  bool use_extents = false;
   double size_weight = 1.0;
 };
 
@@ -91,11 +121,11 @@ int FeatureCount(const FeatureKind& kind) {
   const int channels = kind.use_depth ? 2 : 1;
   return static_cast<int>(MakeHog().getDescriptorSize()) * channels +
          (kind.use_context ? static_cast<int>(MakeContextHog().getDescriptorSize()) * channels : 0) +
-         (kind.use_size ? kSizeFeatures : 0);
+         (kind.use_size ? kSizeFeatures : 0) + (kind.use_extents ? kExtentFeatures : 0);
 }
 
 // One feature row: HOG of the grey crop, then, when used, HOG of the depth crop, HOG of the
-// context crops and the size bins.
+// context crops, the size bins and the extents' bins.
 cv::Mat Features(const cv::HOGDescriptor& hog, const cv::HOGDescriptor& context_hog,
                  const FeatureKind& kind, const LabelledCrop& crop) {
   std::vector<cv::Mat> parts{HogOf(hog, crop.gray)};
@@ -120,6 +150,15 @@ cv::Mat Features(const cv::HOGDescriptor& hog, const cv::HOGDescriptor& context_
                        "this classifier uses the segment's metric size, and a crop has none");
     }
     parts.push_back(SizeFeatures(width_m, height_m, kind.size_weight));
+  }
+  if (kind.use_extents) {
+    if (!crop.extents_known) {
+      throw InputError("", "segment extents",
+                       "this classifier uses the segment's 3D extents, and a crop has no segment "
+                       "mask to measure them (a dataset of an older datagen, without crops_mask/: "
+                       "generate it again, or train with --no-extents)");
+    }
+    parts.push_back(ExtentFeatures(crop.extents_m, kind.size_weight));
   }
   cv::Mat row;
   cv::hconcat(parts, row);
@@ -251,6 +290,58 @@ LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
   return crop;
 }
 
+std::array<double, 3> SegmentExtents(const RgbdFrame& frame, const std::vector<std::uint8_t>& box_mask,
+                                     int x, int y, int w, int h) {
+  MESHGRASP_DEMAND(w >= 1 && h >= 1 && box_mask.size() == static_cast<size_t>(w) * h);
+  MESHGRASP_DEMAND(x >= 0 && y >= 0 && x + w <= frame.width() && y + h <= frame.height());
+  std::vector<Eigen::Vector3d> points;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      if (!box_mask[static_cast<size_t>(v) * w + u]) continue;
+      const float z = frame.Depth(x + u, y + v);
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      points.push_back(frame.intrinsics.BackProject(x + u, y + v, z));
+      sum += points.back();
+    }
+  }
+  if (points.size() < 10) return {0.0, 0.0, 0.0};
+  const Eigen::Vector3d mean = sum / static_cast<double>(points.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) covariance += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  std::array<double, 3> extents{};
+  std::vector<double> along(points.size());
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d axis = solver.eigenvectors().col(2 - a);  // largest eigenvalue first
+    for (size_t i = 0; i < points.size(); ++i) along[i] = axis.dot(points[i]);
+    const size_t low = static_cast<size_t>(0.02 * (points.size() - 1));
+    const size_t high = static_cast<size_t>(0.98 * (points.size() - 1));
+    std::nth_element(along.begin(), along.begin() + low, along.end());
+    const double lo = along[low];
+    std::nth_element(along.begin(), along.begin() + high, along.end());
+    extents[a] = along[high] - lo;
+  }
+  std::sort(extents.begin(), extents.end(), std::greater<double>());
+  return extents;
+}
+
+LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, const Segment& segment) {
+  MESHGRASP_DEMAND(segment.mask.size() == static_cast<size_t>(frame.width()) * frame.height());
+  LabelledCrop crop =
+      MakeSegmentCrop(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
+  std::vector<std::uint8_t> box_mask(static_cast<size_t>(segment.w) * segment.h);
+  for (int v = 0; v < segment.h; ++v) {
+    for (int u = 0; u < segment.w; ++u) {
+      box_mask[static_cast<size_t>(v) * segment.w + u] =
+          segment.mask[static_cast<size_t>(segment.y + v) * frame.width() + segment.x + u];
+    }
+  }
+  crop.extents_m = SegmentExtents(frame, box_mask, segment.x, segment.y, segment.w, segment.h);
+  crop.extents_known = true;
+  return crop;
+}
+
 void HogSvmOptions::Validate() const {
   if (!(c > 0.0)) throw InputError("", "HogSvmOptions.c", "must be positive");
   if (max_iterations < 1) throw InputError("", "HogSvmOptions.max_iterations", "at least 1");
@@ -273,9 +364,10 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
   classifier.use_depth_ = options.use_depth;
   classifier.use_size_ = options.use_size;
   classifier.use_context_ = options.use_context;
+  classifier.use_extents_ = options.use_extents;
   classifier.size_weight_ = options.size_weight;
   const FeatureKind kind{options.use_depth, options.use_size, options.use_context,
-                         options.size_weight};
+                         options.use_extents, options.size_weight};
   cv::Mat features;
   std::vector<cv::Mat> rows;
   rows.reserve(crops.size());
@@ -330,7 +422,8 @@ ClassScore HogSvmClassifier::ClassifyCrop(const LabelledCrop& crop) const {
 
 std::vector<ClassScore> HogSvmClassifier::RankCrop(const LabelledCrop& crop) const {
   const cv::Mat features = Features(impl_->hog, impl_->context_hog,
-                                    {use_depth_, use_size_, use_context_, size_weight_}, crop);
+                                    {use_depth_, use_size_, use_context_, use_extents_, size_weight_},
+                                    crop);
   std::vector<ClassScore> ranked;
   cv::Mat x;
   features.convertTo(x, CV_32F);
@@ -351,8 +444,7 @@ ClassScore HogSvmClassifier::Classify(const RgbdFrame& frame, const Segment& seg
 
 std::vector<ClassScore> HogSvmClassifier::Rank(const RgbdFrame& frame,
                                                const Segment& segment) const {
-  return RankCrop(
-      MakeSegmentCrop(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m));
+  return RankCrop(MakeSegmentCrop(frame, segment));
 }
 
 ClassifierEvaluation HogSvmClassifier::Evaluate(const std::vector<LabelledCrop>& crops) const {
@@ -389,6 +481,7 @@ void HogSvmClassifier::Save(const std::string& path) const {
     storage << "use_depth" << static_cast<int>(use_depth_);
     storage << "use_size" << static_cast<int>(use_size_);
     storage << "use_context" << static_cast<int>(use_context_);
+    storage << "use_extents" << static_cast<int>(use_extents_);
     storage << "context_margin" << kContextMargin;
     storage << "size_weight" << size_weight_;
     storage << "class_ids" << class_ids_;
@@ -433,6 +526,12 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
     const cv::FileNode use_context = storage["use_context"];
     if (!use_context.isInt()) throw InputError(path, "use_context", "missing or not an integer");
     classifier.use_context_ = static_cast<int>(use_context) != 0;
+    // Files written before the extents existed have no use_extents: they do not use them.
+    const cv::FileNode use_extents = storage["use_extents"];
+    if (!use_extents.empty() && !use_extents.isInt()) {
+      throw InputError(path, "use_extents", "not an integer");
+    }
+    classifier.use_extents_ = !use_extents.empty() && static_cast<int>(use_extents) != 0;
     const cv::FileNode margin = storage["context_margin"];
     if (!margin.isReal() || static_cast<double>(margin) != kContextMargin) {
       throw InputError(path, "context_margin",
@@ -453,8 +552,9 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
       const std::string field = "svm_" + std::to_string(c);
       const cv::FileNode node = storage[field];
       if (node.empty()) throw InputError(path, field, "missing");
-      const int features = FeatureCount({classifier.use_depth_, classifier.use_size_,
-                                         classifier.use_context_, classifier.size_weight_});
+      const int features =
+          FeatureCount({classifier.use_depth_, classifier.use_size_, classifier.use_context_,
+                        classifier.use_extents_, classifier.size_weight_});
       if (opencv_svms) {
         cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
         svm->read(node);

@@ -3,6 +3,7 @@
 // segment's bounding box resized to 64 x 64, and N+1 linear SVMs one-versus-rest, the indoor
 // background being class 0. OpenCV's HOGDescriptor and ml::SVM inside the .cpp.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -24,6 +25,10 @@ struct LabelledCrop {
   std::vector<std::uint8_t> context_depth;
   double width_m = 0.0;   ///< the segment's bounding box at its Distance, horizontally (m)
   double height_m = 0.0;  ///< ... and vertically (m)
+  /// The segment's 3D extents: the spreads of its back-projected points along their principal
+  /// axes, largest first (m; see SegmentExtents), when its mask was known (`extents_known`).
+  std::array<double, 3> extents_m{0.0, 0.0, 0.0};
+  bool extents_known = false;
   /// The box touches the image's edge: the segment may be part of an object cut by the frame.
   bool at_border = false;
   int class_id = 0;
@@ -66,6 +71,18 @@ void CropSegmentContext(const RgbdFrame& frame, int x, int y, int w, int h, doub
 LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
                              double distance_m);
 
+/// The 3D extents of a segment: its pixels in box (x, y, w, h) where `box_mask` (w * h, row-major,
+/// non-zero = in) is set, back-projected with the frame's depth; the 2nd-to-98th percentile spread
+/// of those points along each principal axis of their covariance, largest first. Unlike the box
+/// size, the longest extent hardly shortens when an object is seen obliquely: a can is 122 mm
+/// long, a bottle's body without its neck longer, a distractor cylinder at most 100 mm. All 0 for
+/// fewer than 10 points with depth.
+std::array<double, 3> SegmentExtents(const RgbdFrame& frame, const std::vector<std::uint8_t>& box_mask,
+                                     int x, int y, int w, int h);
+
+/// MakeSegmentCrop of the segment's box, with its extents from its mask: what Classify sees.
+LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, const Segment& segment);
+
 struct HogSvmOptions {
   /// false: HOG of the grey colour crop only, as in the paper. true (default): HOG of the grey
   /// crop and of the depth crop, concatenated; measured side by side in the issue note.
@@ -75,6 +92,11 @@ struct HogSvmOptions {
   bool use_size = true;
   /// true (default): HOG of the context crops (grey, and relief when use_depth) appended.
   bool use_context = true;
+  /// true (default): the segment's 3D extents (SegmentExtents) appended as soft bins of the log of
+  /// each and of the two largest together, weighted as the size. Held out on 600 scenes this took
+  /// the bottle's whole segments from 93.1% to 99.4%: a bottle's body split from its neck has the
+  /// can's diameter, and only its length tells them apart.
+  bool use_extents = true;
   /// Scale of the size features against HOG's (every 16 px HOG block has unit norm), > 0.
   /// Held out on 600 scenes: 1 gives 93.7%, 4 and 8 93.9%.
   double size_weight = 4.0;
@@ -143,6 +165,7 @@ class HogSvmClassifier : public SegmentClassifier {
   bool uses_depth() const { return use_depth_; }
   bool uses_size() const { return use_size_; }
   bool uses_context() const { return use_context_; }
+  bool uses_extents() const { return use_extents_; }
 
   HogSvmClassifier(HogSvmClassifier&&) noexcept;
   HogSvmClassifier& operator=(HogSvmClassifier&&) noexcept;
@@ -158,6 +181,7 @@ class HogSvmClassifier : public SegmentClassifier {
   bool use_depth_ = false;
   bool use_size_ = false;
   bool use_context_ = false;
+  bool use_extents_ = false;
   double size_weight_ = 1.0;
 };
 

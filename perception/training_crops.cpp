@@ -92,6 +92,22 @@ void LoadWrittenCrops(const fs::path& scene, std::pair<int, int> size, TrainingC
         throw InputError(index.string(), name + ".bbox", "not a box inside the image");
       }
       LabelledCrop crop = MakeSegmentCrop(frame, x, y, w, h, entry["distance_m"].get<double>());
+      // The segment's mask within its box, where datagen wrote it, gives its 3D extents.
+      const fs::path mask_path = scene / "crops_mask" / (name + ".png");
+      if (fs::exists(mask_path)) {
+        int mask_w = 0, mask_h = 0;
+        const std::vector<std::uint16_t> box_mask = ReadLabelPng(mask_path.string(), &mask_w, &mask_h);
+        if (mask_w != w || mask_h != h) {
+          throw InputError(mask_path.string(), "",
+                           "is " + std::to_string(mask_w) + " x " + std::to_string(mask_h) +
+                               ", the crop's bbox in crops.json " + std::to_string(w) + " x " +
+                               std::to_string(h));
+        }
+        std::vector<std::uint8_t> in(box_mask.size());
+        for (size_t p = 0; p < in.size(); ++p) in[p] = box_mask[p] != 0;
+        crop.extents_m = SegmentExtents(frame, in, x, y, w, h);
+        crop.extents_known = true;
+      }
       crop.class_id = entry["obj_id"].get<int>();
       crop.scene = (scene.parent_path().filename() / scene.filename()).string();
       crop.name = name;
@@ -118,8 +134,7 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
     }
     const SegmentationResult segments = SegmentDepth(frame, options.segmentation);
     for (const Segment& segment : segments.segments) {
-      LabelledCrop crop =
-          MakeSegmentCrop(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
+      LabelledCrop crop = MakeSegmentCrop(frame, segment);
       crop.scene = (scene.parent_path().filename() / scene.filename()).string();
       crop.name = name + "_" + BopIndex(static_cast<int>(&segment - segments.segments.data()));
       for (const auto& [obj_id, mask] : visible) {

@@ -96,7 +96,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
   SceneDescription scene = RandomScene(library, randomization, camera, random.Fork());
   SettledScene settled = SettleScene(scene, library);
 
-  for (const char* sub : {"rgb", "depth", "mask", "mask_visib", "crops", "crops_depth"}) {
+  for (const char* sub : {"rgb", "depth", "mask", "mask_visib", "crops", "crops_depth", "crops_mask"}) {
     fs::create_directories(folder / sub);
   }
   const CameraIntrinsics& k = camera.intrinsics;
@@ -185,6 +185,17 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
           frame.frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
       WriteLabelPng((folder / "crops_depth" / (name + ".png")).string(), kCropSize, kCropSize,
                     std::vector<std::uint16_t>(relief.begin(), relief.end()));
+      // The segment's mask within its box (255 = in), so that training measures the segment's
+      // 3D extents as the classifier does on a frame.
+      std::vector<std::uint16_t> box_mask(static_cast<size_t>(segment.w) * segment.h);
+      for (int v = 0; v < segment.h; ++v) {
+        for (int u = 0; u < segment.w; ++u) {
+          box_mask[static_cast<size_t>(v) * segment.w + u] =
+              segment.mask[static_cast<size_t>(segment.y + v) * w + segment.x + u] ? 255 : 0;
+        }
+      }
+      WriteLabelPng((folder / "crops_mask" / (name + ".png")).string(), segment.w, segment.h,
+                    box_mask);
       crops[name] = {{"obj_id", class_id},
                      {"distance_m", segment.distance_m},
                      {"image", view},

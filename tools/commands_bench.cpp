@@ -94,7 +94,9 @@ HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFl
     std::vector<std::string> names;
     const std::vector<int> ids = ClassIds(library, &names);
     HogSvmOptions options;
-    options.use_depth = !flags.grey_only;
+    if (flags.grey_only) {
+      options.use_depth = options.use_size = options.use_context = options.use_extents = false;
+    }
     HogSvmClassifier classifier = HogSvmClassifier::Train(crops.crops, ids, names, options);
     if (temporary) fs::remove_all(dir);
     const double seconds =
@@ -104,7 +106,7 @@ HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFl
     (*config)["classifier"] = {{"source", "trained"},
                                {"train_scenes", flags.train_scenes},
                                {"train_seed", data.seed},
-                               {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth"}};
+                               {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents"}};
     if (!flags.save_classifier.empty()) classifier.Save(flags.save_classifier);
     return classifier;
   } catch (...) {

@@ -50,7 +50,7 @@ const std::vector<std::string> kNames{"background", "disc", "bar"};
 // The hand-made crops are grey only: the paper's variant.
 const HogSvmOptions kGreyOnly = [] {
   HogSvmOptions options;
-  options.use_depth = options.use_size = options.use_context = false;
+  options.use_depth = options.use_size = options.use_context = options.use_extents = false;
   return options;
 }();
 
@@ -69,6 +69,8 @@ std::vector<LabelledCrop> WithAllFeatures(std::vector<LabelledCrop> crops) {
     }
     crop.width_m = 0.05 + 0.04 * crop.class_id;
     crop.height_m = 0.2 - 0.03 * crop.class_id;
+    crop.extents_m = {0.25 - 0.05 * crop.class_id, 0.06 + 0.02 * crop.class_id, 0.01};
+    crop.extents_known = true;
   }
   return crops;
 }
@@ -99,16 +101,18 @@ TEST(HogSvmClassifierTest, SaveLoadGivesTheSamePredictions) {
   }
 }
 
-// The default features (depth, context, size) survive saving; a crop lacking any of them is
-// refused by such a model.
+// The default features (depth, context, size, extents) survive saving; a crop lacking any of
+// them is refused by such a model.
 TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
   testing::TempDir dir;
   const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(30, 9));
   const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames);
-  EXPECT_TRUE(classifier.uses_depth() && classifier.uses_size() && classifier.uses_context());
+  EXPECT_TRUE(classifier.uses_depth() && classifier.uses_size() && classifier.uses_context() &&
+              classifier.uses_extents());
   classifier.Save(dir.File("model.yml"));
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
-  EXPECT_TRUE(loaded.uses_depth() && loaded.uses_size() && loaded.uses_context());
+  EXPECT_TRUE(loaded.uses_depth() && loaded.uses_size() && loaded.uses_context() &&
+              loaded.uses_extents());
   for (const LabelledCrop& crop : WithAllFeatures(MakeCrops(5, 10))) {
     const ClassScore a = classifier.ClassifyCrop(crop), b = loaded.ClassifyCrop(crop);
     EXPECT_EQ(a.class_id, b.class_id);
@@ -139,6 +143,36 @@ TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
   LabelledCrop no_context = crops[0];
   no_context.context_gray.clear();
   EXPECT_THROW(loaded.ClassifyCrop(no_context), InputError);
+  LabelledCrop no_extents = crops[0];
+  no_extents.extents_known = false;
+  try {
+    loaded.ClassifyCrop(no_extents);
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "segment extents");
+    EXPECT_NE(std::string(error.what()).find("crops_mask"), std::string::npos) << error.what();
+  }
+}
+
+// A model file written before the extents existed (format 3 without use_extents) still loads,
+// and does not use them.
+TEST(HogSvmClassifierTest, FileWithoutExtentsFieldLoads) {
+  testing::TempDir dir;
+  HogSvmOptions options;
+  options.use_extents = false;
+  const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(20, 13));
+  const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames, options);
+  classifier.Save(dir.File("model.yml"));
+  std::ifstream in(dir.File("model.yml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("use_extents: 0\n");
+  ASSERT_NE(at, std::string::npos);
+  text.erase(at, std::string("use_extents: 0\n").size());
+  const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.Write("older.yml", text));
+  EXPECT_FALSE(loaded.uses_extents());
+  LabelledCrop crop = crops[0];
+  crop.extents_known = false;
+  EXPECT_DOUBLE_EQ(loaded.ClassifyCrop(crop).score, classifier.ClassifyCrop(crop).score);
 }
 
 // Training twice on the same crops gives the same model file.
@@ -168,6 +202,7 @@ TEST(HogSvmClassifierTest, SegmentCropFromAFrame) {
     }
   }
   const LabelledCrop crop = MakeSegmentCrop(frame, 60, 40, 30, 40, 0.7);
+  EXPECT_FALSE(crop.extents_known);  // no mask: no extents
   EXPECT_NEAR(crop.width_m, 30 * 0.7 / 100.0, 1e-12);  // w * Distance / fx
   EXPECT_NEAR(crop.height_m, 40 * 0.7 / 120.0, 1e-12);
   EXPECT_EQ(crop.gray.size(), 64u * 64u);
@@ -181,9 +216,64 @@ TEST(HogSvmClassifierTest, SegmentCropFromAFrame) {
       HogSvmClassifier::Train(WithAllFeatures(MakeCrops(20, 12)), kIds, kNames);
   Segment segment;
   segment.x = 60, segment.y = 40, segment.w = 30, segment.h = 40, segment.distance_m = 0.7;
-  const ClassScore a = classifier.Classify(frame, segment), b = classifier.ClassifyCrop(crop);
+  segment.mask.assign(160 * 120, 0);
+  for (int v = 40; v < 80; ++v) {
+    for (int u = 60; u < 90; ++u) segment.mask[v * 160 + u] = 1;
+  }
+  const LabelledCrop from_segment = MakeSegmentCrop(frame, segment);
+  ASSERT_TRUE(from_segment.extents_known);
+  // A flat 0.21 m x 0.233 m rectangle facing the camera: the 2nd-98th percentile spreads.
+  EXPECT_NEAR(from_segment.extents_m[0], 39.0 / 40.0 * 40 * 0.7 / 120.0, 0.01);
+  EXPECT_NEAR(from_segment.extents_m[1], 29.0 / 30.0 * 30 * 0.7 / 100.0, 0.01);
+  EXPECT_NEAR(from_segment.extents_m[2], 0.0, 1e-6);
+  const ClassScore a = classifier.Classify(frame, segment),
+                   b = classifier.ClassifyCrop(from_segment);
   EXPECT_EQ(a.class_id, b.class_id);
   EXPECT_DOUBLE_EQ(a.score, b.score);
+}
+
+// The extents of a rod seen obliquely: its box shrinks with the view, its longest extent does
+// not; the pixels outside the mask (the background behind it) do not count.
+TEST(HogSvmClassifierTest, ExtentsOfAnObliqueRod) {
+  RgbdFrame frame;
+  frame.intrinsics = {320, 240, 300.0, 300.0, 160.0, 120.0};
+  frame.color_rgb.assign(320 * 240 * 3, 50);
+  frame.depth_m.assign(320 * 240, 1.5f);
+  std::vector<std::uint8_t> mask(320 * 240, 0);
+  // A 0.2 m rod along the unit direction (cos 60, 0, sin 60) from (0, 0, 0.7), 1 cm thick, its
+  // depth rising along it: 0.1 m across the image, 0.173 m away from the camera.
+  const Eigen::Vector3d start(-0.05, 0.0, 0.7), direction(0.5, 0.0, std::sqrt(3.0) / 2.0);
+  for (int k = 0; k <= 400; ++k) {
+    const Eigen::Vector3d p = start + direction * (0.2 * k / 400.0);
+    const Eigen::Vector2d pixel = frame.intrinsics.Project(p);
+    const int u0 = static_cast<int>(std::lround(pixel.x()));
+    for (int dv = -1; dv <= 1; ++dv) {
+      const int v = static_cast<int>(std::lround(pixel.y())) + dv;
+      mask[v * 320 + u0] = 1;
+      frame.depth_m[v * 320 + u0] = static_cast<float>(p.z());
+    }
+  }
+  int x0 = 320, y0 = 240, x1 = 0, y1 = 0;
+  for (int v = 0; v < 240; ++v) {
+    for (int u = 0; u < 320; ++u) {
+      if (!mask[v * 320 + u]) continue;
+      x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
+    }
+  }
+  const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+  std::vector<std::uint8_t> box_mask(static_cast<size_t>(w) * h);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) box_mask[v * w + u] = mask[(y0 + v) * 320 + x0 + u];
+  }
+  const std::array<double, 3> extents = SegmentExtents(frame, box_mask, x0, y0, w, h);
+  EXPECT_NEAR(extents[0], 0.2, 0.015);  // the rod's length, less the 2% tails
+  EXPECT_LT(extents[1], 0.01);
+  const BoxSize box = SegmentBoxSize(frame.intrinsics, w, h, 0.7 + 0.1 * std::sqrt(3.0) / 2.0);
+  EXPECT_LT(box.width_m, 0.12);  // the box sees it foreshortened
+  // Too few points: unknown (all zero).
+  const std::vector<std::uint8_t> one(1, 1);
+  const std::array<double, 3> none = SegmentExtents(frame, one, x0, y0, 1, 1);
+  EXPECT_EQ(none[0], 0.0);
 }
 
 TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {

@@ -120,6 +120,19 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
     const json crops = ReadJson(folder / "crops.json");
     for (const auto& [name, entry] : crops.items()) {
       EXPECT_TRUE(fs::exists(folder / "crops" / (name + ".png"))) << name;
+      // The segment's mask in its box: the box's size, and the box is the mask's bounding box.
+      int w = 0, h = 0;
+      const auto box_mask = ReadLabelPng((folder / "crops_mask" / (name + ".png")).string(), &w, &h);
+      EXPECT_EQ(w, entry.at("bbox")[2].get<int>()) << name;
+      EXPECT_EQ(h, entry.at("bbox")[3].get<int>()) << name;
+      bool top = false, bottom = false, left = false, right = false;
+      for (int v = 0; v < h; ++v) {
+        for (int u = 0; u < w; ++u) {
+          if (!box_mask[v * w + u]) continue;
+          top |= v == 0, bottom |= v == h - 1, left |= u == 0, right |= u == w - 1;
+        }
+      }
+      EXPECT_TRUE(top && bottom && left && right) << name;
       const int obj_id = entry.at("obj_id");
       EXPECT_TRUE(obj_id == 0 || library_->FindClass(obj_id) != nullptr);
     }
