@@ -530,9 +530,27 @@ void SegmentDepthInto(const RgbdFrame& frame, const SegmentationOptions& options
       }
     }
   }
+  std::vector<double> heights;
   for (Segment& segment : result->segments) {
     segment.w = segment.w - segment.x + 1;
     segment.h = segment.h - segment.y + 1;
+    segment.top_height_m = std::numeric_limits<double>::quiet_NaN();
+    if (!result->plane_found) continue;
+    // Heights above the plane n.p + d (n towards the camera) of the points with depth.
+    heights.clear();
+    const Eigen::Vector4d& plane = result->plane;
+    for (int v = segment.y; v < segment.y + segment.h; ++v) {
+      for (int u = segment.x; u < segment.x + segment.w; ++u) {
+        const size_t i = static_cast<size_t>(v) * width + u;
+        const float z = CleanDepth(frame.depth_m[i]);
+        if (!segment.mask[i] || !(z > 0.0f)) continue;
+        heights.push_back(plane.head<3>().dot(frame.intrinsics.BackProject(u, v, z)) + plane[3]);
+      }
+    }
+    if (heights.empty()) continue;
+    const size_t at = static_cast<size_t>(0.98 * (heights.size() - 1));
+    std::nth_element(heights.begin(), heights.begin() + at, heights.end());
+    segment.top_height_m = heights[at];
   }
   result->unassigned_pixels = pixels - removed - assigned;
 }

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -44,6 +45,9 @@ struct Segment {
   int x = 0, y = 0, w = 0, h = 0;  ///< bounding box in pixels (of the merged mask)
   double distance_m = 0.0;         ///< the paper's Distance: mean depth of the main segment
   std::vector<Eigen::Vector2i> hull;  ///< convex hull of the main segment (pixel coordinates)
+  /// The 98th percentile height of the merged mask's points above the support plane (m), when a
+  /// plane was found (else NaN): an object's height on the table, whatever the view.
+  double top_height_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct SegmentationResult {

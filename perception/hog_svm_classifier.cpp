@@ -109,11 +109,28 @@ cv::Mat ExtentFeatures(const std::array<double, 3>& extents, double weight) {
   return row * weight;
 }
 
+// The height above the support plane: its log, and it with the longest extent together. Unknown
+// (no plane): all 0.
+constexpr double kHeightMinM = 0.01, kHeightMaxM = 0.4;
+constexpr int kHeightBins = 12;
+constexpr int kHeightFeatures = kHeightBins + kJointBins * kJointBins;
+
+cv::Mat HeightFeatures(double top_height_m, double longest_extent_m, double weight) {
+  cv::Mat row = cv::Mat::zeros(1, kHeightFeatures, CV_32F);
+  if (!std::isfinite(top_height_m)) return row;
+  float* f = row.ptr<float>();
+  AddSoftBins(top_height_m, kHeightMinM, kHeightMaxM, kHeightBins, f);
+  AddJointSoftBins(top_height_m, longest_extent_m, kHeightMinM, kHeightMaxM, kJointBins,
+                   f + kHeightBins);
+  return row * weight;
+}
+
 struct FeatureKind {
   bool use_depth = false;
   bool use_size = false;
   bool use_context = false;
   bool use_extents = false;
+  bool use_height = false;
   double size_weight = 1.0;
 };
 
@@ -121,11 +138,12 @@ int FeatureCount(const FeatureKind& kind) {
   const int channels = kind.use_depth ? 2 : 1;
   return static_cast<int>(MakeHog().getDescriptorSize()) * channels +
          (kind.use_context ? static_cast<int>(MakeContextHog().getDescriptorSize()) * channels : 0) +
-         (kind.use_size ? kSizeFeatures : 0) + (kind.use_extents ? kExtentFeatures : 0);
+         (kind.use_size ? kSizeFeatures : 0) + (kind.use_extents ? kExtentFeatures : 0) +
+         (kind.use_height ? kHeightFeatures : 0);
 }
 
 // One feature row: HOG of the grey crop, then, when used, HOG of the depth crop, HOG of the
-// context crops, the size bins and the extents' bins.
+// context crops, the size bins, the extents' bins and the height's bins.
 cv::Mat Features(const cv::HOGDescriptor& hog, const cv::HOGDescriptor& context_hog,
                  const FeatureKind& kind, const LabelledCrop& crop) {
   std::vector<cv::Mat> parts{HogOf(hog, crop.gray)};
@@ -159,6 +177,9 @@ cv::Mat Features(const cv::HOGDescriptor& hog, const cv::HOGDescriptor& context_
                        "generate it again, or train with --no-extents)");
     }
     parts.push_back(ExtentFeatures(crop.extents_m, kind.size_weight));
+  }
+  if (kind.use_height) {
+    parts.push_back(HeightFeatures(crop.top_height_m, crop.extents_m[0], kind.size_weight));
   }
   cv::Mat row;
   cv::hconcat(parts, row);
@@ -339,6 +360,7 @@ LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, const Segment& segment) {
   }
   crop.extents_m = SegmentExtents(frame, box_mask, segment.x, segment.y, segment.w, segment.h);
   crop.extents_known = true;
+  crop.top_height_m = segment.top_height_m;
   return crop;
 }
 
@@ -365,9 +387,10 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
   classifier.use_size_ = options.use_size;
   classifier.use_context_ = options.use_context;
   classifier.use_extents_ = options.use_extents;
+  classifier.use_height_ = options.use_height;
   classifier.size_weight_ = options.size_weight;
   const FeatureKind kind{options.use_depth, options.use_size, options.use_context,
-                         options.use_extents, options.size_weight};
+                         options.use_extents, options.use_height, options.size_weight};
   cv::Mat features;
   std::vector<cv::Mat> rows;
   rows.reserve(crops.size());
@@ -421,9 +444,9 @@ ClassScore HogSvmClassifier::ClassifyCrop(const LabelledCrop& crop) const {
 }
 
 std::vector<ClassScore> HogSvmClassifier::RankCrop(const LabelledCrop& crop) const {
-  const cv::Mat features = Features(impl_->hog, impl_->context_hog,
-                                    {use_depth_, use_size_, use_context_, use_extents_, size_weight_},
-                                    crop);
+  const FeatureKind kind{use_depth_, use_size_, use_context_, use_extents_, use_height_,
+                         size_weight_};
+  const cv::Mat features = Features(impl_->hog, impl_->context_hog, kind, crop);
   std::vector<ClassScore> ranked;
   cv::Mat x;
   features.convertTo(x, CV_32F);
@@ -482,6 +505,7 @@ void HogSvmClassifier::Save(const std::string& path) const {
     storage << "use_size" << static_cast<int>(use_size_);
     storage << "use_context" << static_cast<int>(use_context_);
     storage << "use_extents" << static_cast<int>(use_extents_);
+    storage << "use_height" << static_cast<int>(use_height_);
     storage << "context_margin" << kContextMargin;
     storage << "size_weight" << size_weight_;
     storage << "class_ids" << class_ids_;
@@ -526,12 +550,16 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
     const cv::FileNode use_context = storage["use_context"];
     if (!use_context.isInt()) throw InputError(path, "use_context", "missing or not an integer");
     classifier.use_context_ = static_cast<int>(use_context) != 0;
-    // Files written before the extents existed have no use_extents: they do not use them.
-    const cv::FileNode use_extents = storage["use_extents"];
-    if (!use_extents.empty() && !use_extents.isInt()) {
-      throw InputError(path, "use_extents", "not an integer");
-    }
-    classifier.use_extents_ = !use_extents.empty() && static_cast<int>(use_extents) != 0;
+    // Files written before the extents and the height existed lack their fields: they do not
+    // use them.
+    const auto optional_flag = [&](const char* field) {
+      const cv::FileNode node = storage[field];
+      if (node.empty()) return false;
+      if (!node.isInt()) throw InputError(path, field, "not an integer");
+      return static_cast<int>(node) != 0;
+    };
+    classifier.use_extents_ = optional_flag("use_extents");
+    classifier.use_height_ = optional_flag("use_height");
     const cv::FileNode margin = storage["context_margin"];
     if (!margin.isReal() || static_cast<double>(margin) != kContextMargin) {
       throw InputError(path, "context_margin",
@@ -554,7 +582,7 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
       if (node.empty()) throw InputError(path, field, "missing");
       const int features =
           FeatureCount({classifier.use_depth_, classifier.use_size_, classifier.use_context_,
-                        classifier.use_extents_, classifier.size_weight_});
+                        classifier.use_extents_, classifier.use_height_, classifier.size_weight_});
       if (opencv_svms) {
         cv::Ptr<cv::ml::SVM> svm = cv::ml::SVM::create();
         svm->read(node);

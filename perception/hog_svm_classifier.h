@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,9 @@ struct LabelledCrop {
   /// axes, largest first (m; see SegmentExtents), when its mask was known (`extents_known`).
   std::array<double, 3> extents_m{0.0, 0.0, 0.0};
   bool extents_known = false;
+  /// The segment's height above the support plane (Segment::top_height_m); NaN when no plane was
+  /// found (the height features are then all 0).
+  double top_height_m = std::numeric_limits<double>::quiet_NaN();
   /// The box touches the image's edge: the segment may be part of an object cut by the frame.
   bool at_border = false;
   int class_id = 0;
@@ -80,7 +84,8 @@ LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
 std::array<double, 3> SegmentExtents(const RgbdFrame& frame, const std::vector<std::uint8_t>& box_mask,
                                      int x, int y, int w, int h);
 
-/// MakeSegmentCrop of the segment's box, with its extents from its mask: what Classify sees.
+/// MakeSegmentCrop of the segment's box, with its extents from its mask and its height above the
+/// support plane: what Classify sees.
 LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, const Segment& segment);
 
 struct HogSvmOptions {
@@ -97,6 +102,11 @@ struct HogSvmOptions {
   /// the bottle's whole segments from 93.1% to 99.4%: a bottle's body split from its neck has the
   /// can's diameter, and only its length tells them apart.
   bool use_extents = true;
+  /// true (default): the segment's height above the support plane (top_height_m) appended as soft
+  /// bins of its log, alone and together with the longest extent. A can standing seen from above
+  /// shows a disc and a little side, as a short distractor cylinder does; it stands 122 mm tall,
+  /// a distractor at most 100 mm.
+  bool use_height = true;
   /// Scale of the size features against HOG's (every 16 px HOG block has unit norm), > 0.
   /// Held out on 600 scenes: 1 gives 93.7%, 4 and 8 93.9%.
   double size_weight = 4.0;
@@ -166,6 +176,7 @@ class HogSvmClassifier : public SegmentClassifier {
   bool uses_size() const { return use_size_; }
   bool uses_context() const { return use_context_; }
   bool uses_extents() const { return use_extents_; }
+  bool uses_height() const { return use_height_; }
 
   HogSvmClassifier(HogSvmClassifier&&) noexcept;
   HogSvmClassifier& operator=(HogSvmClassifier&&) noexcept;
@@ -182,6 +193,7 @@ class HogSvmClassifier : public SegmentClassifier {
   bool use_size_ = false;
   bool use_context_ = false;
   bool use_extents_ = false;
+  bool use_height_ = false;
   double size_weight_ = 1.0;
 };
 

@@ -92,6 +92,13 @@ void LoadWrittenCrops(const fs::path& scene, std::pair<int, int> size, TrainingC
         throw InputError(index.string(), name + ".bbox", "not a box inside the image");
       }
       LabelledCrop crop = MakeSegmentCrop(frame, x, y, w, h, entry["distance_m"].get<double>());
+      // Its height above the table (null: no plane found; absent: an older datagen's dataset).
+      if (entry.contains("top_height_m") && !entry["top_height_m"].is_null()) {
+        if (!entry["top_height_m"].is_number()) {
+          throw InputError(index.string(), name + ".top_height_m", "not a number or null");
+        }
+        crop.top_height_m = entry["top_height_m"].get<double>();
+      }
       // The segment's mask within its box, where datagen wrote it, gives its 3D extents.
       const fs::path mask_path = scene / "crops_mask" / (name + ".png");
       if (fs::exists(mask_path)) {

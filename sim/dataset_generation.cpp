@@ -1,5 +1,6 @@
 #include "sim/dataset_generation.h"
 
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -198,6 +199,9 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
                     box_mask);
       crops[name] = {{"obj_id", class_id},
                      {"distance_m", segment.distance_m},
+                     {"top_height_m", std::isfinite(segment.top_height_m)
+                                          ? json(segment.top_height_m)
+                                          : json(nullptr)},
                      {"image", view},
                      {"bbox", {segment.x, segment.y, segment.w, segment.h}}};
       ++counts.crops;

@@ -95,7 +95,8 @@ HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFl
     const std::vector<int> ids = ClassIds(library, &names);
     HogSvmOptions options;
     if (flags.grey_only) {
-      options.use_depth = options.use_size = options.use_context = options.use_extents = false;
+      options.use_depth = options.use_size = options.use_context = false;
+      options.use_extents = options.use_height = false;
     }
     HogSvmClassifier classifier = HogSvmClassifier::Train(crops.crops, ids, names, options);
     if (temporary) fs::remove_all(dir);
@@ -106,7 +107,7 @@ HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFl
     (*config)["classifier"] = {{"source", "trained"},
                                {"train_scenes", flags.train_scenes},
                                {"train_seed", data.seed},
-                               {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents"}};
+                               {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents+height"}};
     if (!flags.save_classifier.empty()) classifier.Save(flags.save_classifier);
     return classifier;
   } catch (...) {

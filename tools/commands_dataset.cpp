@@ -111,12 +111,14 @@ void RegisterTrainCommand(CLI::App& app) {
   command->add_flag("--grey-only", flags->grey_only,
                     "The paper's features: HOG of the grey crop only (default adds HOG of the "
                     "depth relief, HOG of the context around the box, the box's metric size, the "
-                    "segment's 3D extents)");
+                    "segment's 3D extents and height above the table)");
   command->add_option("--c", flags->options.c, "SVM soft-margin weight C")->capture_default_str();
   command->add_flag("--no-size", [flags](std::int64_t) { flags->options.use_size = false; },
                     "Leave out the segment's metric box size");
   command->add_flag("--no-extents", [flags](std::int64_t) { flags->options.use_extents = false; },
                     "Leave out the segment's 3D extents (for a dataset without crops_mask/)");
+  command->add_flag("--no-height", [flags](std::int64_t) { flags->options.use_height = false; },
+                    "Leave out the segment's height above the support plane");
   command->add_flag("--no-context", [flags](std::int64_t) { flags->options.use_context = false; },
                     "Leave out HOG of the context around the box");
   command->add_option("--size-weight", flags->options.size_weight,
@@ -141,7 +143,8 @@ void RegisterTrainCommand(CLI::App& app) {
     const std::vector<int> ids = ClassIds(library, &names);
     HogSvmOptions options = flags->options;
     if (flags->grey_only) {
-      options.use_depth = options.use_size = options.use_context = options.use_extents = false;
+      options.use_depth = options.use_size = options.use_context = false;
+      options.use_extents = options.use_height = false;
     }
     const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
     const auto trained = std::chrono::steady_clock::now();
@@ -166,13 +169,14 @@ void RegisterTrainCommand(CLI::App& app) {
     if (!flags->errors.empty()) {
       std::FILE* file = std::fopen(flags->errors.c_str(), "w");
       if (file == nullptr) throw InputError(flags->errors, "--errors", "cannot be opened");
-      std::fprintf(file, "scene,crop,true,predicted,score,width_m,height_m,extent0_m,extent1_m,extent2_m\n");
+      std::fprintf(file, "scene,crop,true,predicted,score,width_m,height_m,extent0_m,extent1_m,extent2_m,top_height_m\n");
       for (const LabelledCrop& crop : test) {
         const ClassScore result = classifier.ClassifyCrop(crop);
         if (result.class_id == crop.class_id) continue;
-        std::fprintf(file, "%s,%s,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", crop.scene.c_str(),
+        std::fprintf(file, "%s,%s,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", crop.scene.c_str(),
                      crop.name.c_str(), crop.class_id, result.class_id, result.score, crop.width_m,
-                     crop.height_m, crop.extents_m[0], crop.extents_m[1], crop.extents_m[2]);
+                     crop.height_m, crop.extents_m[0], crop.extents_m[1], crop.extents_m[2],
+                     crop.top_height_m);
       }
       std::fclose(file);
     }

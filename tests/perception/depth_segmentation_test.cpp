@@ -277,6 +277,8 @@ TEST(DepthSegmentationSceneTest, PlaneRemovalSeparatesObjectsOnATable) {
       EXPECT_EQ(Overlap(segment, rendered, kFirstObject + other), 0) << object << " " << other;
     }
     EXPECT_EQ(Overlap(segment, rendered, kFloor), 0);
+    // Every object is 16 cm tall, and its top is in view.
+    EXPECT_NEAR(segment.top_height_m, 0.16, 0.003) << object;
   }
   std::sort(seen.begin(), seen.end());
   EXPECT_EQ(std::unique(seen.begin(), seen.end()), seen.end()) << "two objects in one segment";
@@ -296,6 +298,7 @@ TEST(DepthSegmentationSceneTest, WithoutPlaneRemovalTableAndObjectsAreOneRegion)
   EXPECT_FALSE(result.plane_found);
   EXPECT_TRUE(result.plane_mask.empty());
   ASSERT_FALSE(result.segments.empty());
+  for (const Segment& segment : result.segments) EXPECT_TRUE(std::isnan(segment.top_height_m));
   const Segment& largest = result.segments[0];
   int table_and_objects = CountLabel(rendered, kTable);
   for (int object = 0; object < kObjects; ++object) {

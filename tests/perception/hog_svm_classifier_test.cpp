@@ -50,7 +50,8 @@ const std::vector<std::string> kNames{"background", "disc", "bar"};
 // The hand-made crops are grey only: the paper's variant.
 const HogSvmOptions kGreyOnly = [] {
   HogSvmOptions options;
-  options.use_depth = options.use_size = options.use_context = options.use_extents = false;
+  options.use_depth = options.use_size = options.use_context = false;
+  options.use_extents = options.use_height = false;
   return options;
 }();
 
@@ -71,6 +72,7 @@ std::vector<LabelledCrop> WithAllFeatures(std::vector<LabelledCrop> crops) {
     crop.height_m = 0.2 - 0.03 * crop.class_id;
     crop.extents_m = {0.25 - 0.05 * crop.class_id, 0.06 + 0.02 * crop.class_id, 0.01};
     crop.extents_known = true;
+    crop.top_height_m = 0.05 + 0.03 * crop.class_id;
   }
   return crops;
 }
@@ -108,11 +110,11 @@ TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
   const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(30, 9));
   const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames);
   EXPECT_TRUE(classifier.uses_depth() && classifier.uses_size() && classifier.uses_context() &&
-              classifier.uses_extents());
+              classifier.uses_extents() && classifier.uses_height());
   classifier.Save(dir.File("model.yml"));
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
   EXPECT_TRUE(loaded.uses_depth() && loaded.uses_size() && loaded.uses_context() &&
-              loaded.uses_extents());
+              loaded.uses_extents() && loaded.uses_height());
   for (const LabelledCrop& crop : WithAllFeatures(MakeCrops(5, 10))) {
     const ClassScore a = classifier.ClassifyCrop(crop), b = loaded.ClassifyCrop(crop);
     EXPECT_EQ(a.class_id, b.class_id);
@@ -154,22 +156,24 @@ TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
   }
 }
 
-// A model file written before the extents existed (format 3 without use_extents) still loads,
-// and does not use them.
+// A model file written before the extents and the height existed (format 3 without use_extents
+// and use_height) still loads, and does not use them.
 TEST(HogSvmClassifierTest, FileWithoutExtentsFieldLoads) {
   testing::TempDir dir;
   HogSvmOptions options;
-  options.use_extents = false;
+  options.use_extents = options.use_height = false;
   const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(20, 13));
   const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames, options);
   classifier.Save(dir.File("model.yml"));
   std::ifstream in(dir.File("model.yml"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t at = text.find("use_extents: 0\n");
-  ASSERT_NE(at, std::string::npos);
-  text.erase(at, std::string("use_extents: 0\n").size());
+  for (const std::string field : {"use_extents: 0\n", "use_height: 0\n"}) {
+    const size_t at = text.find(field);
+    ASSERT_NE(at, std::string::npos) << field;
+    text.erase(at, field.size());
+  }
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.Write("older.yml", text));
-  EXPECT_FALSE(loaded.uses_extents());
+  EXPECT_FALSE(loaded.uses_extents() || loaded.uses_height());
   LabelledCrop crop = crops[0];
   crop.extents_known = false;
   EXPECT_DOUBLE_EQ(loaded.ClassifyCrop(crop).score, classifier.ClassifyCrop(crop).score);
