@@ -35,6 +35,26 @@ class PointGrid {
     return best;
   }
 
+  /// Index of the nearest point in the 27 cells around `p`, or -1 when none.
+  int Nearest(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3i c = Cell(p);
+    double best = std::numeric_limits<double>::infinity();
+    int nearest = -1;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (int i : it->second) {
+            const double squared = (points_[i] - p).squaredNorm();
+            if (squared < best) best = squared, nearest = i;
+          }
+        }
+      }
+    }
+    return nearest;
+  }
+
   bool AnyWithin(const Eigen::Vector3d& p, double distance_m) const {
     const Eigen::Vector3i c = Cell(p);
     const double squared = distance_m * distance_m;
@@ -113,6 +133,27 @@ PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, in
   return FromBounds(min_u, min_v, max_u, max_v);
 }
 
+// A region sample behind its nearest rest sample's tangent plane by more than kBuriedDepthM is
+// inside the object. Sampling lets an exposed sample near a curved rest surface fall behind it by
+// about spacing^2 / (2 R): 0.14 mm for 1.2 mm spacing on a 5 mm radius.
+constexpr double kBuriedSearchM = 0.003, kBuriedDepthM = 0.0003;
+
+// The generalised winding number of `mesh` at p (Jacobson et al. 2013): the signed solid angle
+// of its triangles seen from p over 4 pi (Van Oosterom and Strackee's formula). 1 inside a
+// closed, outward-oriented surface, 0 outside.
+double WindingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
+  double total = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.vertices_O[t[0]] - p, b = mesh.vertices_O[t[1]] - p,
+                          c = mesh.vertices_O[t[2]] - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    const double numerator = a.dot(b.cross(c));
+    const double denominator = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+    total += 2.0 * std::atan2(numerator, denominator);
+  }
+  return total / (4.0 * M_PI);
+}
+
 std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int count,
                                               std::uint64_t seed) {
   std::vector<RegionSamples> regions;
@@ -145,6 +186,29 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
         samples.rest_points_O.push_back(s.p_O);
         samples.rest_normals_O.push_back(s.n_O);
       }
+      // Samples buried in the rest of the object are never seen: the capped ends of a cup's
+      // handle sit 1.5 mm inside its 4 mm wall, 2.5 mm from the inner wall, and claimed the
+      // inner wall's points beside the roots. Candidates lie behind the outward normal of their
+      // nearest rest sample (within kBuriedSearchM) by more than kBuriedDepthM; that also holds
+      // beside a convex edge (a can's side just below its lid), so a candidate is buried only
+      // when the rest of the surface winds round it (generalised winding number > 0.75: about 1
+      // inside a closed body, at most about 0.5 beside an edge).
+      const PointGrid rest_grid(samples.rest_points_O, kBuriedSearchM);
+      size_t kept = 0;
+      for (size_t i = 0; i < samples.points_O.size(); ++i) {
+        const Eigen::Vector3d& p = samples.points_O[i];
+        const int q = rest_grid.Nearest(p);
+        const bool candidate =
+            q >= 0 &&
+            (p - samples.rest_points_O[q]).squaredNorm() < kBuriedSearchM * kBuriedSearchM &&
+            (p - samples.rest_points_O[q]).dot(samples.rest_normals_O[q]) < -kBuriedDepthM;
+        if (candidate && WindingNumber(rest, p) > 0.75) continue;
+        samples.points_O[kept] = samples.points_O[i];
+        samples.normals_O[kept] = samples.normals_O[i];
+        ++kept;
+      }
+      samples.points_O.resize(kept);
+      samples.normals_O.resize(kept);
     }
     regions.push_back(std::move(samples));
   }

@@ -41,7 +41,9 @@ struct RegionSamples {
   std::vector<Eigen::Vector3d> rest_points_O;
   std::vector<Eigen::Vector3d> rest_normals_O;
 };
-/// `count` area-uniform samples on each region's triangles (seeded).
+/// `count` area-uniform samples on each region's triangles (seeded), less those buried in the rest
+/// of the object (within 3 mm of its surface, where a part's end sits inside a wall: the cup's
+/// handle), which are never seen and would claim the scene points of the wall's other side.
 std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int count,
                                               std::uint64_t seed);
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "perception/error.h"
+#include "perception/mesh_primitives.h"
 
 namespace meshgrasp {
 namespace {
@@ -170,6 +171,36 @@ TEST(GraspRegionTransferTest, UnreadPixelsUnderTheRegionJoinItsRectangle) {
   EXPECT_NEAR(joined.rect.x + joined.rect.w - 1, 370, 1);  // the square's projection ends at 370
   EXPECT_EQ(joined.rect.x, read.rect.x);
   EXPECT_EQ(joined.supporting_pixels, read.supporting_pixels);
+}
+
+// A region partly buried in the rest of the object, as a cup's handle ends sit 1.5 mm inside its
+// 4 mm wall (here a stub in a plate), keeps only its exposed samples; a region beside a convex
+// edge (a cube's top face, whose samples near the edge lie behind the side faces' tangent planes)
+// keeps them all.
+TEST(GraspRegionTransferTest, SamplesBuriedInTheObjectAreDropped) {
+  LabelledMesh plate = GridBox({0.004, 0.06, 0.06}, {0.0, 0.0, 0.0}, 0.005);  // x in +-2 mm
+  LabelledMesh stub = GridBox({0.021, 0.012, 0.012}, {0.011, 0.0, 0.0}, 0.002);  // x 0.5..21.5 mm
+  for (int& label : stub.labels) label = 10;
+  plate.Append(stub);
+  ObjectModel model;
+  model.name = "plate_with_stub";
+  model.mesh = plate.mesh;
+  model.grasp_regions.push_back({"stub", plate.TrianglesWithLabel(10)});
+  const std::vector<RegionSamples> stub_samples = SampleGraspRegions(model, 4000, 3);
+  ASSERT_EQ(stub_samples.size(), 1u);
+  // The buried part: 1.5 mm of the four sides and the inner end, 1/6 of the stub's area.
+  for (const Eigen::Vector3d& p : stub_samples[0].points_O) {
+    EXPECT_GE(p.x(), 0.0015) << p.transpose();
+  }
+  EXPECT_NEAR(static_cast<double>(stub_samples[0].points_O.size()), 4000.0 * 5.0 / 6.0, 120.0);
+  EXPECT_EQ(stub_samples[0].normals_O.size(), stub_samples[0].points_O.size());
+
+  LabelledMesh cube = GridBox({0.1, 0.1, 0.1}, {0.0, 0.0, 0.0}, 0.01);
+  ObjectModel cube_model;
+  cube_model.name = "cube";
+  cube_model.mesh = cube.mesh;
+  cube_model.grasp_regions.push_back({"top", cube.TrianglesWithLabel(5)});
+  EXPECT_EQ(SampleGraspRegions(cube_model, 4000, 3)[0].points_O.size(), 4000u);
 }
 
 }  // namespace
