@@ -36,6 +36,12 @@ struct LabelledCrop {
   /// The box touches the image's edge: the segment may be part of an object cut by the frame.
   bool at_border = false;
   int class_id = 0;
+  /// For an object's crop: the object's index in its image's ground truth (scene_gt.json) and the
+  /// share of the object's visible pixels the segment holds; -1 and 0 when not known or
+  /// background. Per-object evaluation takes each object's crop of largest share.
+  int object_index = -1;
+  double object_share = 0.0;
+  int image = -1;     ///< the image within its scene, when known
   std::string scene;  ///< which scene it came from, for splitting by scene
   std::string name;   ///< the crop's name within its scene (crops.json key), for reports
 };

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <exception>
 #include <map>
+#include <tuple>
 #include <thread>
 #include <nlohmann/json.hpp>
 
@@ -116,6 +117,16 @@ void LoadWrittenCrops(const fs::path& scene, std::pair<int, int> size, TrainingC
         crop.extents_known = true;
       }
       crop.class_id = entry["obj_id"].get<int>();
+      crop.image = image;
+      if (crop.class_id != 0 && entry.contains("gt_index")) {
+        if (!entry["gt_index"].is_number_integer() || !entry.contains("object_share") ||
+            !entry["object_share"].is_number()) {
+          throw InputError(index.string(), name + ".gt_index",
+                           "not an integer, or object_share missing or not a number");
+        }
+        crop.object_index = entry["gt_index"].get<int>();
+        crop.object_share = entry["object_share"].get<double>();
+      }
       crop.scene = (scene.parent_path().filename() / scene.filename()).string();
       crop.name = name;
       out->crops.push_back(std::move(crop));
@@ -144,10 +155,19 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
       LabelledCrop crop = MakeSegmentCrop(frame, segment);
       crop.scene = (scene.parent_path().filename() / scene.filename()).string();
       crop.name = name + "_" + BopIndex(static_cast<int>(&segment - segments.segments.data()));
-      for (const auto& [obj_id, mask] : visible) {
-        int covered = 0;
-        for (size_t p = 0; p < mask.size(); ++p) covered += segment.mask[p] && mask[p] != 0;
-        if (covered >= options.label_fraction * segment.pixel_count) crop.class_id = obj_id;
+      crop.image = std::stoi(image_key);
+      for (size_t g = 0; g < visible.size(); ++g) {
+        const auto& [obj_id, mask] = visible[g];
+        int covered = 0, object_pixels = 0;
+        for (size_t p = 0; p < mask.size(); ++p) {
+          covered += segment.mask[p] && mask[p] != 0;
+          object_pixels += mask[p] != 0;
+        }
+        if (covered >= options.label_fraction * segment.pixel_count) {
+          crop.class_id = obj_id;
+          crop.object_index = static_cast<int>(g);
+          crop.object_share = object_pixels > 0 ? static_cast<double>(covered) / object_pixels : 0.0;
+        }
       }
       out->crops.push_back(std::move(crop));
     }
@@ -156,6 +176,32 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
 }
 
 }  // namespace
+
+std::vector<LabelledCrop> PerObjectCrops(const std::vector<LabelledCrop>& crops, int* unknown) {
+  std::vector<LabelledCrop> out;
+  std::map<std::tuple<std::string, int, int>, size_t> best;  // (scene, image, object) -> in out
+  int without_object = 0;
+  for (const LabelledCrop& crop : crops) {
+    if (crop.class_id == 0) {
+      out.push_back(crop);
+      continue;
+    }
+    if (crop.object_index < 0 || crop.image < 0) {
+      ++without_object;
+      continue;
+    }
+    const auto key = std::make_tuple(crop.scene, crop.image, crop.object_index);
+    const auto it = best.find(key);
+    if (it == best.end()) {
+      best.emplace(key, out.size());
+      out.push_back(crop);
+    } else if (crop.object_share > out[it->second].object_share) {
+      out[it->second] = crop;
+    }
+  }
+  if (unknown != nullptr) *unknown = without_object;
+  return out;
+}
 
 TrainingCrops LoadTrainingCrops(const std::string& dataset_dir, const TrainingCropOptions& options) {
   if (options.threads < 1) {

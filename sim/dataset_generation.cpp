@@ -133,6 +133,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
                        X_CW.translation().z() * 1000.0}}};
     const std::vector<BopObjectPose> poses = LibraryObjectPoses(scene, frame, library);
     json info = json::array();
+    std::vector<int> visible_pixels(poses.size(), 0);  // per gt object, for crops' object_share
     for (size_t g = 0; g < poses.size(); ++g) {
       const std::uint16_t label = static_cast<std::uint16_t>(poses[g].instance);
       const std::vector<std::uint16_t> silhouette =
@@ -146,6 +147,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
         count_valid += all[p] != 0 && frame.frame.depth_m[p] > 0.0f;
         count_visible += visible[p] != 0;
       }
+      visible_pixels[g] = count_visible;
       const std::string name = image + "_" + BopIndex(static_cast<int>(g));
       WriteLabelPng((folder / "mask" / (name + ".png")).string(), w, h, all);
       WriteLabelPng((folder / "mask_visib" / (name + ".png")).string(), w, h, visible);
@@ -169,10 +171,11 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
       for (size_t p = 0; p < segment.mask.size(); ++p) {
         if (segment.mask[p]) ++cover[frame.instance[p]];
       }
-      int class_id = 0;
-      for (const BopObjectPose& pose : poses) {
-        if (cover[pose.instance] >= options.crop_label_fraction * segment.pixel_count) {
-          class_id = pose.obj_id;
+      int class_id = 0, gt_index = -1;
+      for (size_t g = 0; g < poses.size(); ++g) {
+        if (cover[poses[g].instance] >= options.crop_label_fraction * segment.pixel_count) {
+          class_id = poses[g].obj_id;
+          gt_index = static_cast<int>(g);
         }
       }
       const std::string name = image + "_" + BopIndex(static_cast<int>(s));
@@ -204,6 +207,14 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
                                           : json(nullptr)},
                      {"image", view},
                      {"bbox", {segment.x, segment.y, segment.w, segment.h}}};
+      if (gt_index >= 0) {
+        // Which object of scene_gt it covers, and how much of that object's visible pixels.
+        crops[name]["gt_index"] = gt_index;
+        crops[name]["object_share"] =
+            visible_pixels[gt_index] > 0
+                ? static_cast<double>(cover[poses[gt_index].instance]) / visible_pixels[gt_index]
+                : 0.0;
+      }
       ++counts.crops;
     }
     ++counts.images;

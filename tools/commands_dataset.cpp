@@ -72,8 +72,6 @@ void RegisterDatagenCommand(CLI::App& app) {
   });
 }
 
-constexpr double kWholeSegmentMinSizeM = 0.04;
-
 void PrintEvaluation(const ClassifierEvaluation& evaluation) {
   std::printf("%-12s %8s %10s\n", "class", "samples", "accuracy");
   for (const ClassAccuracy& c : evaluation.classes) {
@@ -154,18 +152,27 @@ void RegisterTrainCommand(CLI::App& app) {
                 test.size(), std::chrono::duration<double>(loaded - start).count(),
                 std::chrono::duration<double>(trained - loaded).count());
     PrintEvaluation(classifier.Evaluate(test));
-    // Most errors are segments cut by the image's edge or fragments under 4 cm (a cap, a rim, a
-    // knob); the whole segments' figures are printed apart.
-    std::vector<LabelledCrop> whole;
-    for (const LabelledCrop& crop : test) {
-      if (!crop.at_border && std::min(crop.width_m, crop.height_m) >= kWholeSegmentMinSizeM) {
-        whole.push_back(crop);
-      }
+    // The paper's test samples are objects: each object in each held-out image, by its segment
+    // holding most of it, and every background segment.
+    int unknown = 0;
+    const std::vector<LabelledCrop> objects = PerObjectCrops(test, &unknown);
+    std::printf("\nper object (each object in each held-out image by its segment holding most of "
+                "it, and every background segment): %zu samples",
+                objects.size());
+    if (unknown > 0) std::printf(" (%d object crops without an object index left out)", unknown);
+    std::printf("\n");
+    PrintEvaluation(classifier.Evaluate(objects));
+    // Most errors left are objects cut by the image's edge (a lying bottle whose neck is out of
+    // the frame is a can-sized cylinder); the objects wholly in the frame apart, as KITTI's
+    // untruncated objects.
+    std::vector<LabelledCrop> in_frame;
+    for (const LabelledCrop& crop : objects) {
+      if (!crop.at_border) in_frame.push_back(crop);
     }
-    std::printf("\nwhole segments only (box inside the image, both sides >= %.0f cm): %zu of %zu "
-                "held-out crops\n",
-                100.0 * kWholeSegmentMinSizeM, whole.size(), test.size());
-    PrintEvaluation(classifier.Evaluate(whole));
+    std::printf("\nper object, those not cut by the image's edge (their segment's box inside the "
+                "image): %zu of %zu samples\n",
+                in_frame.size(), objects.size());
+    PrintEvaluation(classifier.Evaluate(in_frame));
     if (!flags->errors.empty()) {
       std::FILE* file = std::fopen(flags->errors.c_str(), "w");
       if (file == nullptr) throw InputError(flags->errors, "--errors", "cannot be opened");

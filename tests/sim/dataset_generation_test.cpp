@@ -135,6 +135,17 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
       EXPECT_TRUE(top && bottom && left && right) << name;
       const int obj_id = entry.at("obj_id");
       EXPECT_TRUE(obj_id == 0 || library_->FindClass(obj_id) != nullptr);
+      // An object's crop names its object in scene_gt and the share of it that it holds.
+      const std::string image = std::to_string(entry.at("image").get<int>());
+      if (obj_id != 0) {
+        const int g = entry.at("gt_index");
+        ASSERT_LT(static_cast<size_t>(g), gt[image].size()) << name;
+        EXPECT_EQ(gt[image][g].at("obj_id").get<int>(), obj_id) << name;
+        EXPECT_GT(entry.at("object_share").get<double>(), 0.0);
+        EXPECT_LE(entry.at("object_share").get<double>(), 1.0);
+      } else {
+        EXPECT_FALSE(entry.contains("gt_index")) << name;
+      }
     }
   }
 }
