@@ -202,7 +202,11 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
     MethodOutcome outcome;
     outcome.method = method;
     start = Clock::now();
-    outcome.registration = RegisterModel(prepared, cloud, method, detector, &rgbd);
+    outcome.registration =
+        method == RegistrationMethod::kProposed && detector.complete_segments
+            ? RegisterProposedCompleted(prepared, cloud, rgbd, detections.segmentation,
+                                        result.segment, detector, &result.merged_segments)
+            : RegisterModel(prepared, cloud, method, detector, &rgbd);
     outcome.register_ms = MillisecondsSince(start);
     if (outcome.registration.status == RegistrationStatus::kOk) {
       const Eigen::Isometry3d& X_CO = outcome.registration.X_CM;

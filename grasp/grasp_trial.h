@@ -108,6 +108,9 @@ struct TrialResult {
   int segment = -1;
   int segment_pixels = 0;
   double segment_purity = 0.0; ///< share of the segment's pixels that are the target's
+  /// Segments split off the target that the proposed registration joined to it
+  /// (DetectorOptions::complete_segments); 0 when its segment alone stood.
+  int merged_segments = 0;
   int predicted_class = -1;
   std::string predicted_name;
   double class_score = 0.0;

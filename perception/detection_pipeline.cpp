@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "perception/error.h"
+#include "perception/registration_internal.h"
 #include "perception/stopwatch.h"
 
 namespace meshgrasp {
@@ -46,9 +47,12 @@ Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmen
   detection.class_name = prepared.model->name;
   detection.segment = segment;
   auto start = std::chrono::steady_clock::now();
+  const DetectorOptions registering = WithUprightPrior(options, *prepared.model, segmentation);
   detection.registration =
-      RegisterModel(prepared, segment_cloud, options.method,
-                    WithUprightPrior(options, *prepared.model, segmentation), &frame);
+      options.method == RegistrationMethod::kProposed && options.complete_segments
+          ? RegisterProposedCompleted(prepared, segment_cloud, frame, segmentation, segment,
+                                      registering, nullptr)
+          : RegisterModel(prepared, segment_cloud, options.method, registering, &frame);
   timing->register_ms += MillisecondsSince(start);
   // The registration's own judge: for the proposed method the fitness x the share of facing
   // model points the depth image confirms, so that a small segment a model swallows whole
@@ -226,6 +230,105 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
       std::max(icp.max_correspondence_distance_m, kBaselineCorrespondenceDistance);
   return WithFitnessScore(RefineIcp(model.features.cloud, segment.cloud,
                                     CentroidInitialGuess(model.features.cloud, segment.cloud), icp));
+}
+
+std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                                  int segment, const PreparedModel& model,
+                                  const Eigen::Isometry3d& X_CM) {
+  constexpr int kTouchPx = 2;
+  constexpr double kSphereMarginM = 0.01, kInsideShare = 0.8;
+  const int width = frame.width(), height = frame.height();
+  const Segment& own = segmentation.segments[segment];
+  // The segment's mask grown by kTouchPx, within its box grown as much.
+  const int x0 = std::max(0, own.x - kTouchPx), y0 = std::max(0, own.y - kTouchPx);
+  const int x1 = std::min(width - 1, own.x + own.w - 1 + kTouchPx);
+  const int y1 = std::min(height - 1, own.y + own.h - 1 + kTouchPx);
+  const int box_w = x1 - x0 + 1;
+  std::vector<std::uint8_t> grown(static_cast<size_t>(box_w) * (y1 - y0 + 1), 0);
+  for (int v = own.y; v < own.y + own.h; ++v) {
+    for (int u = own.x; u < own.x + own.w; ++u) {
+      if (!own.mask[static_cast<size_t>(v) * width + u]) continue;
+      for (int dv = -kTouchPx; dv <= kTouchPx; ++dv) {
+        for (int du = -kTouchPx; du <= kTouchPx; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < x0 || uu > x1 || vv < y0 || vv > y1) continue;
+          grown[static_cast<size_t>(vv - y0) * box_w + (uu - x0)] = 1;
+        }
+      }
+    }
+  }
+  // The posed model's bounding sphere.
+  const PointCloud& points_M = model.features.cloud;
+  Eigen::Vector3d centroid_M = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points_M.points) centroid_M += p;
+  centroid_M /= static_cast<double>(std::max<size_t>(1, points_M.size()));
+  double radius = 0.0;
+  for (const Eigen::Vector3d& p : points_M.points) radius = std::max(radius, (p - centroid_M).norm());
+  const Eigen::Vector3d centre_C = X_CM * centroid_M;
+  const double reach_squared = (radius + kSphereMarginM) * (radius + kSphereMarginM);
+  std::vector<int> out;
+  for (int t = 0; t < static_cast<int>(segmentation.segments.size()); ++t) {
+    if (t == segment) continue;
+    const Segment& other = segmentation.segments[t];
+    if (other.x > x1 || other.y > y1 || other.x + other.w - 1 < x0 || other.y + other.h - 1 < y0) {
+      continue;  // boxes apart: the masks cannot touch
+    }
+    bool touches = false;
+    int with_depth = 0, inside = 0;
+    for (int v = other.y; v < other.y + other.h; ++v) {
+      for (int u = other.x; u < other.x + other.w; ++u) {
+        const size_t i = static_cast<size_t>(v) * width + u;
+        if (!other.mask[i]) continue;
+        if (u >= x0 && u <= x1 && v >= y0 && v <= y1 &&
+            grown[static_cast<size_t>(v - y0) * box_w + (u - x0)]) {
+          touches = true;
+        }
+        const float z = frame.depth_m[i];
+        if (!(z > 0.0f) || !std::isfinite(z)) continue;
+        ++with_depth;
+        inside += (frame.intrinsics.BackProject(u, v, z) - centre_C).squaredNorm() <= reach_squared;
+      }
+    }
+    if (touches && with_depth > 0 && inside >= kInsideShare * with_depth) out.push_back(t);
+  }
+  return out;
+}
+
+RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const SegmentCloud& cloud,
+                                             const RgbdFrame& frame,
+                                             const SegmentationResult& segmentation, int segment,
+                                             const DetectorOptions& options, int* merged) {
+  if (merged != nullptr) *merged = 0;
+  RegistrationResult first = RegisterModel(model, cloud, RegistrationMethod::kProposed, options, &frame);
+  if (!options.complete_segments || first.status != RegistrationStatus::kOk) return first;
+  const std::vector<int> parts = SplitOffSegments(frame, segmentation, segment, model, first.X_CM);
+  if (parts.empty()) return first;
+  Segment joined = segmentation.segments[segment];
+  int x1 = joined.x + joined.w - 1, y1 = joined.y + joined.h - 1;
+  for (int t : parts) {
+    const Segment& part = segmentation.segments[t];
+    for (size_t i = 0; i < joined.mask.size(); ++i) joined.mask[i] |= part.mask[i];
+    joined.pixel_count += part.pixel_count;
+    x1 = std::max(x1, part.x + part.w - 1), y1 = std::max(y1, part.y + part.h - 1);
+    joined.x = std::min(joined.x, part.x), joined.y = std::min(joined.y, part.y);
+  }
+  joined.w = x1 - joined.x + 1, joined.h = y1 - joined.y + 1;
+  const SegmentCloud joined_cloud = MakeSegmentCloud(frame, joined, options);
+  RegistrationResult second =
+      RegisterModel(model, joined_cloud, RegistrationMethod::kProposed, options, &frame);
+  second.ransac_ms += first.ransac_ms;
+  second.icp_ms += first.icp_ms;
+  if (second.status != RegistrationStatus::kOk) return first;
+  // The first pose judged on the joined cloud: its agreement with the view (score / fitness)
+  // times its fitness there.
+  double fitness_joined = 0.0, rmse = 0.0;
+  internal::ScoreAlignment(model.features.cloud, joined_cloud.cloud, first.X_CM,
+                           options.icp.inlier_distance_m, &fitness_joined, &rmse);
+  const double first_joined =
+      first.fitness > 0.0 ? first.score / first.fitness * fitness_joined : 0.0;
+  if (second.score <= first_joined) return first;
+  if (merged != nullptr) *merged = static_cast<int>(parts.size());
+  return second;
 }
 
 FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,

@@ -58,6 +58,10 @@ struct DetectorOptions {
   /// failed (fit 0.14) was otherwise handed to the bottle (0.16); the bottles it rescues fit
   /// at 0.98.
   double verify_min_score = 0.8;
+  /// Segment completion for the proposed method (RegisterProposedCompleted): parts of the object
+  /// that Algorithm 1 split into segments of their own join its segment when the joined cloud is
+  /// better explained. false: the segment alone, as in the paper.
+  bool complete_segments = true;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -113,6 +117,25 @@ DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectMod
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
                                  RegistrationMethod method, const DetectorOptions& options,
                                  const RgbdFrame* view = nullptr);
+
+/// Segments that Algorithm 1 split off the object posed at X_CM in `segment`: those whose pixels
+/// touch the segment's (within 2 px) and whose points, at least 80% of them, lie within the
+/// posed model's bounding sphere (its radius about its centroid, plus 1 cm). A cup's handle seen
+/// edge-on beside its body is a region of its own (the depth jumps between them), and without it
+/// the body alone leaves the cup's turn about its axis free.
+std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                                  int segment, const PreparedModel& model,
+                                  const Eigen::Isometry3d& X_CM);
+
+/// The proposed method with segment completion (DetectorOptions::complete_segments): registers
+/// the model to the segment, then, when SplitOffSegments finds parts beside it, again to the
+/// segment with those parts; the second pose is kept when it explains the joined cloud better
+/// (its score, against the first pose's agreement times its fitness on the joined cloud).
+/// `merged` (may be null) is set to the number of segments joined (0 when the first pose stands).
+RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const SegmentCloud& cloud,
+                                             const RgbdFrame& frame,
+                                             const SegmentationResult& segmentation, int segment,
+                                             const DetectorOptions& options, int* merged);
 
 /// The class of a segment, as a classifier says (the classifier issue's HOG + linear SVM).
 struct ClassScore {

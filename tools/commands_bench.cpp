@@ -312,6 +312,10 @@ void RegisterTrialCommand(CLI::App& app) {
     std::printf("segment %d (%d pixels, %.0f%% target); classified as %s (score %.2f)\n",
                 result.segment, result.segment_pixels, 100.0 * result.segment_purity,
                 result.predicted_name.c_str(), result.class_score);
+    if (result.merged_segments > 0) {
+      std::printf("proposed registration joined %d segment(s) split off the target\n",
+                  result.merged_segments);
+    }
     for (const json& m : record["methods"]) {
       std::printf("  %-16s %-20s fitness %.2f  ADD-S %s  Jaccard %.2f  %.0f ms\n",
                   m["method"].get<std::string>().c_str(), m["status"].get<std::string>().c_str(),

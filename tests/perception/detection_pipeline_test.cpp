@@ -272,6 +272,47 @@ TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
   }
 }
 
+// Segment completion picks the segments that touch the target's and lie in the posed model's
+// bounding sphere: B (beside it, 2 cm deeper) joins; C (in the sphere, 3 px away), D (touching,
+// 40 cm behind) and E (touching, half of it out of the sphere) do not.
+TEST(SegmentCompletionTest, SplitOffSegmentsTouchAndLieInTheSphere) {
+  RgbdFrame frame;
+  frame.intrinsics = {100, 100, 100.0, 100.0, 50.0, 50.0};
+  frame.color_rgb.assign(100 * 100 * 3, 0);
+  frame.depth_m.assign(100 * 100, 0.0f);
+  SegmentationResult segmentation;
+  const auto add = [&](int u0, int u1, int v0, int v1, float z) {
+    Segment segment;
+    segment.mask.assign(100 * 100, 0);
+    for (int v = v0; v <= v1; ++v) {
+      for (int u = u0; u <= u1; ++u) {
+        segment.mask[v * 100 + u] = 1;
+        frame.depth_m[v * 100 + u] = z;
+        ++segment.pixel_count;
+      }
+    }
+    segment.x = u0, segment.y = v0, segment.w = u1 - u0 + 1, segment.h = v1 - v0 + 1;
+    segmentation.segments.push_back(segment);
+  };
+  add(20, 40, 20, 40, 0.5f);  // A, the target: 5 mm per pixel
+  add(41, 45, 20, 40, 0.52f);  // B
+  add(14, 17, 25, 35, 0.5f);   // C: columns 18 and 19 between
+  add(20, 40, 41, 44, 0.9f);   // D
+  add(41, 60, 41, 45, 0.5f);   // E: reaches 150 mm from A's centre
+  PreparedModel model;
+  for (int k = 0; k < 200; ++k) {  // points on a 10 cm sphere about the origin
+    const double a = 2.0 * M_PI * k / 200.0, b = std::acos(1.0 - 2.0 * (k + 0.5) / 200.0);
+    model.features.cloud.points.emplace_back(0.1 * std::sin(b) * std::cos(a),
+                                             0.1 * std::sin(b) * std::sin(a), 0.1 * std::cos(b));
+  }
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+  X_CM.translation() = frame.intrinsics.BackProject(30, 30, 0.5);
+  EXPECT_EQ(SplitOffSegments(frame, segmentation, 0, model, X_CM), std::vector<int>{1});
+  // Posed 40 cm away, nothing is in its sphere.
+  X_CM.translation().z() += 0.4;
+  EXPECT_TRUE(SplitOffSegments(frame, segmentation, 0, model, X_CM).empty());
+}
+
 TEST_F(DetectionPipelineTest, BlackDepthGivesNoDetections) {
   RgbdFrame frame;
   frame.intrinsics = sim::LoadCameraPreset(sim::kDefaultCameraPreset).intrinsics;
