@@ -135,6 +135,12 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
       EXPECT_TRUE(top && bottom && left && right) << name;
       const int obj_id = entry.at("obj_id");
       EXPECT_TRUE(obj_id == 0 || library_->FindClass(obj_id) != nullptr);
+      // The segment's height above the table (the scenes stand on one): between a few mm and the
+      // tallest object's 25 cm.
+      ASSERT_TRUE(entry.contains("top_height_m")) << name;
+      ASSERT_TRUE(entry.at("top_height_m").is_number()) << name;
+      EXPECT_GT(entry.at("top_height_m").get<double>(), 0.0) << name;
+      EXPECT_LT(entry.at("top_height_m").get<double>(), 0.3) << name;
       // An object's crop names its object in scene_gt and the share of it that it holds.
       const std::string image = std::to_string(entry.at("image").get<int>());
       if (obj_id != 0) {
