@@ -21,58 +21,50 @@ class PointGrid {
   /// Squared distance to the nearest point in the 27 cells around `p` (infinity when none): exact
   /// up to one cell size, enough to compare against d.
   double NearestSquared(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3i c = Cell(p);
-    double best = std::numeric_limits<double>::infinity();
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells_.end()) continue;
-          for (int i : it->second) best = std::min(best, (points_[i] - p).squaredNorm());
-        }
-      }
-    }
-    return best;
+    const int i = Nearest(p);
+    return i < 0 ? std::numeric_limits<double>::infinity() : (points_[i] - p).squaredNorm();
   }
 
   /// Index of the nearest point in the 27 cells around `p`, or -1 when none.
   int Nearest(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3i c = Cell(p);
     double best = std::numeric_limits<double>::infinity();
     int nearest = -1;
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells_.end()) continue;
-          for (int i : it->second) {
-            const double squared = (points_[i] - p).squaredNorm();
-            if (squared < best) best = squared, nearest = i;
-          }
-        }
-      }
-    }
+    ForEachNear(p, [&](int i) {
+      const double squared = (points_[i] - p).squaredNorm();
+      if (squared < best) best = squared, nearest = i;
+      return true;
+    });
     return nearest;
   }
 
   bool AnyWithin(const Eigen::Vector3d& p, double distance_m) const {
-    const Eigen::Vector3i c = Cell(p);
     const double squared = distance_m * distance_m;
+    bool found = false;
+    ForEachNear(p, [&](int i) {
+      found = (points_[i] - p).squaredNorm() <= squared;
+      return !found;
+    });
+    return found;
+  }
+
+ private:
+  // Calls visit(i) for each point in the 27 cells around p until it returns false.
+  template <typename Visit>
+  void ForEachNear(const Eigen::Vector3d& p, Visit visit) const {
+    const Eigen::Vector3i c = Cell(p);
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
           const auto it = cells_.find(Key(c + Eigen::Vector3i(dx, dy, dz)));
           if (it == cells_.end()) continue;
           for (int i : it->second) {
-            if ((points_[i] - p).squaredNorm() <= squared) return true;
+            if (!visit(i)) return;
           }
         }
       }
     }
-    return false;
   }
 
- private:
   Eigen::Vector3i Cell(const Eigen::Vector3d& p) const {
     return (p / cell_m_).array().floor().cast<int>();
   }
@@ -226,6 +218,10 @@ void RegionTransferOptions::Validate() const {
   if (min_scene_pixels < 1) {
     throw InputError("", "RegionTransferOptions.min_scene_pixels", "must be at least 1");
   }
+  if (!(std::isfinite(self_occlusion_m) && self_occlusion_m > 0.0)) {
+    throw InputError("", "RegionTransferOptions.self_occlusion_m",
+                     "must be positive, got " + std::to_string(self_occlusion_m));
+  }
 }
 
 PixelRect ProjectedBoundingRect(const std::vector<Eigen::Vector3d>& points_C,
@@ -255,6 +251,55 @@ PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C, co
     Include(u, v, &min_u, &min_v, &max_u, &max_v);
   }
   return FromBounds(min_u, min_v, max_u, max_v);
+}
+
+// The samples of `region_C` that the rest of the posed model does not hide: a z-buffer of the
+// rest's facing samples (`rest_C`), each splatted over 3 x 3 pixels, and a sample more than
+// `tolerance_m` behind it is hidden. Facing the camera is not enough: a cup's handle behind the
+// cup faces the camera through its opening, and its lower root, behind the back wall, claimed
+// the inner wall's points a few mm of pose error away from it. Neither the region nor the rest
+// within kSeamM of it hides: on a surface seen at a grazing angle (a can's side from above,
+// where its body band meets the walls above it) the depth changes by more than the tolerance
+// from one pixel to the next, and the splats hid a band of the region along the seam.
+constexpr double kSeamM = 0.004;
+
+std::vector<Eigen::Vector3d> UnoccludedByModel(const std::vector<Eigen::Vector3d>& region_C,
+                                               const std::vector<Eigen::Vector3d>& rest_C,
+                                               const CameraIntrinsics& k, double tolerance_m) {
+  const PixelRect window = ProjectedBoundingRect(region_C, k);
+  if (window.Empty()) return region_C;
+  const int x0 = window.x - 1, y0 = window.y - 1, w = window.w + 2, h = window.h + 2;
+  std::vector<double> depth(static_cast<size_t>(w) * h, std::numeric_limits<double>::infinity());
+  const auto splat = [&](const std::vector<Eigen::Vector3d>& points) {
+    int u = 0, v = 0;
+    for (const Eigen::Vector3d& p : points) {
+      if (!PixelOf(k, p, &u, &v)) continue;
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          const int x = u + du - x0, y = v + dv - y0;
+          if (x < 0 || y < 0 || x >= w || y >= h) continue;
+          double& z = depth[static_cast<size_t>(y) * w + x];
+          z = std::min(z, p.z());
+        }
+      }
+    }
+  };
+  const PointGrid region_grid(region_C, kSeamM);
+  std::vector<Eigen::Vector3d> occluders;
+  for (const Eigen::Vector3d& p : rest_C) {
+    if (!region_grid.AnyWithin(p, kSeamM)) occluders.push_back(p);
+  }
+  splat(occluders);
+  std::vector<Eigen::Vector3d> out;
+  int u = 0, v = 0;
+  for (const Eigen::Vector3d& p : region_C) {
+    if (PixelOf(k, p, &u, &v) &&
+        p.z() > depth[static_cast<size_t>(v - y0) * w + (u - x0)] + tolerance_m) {
+      continue;
+    }
+    out.push_back(p);
+  }
+  return out;
 }
 
 }  // namespace
@@ -292,6 +337,9 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
           rest_facing_C.push_back(p_C);
         }
       }
+    }
+    if (options.self_occlusion && !rest_facing_C.empty() && !facing_C.empty()) {
+      facing_C = UnoccludedByModel(facing_C, rest_facing_C, k, options.self_occlusion_m);
     }
     const PointGrid rest_grid(rest_facing_C, options.d_m);
     // Only pixels near the region's projection can be within d of it: search that window.

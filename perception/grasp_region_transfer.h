@@ -73,6 +73,13 @@ struct RegionTransferOptions {
   /// with nearest_surface and visible_fallback off: the paper's rule.
   bool unread_pixels_join = true;
   double occlusion_m = 0.01;
+  /// Only the region's samples the rest of the posed model leaves in view take part (a z-buffer
+  /// of its facing samples; a sample more than self_occlusion_m behind it is hidden). A
+  /// cup's handle behind the cup faces the camera through the opening; its lower root, behind
+  /// the back wall, claimed the inner wall's points a few mm of pose error away from it. Needs
+  /// nearest_surface's rest samples.
+  bool self_occlusion = true;
+  double self_occlusion_m = 0.003;
 
   void Validate() const;
 };

@@ -173,6 +173,40 @@ TEST(GraspRegionTransferTest, UnreadPixelsUnderTheRegionJoinItsRectangle) {
   EXPECT_EQ(joined.supporting_pixels, read.supporting_pixels);
 }
 
+// A region the posed model itself hides does not claim scene points: the model's wall (rest, 4 mm
+// in front of the scene's, a pose error) covers the left half of a region 5 mm behind it, as a
+// cup's back wall covers its handle's lower root. The scene points there lie 1 mm from the region
+// and 4 mm from the wall, so nearest_surface alone lets the region claim them.
+TEST(GraspRegionTransferTest, RegionHiddenByTheModelItselfClaimsNothing) {
+  const RgbdFrame frame = PlaneAtHalfAMetre();
+  RegionSamples region;
+  region.name = "behind";
+  for (int i = 0; i <= 50; ++i) {
+    for (int j = 0; j <= 50; ++j) {
+      region.points_O.emplace_back(0.001 * i, 0.001 * j, 0.001);
+      region.normals_O.emplace_back(0.0, 0.0, -1.0);
+      if (i <= 25) {
+        region.rest_points_O.emplace_back(0.001 * i, 0.001 * j, -0.004);
+        region.rest_normals_O.emplace_back(0.0, 0.0, -1.0);
+      }
+    }
+  }
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  X_CO.translation() = Eigen::Vector3d(0, 0, 0.5);
+  RegionTransferOptions options;
+  options.self_occlusion = false;
+  const TransferredRegion all = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
+  EXPECT_NEAR(all.rect.x, 320 - 3, 1);  // the whole square (d = 4 mm: 3-4 px of margin)
+  options.self_occlusion = true;
+  const TransferredRegion seen = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
+  EXPECT_FALSE(seen.hidden);
+  // Columns 320..345 are behind the wall; the claims start at its edge (3 x 3 splats: +1).
+  EXPECT_NEAR(seen.rect.x, 346 - 3, 2);
+  EXPECT_EQ(seen.rect.x + seen.rect.w, all.rect.x + all.rect.w);
+  options.self_occlusion_m = 0.0;
+  EXPECT_THROW(TransferGraspRegions({region}, X_CO, frame, {}, options), InputError);
+}
+
 // A region partly buried in the rest of the object, as a cup's handle ends sit 1.5 mm inside its
 // 4 mm wall (here a stub in a plate), keeps only its exposed samples; a region beside a convex
 // edge (a cube's top face, whose samples near the edge lie behind the side faces' tangent planes)
