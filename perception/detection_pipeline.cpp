@@ -258,14 +258,10 @@ std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResu
     }
   }
   // The posed model's bounding sphere.
-  const PointCloud& points_M = model.features.cloud;
-  Eigen::Vector3d centroid_M = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : points_M.points) centroid_M += p;
-  centroid_M /= static_cast<double>(std::max<size_t>(1, points_M.size()));
-  double radius = 0.0;
-  for (const Eigen::Vector3d& p : points_M.points) radius = std::max(radius, (p - centroid_M).norm());
-  const Eigen::Vector3d centre_C = X_CM * centroid_M;
-  const double reach_squared = (radius + kSphereMarginM) * (radius + kSphereMarginM);
+  const CentroidSphere sphere = ComputeCentroidSphere(model.features.cloud);
+  const Eigen::Vector3d centre_C = X_CM * sphere.centroid;
+  const double reach_squared =
+      (sphere.radius_m + kSphereMarginM) * (sphere.radius_m + kSphereMarginM);
   std::vector<int> out;
   for (int t = 0; t < static_cast<int>(segmentation.segments.size()); ++t) {
     if (t == segment) continue;

@@ -425,9 +425,8 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   if (ransac.point_to_plane_too) {
     for (const Scored& scored : top) starts.push_back({scored.hypothesis, true});
   }
-  Eigen::Vector3d model_centroid = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& p : model.cloud.points) model_centroid += p;
-  model_centroid /= static_cast<double>(std::max<size_t>(1, model.cloud.size()));
+  const CentroidSphere model_sphere = ComputeCentroidSphere(model.cloud);
+  const Eigen::Vector3d& model_centroid = model_sphere.centroid;
   // The centroid start and the turns compete even when RANSAC found no transform: on a cup's
   // smooth body every scene descriptor's best match falls on a dozen model points (475 pairs, 13
   // distinct model points), so no three pairs agree, yet the shape is plain to ICP. Their fits
@@ -443,10 +442,7 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     starts.push_back({{X_CM, start_support}, true});
     // The camera sees the near side only, so the object's centre lies behind the centroid of what
     // it sees, by up to its radius (a can seen from above: its top, 61 mm above its centre).
-    double radius = 0.0;
-    for (const Eigen::Vector3d& p : model.cloud.points) {
-      radius = std::max(radius, (p - model_centroid).norm());
-    }
+    const double radius = model_sphere.radius_m;
     const Eigen::Vector3d ray = scene_centroid.normalized();
     for (int k = 1; k <= ransac.centroid_depth_starts && ray.allFinite(); ++k) {
       Eigen::Isometry3d X_deeper = X_CM;

@@ -270,28 +270,20 @@ std::vector<Eigen::Vector3d> UnoccludedByModel(const std::vector<Eigen::Vector3d
   if (window.Empty()) return region_C;
   const int x0 = window.x - 1, y0 = window.y - 1, w = window.w + 2, h = window.h + 2;
   std::vector<double> depth(static_cast<size_t>(w) * h, std::numeric_limits<double>::infinity());
-  const auto splat = [&](const std::vector<Eigen::Vector3d>& points) {
-    int u = 0, v = 0;
-    for (const Eigen::Vector3d& p : points) {
-      if (!PixelOf(k, p, &u, &v)) continue;
-      for (int dv = -1; dv <= 1; ++dv) {
-        for (int du = -1; du <= 1; ++du) {
-          const int x = u + du - x0, y = v + dv - y0;
-          if (x < 0 || y < 0 || x >= w || y >= h) continue;
-          double& z = depth[static_cast<size_t>(y) * w + x];
-          z = std::min(z, p.z());
-        }
+  const PointGrid region_grid(region_C, kSeamM);
+  int u = 0, v = 0;
+  for (const Eigen::Vector3d& p : rest_C) {
+    if (!PixelOf(k, p, &u, &v) || region_grid.AnyWithin(p, kSeamM)) continue;
+    for (int dv = -1; dv <= 1; ++dv) {
+      for (int du = -1; du <= 1; ++du) {
+        const int x = u + du - x0, y = v + dv - y0;
+        if (x < 0 || y < 0 || x >= w || y >= h) continue;
+        double& z = depth[static_cast<size_t>(y) * w + x];
+        z = std::min(z, p.z());
       }
     }
-  };
-  const PointGrid region_grid(region_C, kSeamM);
-  std::vector<Eigen::Vector3d> occluders;
-  for (const Eigen::Vector3d& p : rest_C) {
-    if (!region_grid.AnyWithin(p, kSeamM)) occluders.push_back(p);
   }
-  splat(occluders);
   std::vector<Eigen::Vector3d> out;
-  int u = 0, v = 0;
   for (const Eigen::Vector3d& p : region_C) {
     if (PixelOf(k, p, &u, &v) &&
         p.z() > depth[static_cast<size_t>(v - y0) * w + (u - x0)] + tolerance_m) {

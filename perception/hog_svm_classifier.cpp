@@ -347,18 +347,23 @@ std::array<double, 3> SegmentExtents(const RgbdFrame& frame, const std::vector<s
   return extents;
 }
 
-LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, const Segment& segment) {
-  MESHGRASP_DEMAND(segment.mask.size() == static_cast<size_t>(frame.width()) * frame.height());
-  LabelledCrop crop =
-      MakeSegmentCrop(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
+std::vector<std::uint8_t> SegmentBoxMask(const Segment& segment, int image_width) {
   std::vector<std::uint8_t> box_mask(static_cast<size_t>(segment.w) * segment.h);
   for (int v = 0; v < segment.h; ++v) {
     for (int u = 0; u < segment.w; ++u) {
       box_mask[static_cast<size_t>(v) * segment.w + u] =
-          segment.mask[static_cast<size_t>(segment.y + v) * frame.width() + segment.x + u];
+          segment.mask[static_cast<size_t>(segment.y + v) * image_width + segment.x + u] != 0;
     }
   }
-  crop.extents_m = SegmentExtents(frame, box_mask, segment.x, segment.y, segment.w, segment.h);
+  return box_mask;
+}
+
+LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, const Segment& segment) {
+  MESHGRASP_DEMAND(segment.mask.size() == static_cast<size_t>(frame.width()) * frame.height());
+  LabelledCrop crop =
+      MakeSegmentCrop(frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
+  crop.extents_m = SegmentExtents(frame, SegmentBoxMask(segment, frame.width()), segment.x,
+                                  segment.y, segment.w, segment.h);
   crop.extents_known = true;
   crop.top_height_m = segment.top_height_m;
   return crop;

@@ -90,6 +90,10 @@ LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
 std::array<double, 3> SegmentExtents(const RgbdFrame& frame, const std::vector<std::uint8_t>& box_mask,
                                      int x, int y, int w, int h);
 
+/// The segment's mask within its box (w * h, row-major, 1 = in), cut from its image-sized mask in
+/// an image `image_width` pixels wide: what SegmentExtents reads and datagen writes (crops_mask/).
+std::vector<std::uint8_t> SegmentBoxMask(const Segment& segment, int image_width);
+
 /// MakeSegmentCrop of the segment's box, with its extents from its mask and its height above the
 /// support plane: what Classify sees.
 LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, const Segment& segment);

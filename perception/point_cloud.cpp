@@ -435,6 +435,17 @@ PointCloud BackProjectDepth(const RgbdFrame& frame, const std::vector<std::uint8
 // 20k-point patch. The grid is anchored at the frame origin, not at the cloud's minimum corner as
 // in PCL, so a point's voxel does not depend on the rest of the cloud. Normals, where present,
 // are averaged and renormalised.
+CentroidSphere ComputeCentroidSphere(const PointCloud& cloud) {
+  CentroidSphere sphere;
+  if (cloud.points.empty()) return sphere;
+  for (const Eigen::Vector3d& p : cloud.points) sphere.centroid += p;
+  sphere.centroid /= static_cast<double>(cloud.points.size());
+  for (const Eigen::Vector3d& p : cloud.points) {
+    sphere.radius_m = std::max(sphere.radius_m, (p - sphere.centroid).norm());
+  }
+  return sphere;
+}
+
 PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m) {
   if (!(std::isfinite(voxel_size_m) && voxel_size_m > 0.0)) {
     throw InputError("", "voxel_size_m",

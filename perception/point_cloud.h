@@ -33,6 +33,14 @@ struct CloudOptions {
 /// with depth > 0 into the camera frame C.
 PointCloud BackProjectDepth(const RgbdFrame& frame, const std::vector<std::uint8_t>& mask);
 
+/// The centroid of a cloud's points and the largest distance of a point from it (zero for an
+/// empty cloud): the bounding sphere about the centroid.
+struct CentroidSphere {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+};
+CentroidSphere ComputeCentroidSphere(const PointCloud& cloud);
+
 /// Voxel-grid down-sampling (centroid per voxel).
 PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m);
 

@@ -142,12 +142,20 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
   for (const auto& [image_key, camera_entry] : cameras.items()) {
     const std::string name = BopIndex(std::stoi(image_key));
     const RgbdFrame frame = ReadSceneImage(scene, image_key, camera_entry, size);
-    std::vector<std::pair<int, std::vector<std::uint16_t>>> visible;  // obj_id, mask
+    struct Visible {
+      int obj_id = 0;
+      std::vector<std::uint16_t> mask;
+      int pixels = 0;
+    };
+    std::vector<Visible> visible;  // per scene_gt object
     if (gt.contains(image_key)) {
       for (size_t g = 0; g < gt[image_key].size(); ++g) {
         int w = 0, h = 0;
-        visible.emplace_back(gt[image_key][g].at("obj_id").get<int>(),
-                             ReadLabelPng((scene / "mask_visib" / (name + "_" + BopIndex(static_cast<int>(g)) + ".png")).string(), &w, &h));
+        Visible object;
+        object.obj_id = gt[image_key][g].at("obj_id").get<int>();
+        object.mask = ReadLabelPng((scene / "mask_visib" / (name + "_" + BopIndex(static_cast<int>(g)) + ".png")).string(), &w, &h);
+        for (const std::uint16_t label : object.mask) object.pixels += label != 0;
+        visible.push_back(std::move(object));
       }
     }
     const SegmentationResult segments = SegmentDepth(frame, options.segmentation);
@@ -157,16 +165,15 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
       crop.name = name + "_" + BopIndex(static_cast<int>(&segment - segments.segments.data()));
       crop.image = std::stoi(image_key);
       for (size_t g = 0; g < visible.size(); ++g) {
-        const auto& [obj_id, mask] = visible[g];
-        int covered = 0, object_pixels = 0;
-        for (size_t p = 0; p < mask.size(); ++p) {
-          covered += segment.mask[p] && mask[p] != 0;
-          object_pixels += mask[p] != 0;
+        const Visible& object = visible[g];
+        int covered = 0;
+        for (size_t p = 0; p < object.mask.size(); ++p) {
+          covered += segment.mask[p] && object.mask[p] != 0;
         }
         if (covered >= options.label_fraction * segment.pixel_count) {
-          crop.class_id = obj_id;
+          crop.class_id = object.obj_id;
           crop.object_index = static_cast<int>(g);
-          crop.object_share = object_pixels > 0 ? static_cast<double>(covered) / object_pixels : 0.0;
+          crop.object_share = object.pixels > 0 ? static_cast<double>(covered) / object.pixels : 0.0;
         }
       }
       out->crops.push_back(std::move(crop));

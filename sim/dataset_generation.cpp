@@ -191,13 +191,8 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
                     std::vector<std::uint16_t>(relief.begin(), relief.end()));
       // The segment's mask within its box (255 = in), so that training measures the segment's
       // 3D extents as the classifier does on a frame.
-      std::vector<std::uint16_t> box_mask(static_cast<size_t>(segment.w) * segment.h);
-      for (int v = 0; v < segment.h; ++v) {
-        for (int u = 0; u < segment.w; ++u) {
-          box_mask[static_cast<size_t>(v) * segment.w + u] =
-              segment.mask[static_cast<size_t>(segment.y + v) * w + segment.x + u] ? 255 : 0;
-        }
-      }
+      std::vector<std::uint16_t> box_mask;
+      for (const std::uint8_t in : SegmentBoxMask(segment, w)) box_mask.push_back(in ? 255 : 0);
       WriteLabelPng((folder / "crops_mask" / (name + ".png")).string(), segment.w, segment.h,
                     box_mask);
       crops[name] = {{"obj_id", class_id},
