@@ -6,5 +6,5 @@ meshgrasp_add_library(meshgrasp_grasp
     grasp_planner.cpp
     grasp_trial.cpp
     parallel_jaw_gripper.cpp
-  PUBLIC_LIBS meshgrasp_sim meshgrasp_perception
+  PUBLIC_LIBS meshgrasp_sim meshgrasp_pipeline
   PRIVATE_LIBS PkgConfig::BULLET)

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::grasp {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <utility>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 #include "sim/collision_shapes.h"
 
 namespace meshgrasp::grasp {

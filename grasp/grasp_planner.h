@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "grasp/parallel_jaw_gripper.h"
-#include "perception/object_model.h"
+#include "perception/model/object_model.h"
 
 namespace meshgrasp::grasp {
 

@@ -4,9 +4,9 @@
 #include <chrono>
 #include <cmath>
 
-#include "perception/error.h"
-#include "perception/random.h"
-#include "perception/stopwatch.h"
+#include "perception/core/error.h"
+#include "perception/core/random.h"
+#include "perception/core/stopwatch.h"
 
 namespace meshgrasp::grasp {
 namespace {

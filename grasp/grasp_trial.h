@@ -22,8 +22,8 @@
 #include "grasp/grasp_execution.h"
 #include "grasp/grasp_planner.h"
 #include "grasp/parallel_jaw_gripper.h"
-#include "perception/detection_pipeline.h"
-#include "perception/pose_error.h"
+#include "perception/pipeline/detection_pipeline.h"
+#include "perception/transfer/pose_error.h"
 #include "sim/scene_simulation.h"
 
 namespace meshgrasp::grasp {

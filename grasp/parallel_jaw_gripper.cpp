@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 #include "sim/bullet_world_internal.h"
 
 namespace meshgrasp::grasp {

@@ -22,7 +22,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 
-#include "perception/object_model.h"
+#include "perception/model/object_model.h"
 #include "sim/physics_world.h"
 
 namespace meshgrasp::grasp {

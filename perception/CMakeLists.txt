@@ -1,30 +1,63 @@
-# perception: runs on any RGB-D frame; depends on neither sim nor grasp. PCL and OpenCV stay
-# inside its .cpp files; its headers expose only Eigen and the project's own types.
-meshgrasp_add_library(meshgrasp_perception
-  SOURCES
-    camera.cpp
-    depth_segmentation.cpp
-    detection_overlay.cpp
-    detection_pipeline.cpp
-    error.cpp
-    fpfh_features.cpp
-    fpfh_ransac_registration.cpp
-    frame_io.cpp
-    grasp_region_transfer.cpp
-    hog_svm_classifier.cpp
-    icp_refinement.cpp
-    mesh_io.cpp
-    mesh_primitives.cpp
-    object_library.cpp
-    object_model.cpp
-    point_cloud.cpp
-    pose_error.cpp
-    training_crops.cpp
-    triangle_mesh.cpp
-  PUBLIC_LIBS Eigen3::Eigen
-  PRIVATE_LIBS assimp::assimp nlohmann_json::nlohmann_json opencv_core opencv_imgproc
-    opencv_imgcodecs opencv_objdetect opencv_ml ${PCL_LIBRARIES})
-target_include_directories(meshgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(meshgrasp_perception PRIVATE ${PCL_DEFINITIONS})
-target_compile_definitions(meshgrasp_perception PUBLIC
+# perception: runs on any RGB-D frame; depends on neither sim nor grasp. One static library per
+# room, so that the arrows between rooms are the link lines below (a room links only the rooms it
+# includes). PCL and OpenCV stay inside the .cpp files; headers expose only Eigen and the project's
+# own types.
+#
+#   core <- model, frame <- segmentation <- classification
+#                 frame, model <- registration, transfer <- pipeline
+set(MESHGRASP_OPENCV opencv_core opencv_imgproc opencv_imgcodecs)
+
+# core: errors, random streams, stopwatch.
+meshgrasp_add_library(meshgrasp_core
+  SOURCES core/error.cpp
+  PUBLIC_LIBS Eigen3::Eigen)
+
+# model: meshes, mesh files, object models and the library (the paper's Models, Eq. 1).
+meshgrasp_add_library(meshgrasp_model
+  SOURCES model/triangle_mesh.cpp model/mesh_primitives.cpp model/mesh_io.cpp
+    model/object_model.cpp model/object_library.cpp
+  PUBLIC_LIBS meshgrasp_core
+  PRIVATE_LIBS assimp::assimp nlohmann_json::nlohmann_json)
+target_compile_definitions(meshgrasp_model PUBLIC
   MESHGRASP_DEFAULT_OBJECTS_DIR="${PROJECT_SOURCE_DIR}/scenes/objects")
+
+# frame: camera intrinsics and RGB-D frames on disk.
+meshgrasp_add_library(meshgrasp_frame
+  SOURCES frame/camera.cpp frame/frame_io.cpp
+  PUBLIC_LIBS meshgrasp_core
+  PRIVATE_LIBS nlohmann_json::nlohmann_json ${MESHGRASP_OPENCV})
+
+# segmentation: Algorithm 1 with the support-plane extension.
+meshgrasp_add_library(meshgrasp_segmentation
+  SOURCES segmentation/depth_segmentation.cpp
+  PUBLIC_LIBS meshgrasp_frame)
+
+# classification: Classifier_obj (HOG + linear SVM) and its training crops.
+meshgrasp_add_library(meshgrasp_classification
+  SOURCES classification/hog_svm_classifier.cpp classification/training_crops.cpp
+  PUBLIC_LIBS meshgrasp_segmentation meshgrasp_model
+  PRIVATE_LIBS nlohmann_json::nlohmann_json ${MESHGRASP_OPENCV} opencv_objdetect opencv_ml)
+
+# registration: clouds, FPFH, Algorithm 2 and the ICP baselines.
+meshgrasp_add_library(meshgrasp_registration
+  SOURCES registration/point_cloud.cpp registration/fpfh_features.cpp
+    registration/icp_refinement.cpp registration/fpfh_ransac_registration.cpp
+  PUBLIC_LIBS meshgrasp_frame meshgrasp_model
+  PRIVATE_LIBS ${PCL_LIBRARIES})
+target_include_directories(meshgrasp_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(meshgrasp_registration PRIVATE ${PCL_DEFINITIONS})
+
+# transfer: grasp regions into the scene (Eq. 3), Jaccard (Eq. 4), pose errors.
+meshgrasp_add_library(meshgrasp_transfer
+  SOURCES transfer/grasp_region_transfer.cpp transfer/pose_error.cpp
+  PUBLIC_LIBS meshgrasp_frame meshgrasp_model)
+
+# pipeline: the stages on one frame, and a picture of what they found.
+meshgrasp_add_library(meshgrasp_pipeline
+  SOURCES pipeline/detection_pipeline.cpp pipeline/detection_overlay.cpp
+  PUBLIC_LIBS meshgrasp_segmentation meshgrasp_registration meshgrasp_transfer
+  PRIVATE_LIBS ${MESHGRASP_OPENCV})
+
+# Everything above, for the tools and tests that use the whole of perception.
+add_library(meshgrasp_perception INTERFACE)
+target_link_libraries(meshgrasp_perception INTERFACE meshgrasp_pipeline meshgrasp_classification)

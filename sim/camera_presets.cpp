@@ -4,7 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::sim {
 namespace {

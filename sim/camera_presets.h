@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "perception/camera.h"
+#include "perception/frame/camera.h"
 #include "sim/depth_sensor_model.h"
 
 namespace meshgrasp::sim {

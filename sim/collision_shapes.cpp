@@ -18,7 +18,7 @@
 #include <string>
 #include <utility>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::sim {
 namespace {

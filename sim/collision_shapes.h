@@ -13,7 +13,7 @@
 #include <memory>
 #include <vector>
 
-#include "perception/triangle_mesh.h"
+#include "perception/model/triangle_mesh.h"
 #include "sim/physics_world.h"
 
 // Bullet's contact polyhedron, made here once per part; only the .cpp files see its definition.

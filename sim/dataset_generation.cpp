@@ -7,11 +7,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "perception/error.h"
-#include "perception/frame_io.h"
-#include "perception/hog_svm_classifier.h"
-#include "perception/mesh_io.h"
-#include "perception/random.h"
+#include "perception/core/error.h"
+#include "perception/frame/frame_io.h"
+#include "perception/classification/hog_svm_classifier.h"
+#include "perception/model/mesh_io.h"
+#include "perception/core/random.h"
 #include "sim/bop_format.h"
 #include "sim/scene_simulation.h"
 

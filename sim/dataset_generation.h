@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "perception/depth_segmentation.h"
-#include "perception/object_library.h"
+#include "perception/segmentation/depth_segmentation.h"
+#include "perception/model/object_library.h"
 
 namespace meshgrasp::sim {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "perception/error.h"
-#include "perception/random.h"
+#include "perception/core/error.h"
+#include "perception/core/random.h"
 
 namespace meshgrasp::sim {
 

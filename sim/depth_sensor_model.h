@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "perception/camera.h"
+#include "perception/frame/camera.h"
 
 namespace meshgrasp::sim {
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 #include "sim/bullet_world_internal.h"
 #include "sim/collision_shapes.h"
 

@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "perception/object_model.h"
+#include "perception/model/object_model.h"
 
 namespace meshgrasp::sim {
 

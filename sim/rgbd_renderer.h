@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "perception/camera.h"
-#include "perception/triangle_mesh.h"
+#include "perception/frame/camera.h"
+#include "perception/model/triangle_mesh.h"
 
 namespace meshgrasp::sim {
 

@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 #include "sim/rgbd_renderer.h"
 
 namespace meshgrasp::sim {

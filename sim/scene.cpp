@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-#include "perception/error.h"
-#include "perception/mesh_primitives.h"
-#include "perception/random.h"
+#include "perception/core/error.h"
+#include "perception/model/mesh_primitives.h"
+#include "perception/core/random.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "perception/error.h"
-#include "perception/mesh_primitives.h"
+#include "perception/core/error.h"
+#include "perception/model/mesh_primitives.h"
 #include "sim/depth_sensor_model.h"
 
 namespace meshgrasp::sim {

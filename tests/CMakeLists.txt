@@ -1,26 +1,26 @@
 # Tests mirror the source tree: tests/<module>/<stage>_test.cpp for <module>/<stage>.cpp.
 
-meshgrasp_add_test(triangle_mesh_test SOURCES perception/triangle_mesh_test.cpp
+meshgrasp_add_test(triangle_mesh_test SOURCES perception/model/triangle_mesh_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(mesh_io_test SOURCES perception/mesh_io_test.cpp
+meshgrasp_add_test(mesh_io_test SOURCES perception/model/mesh_io_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(object_model_test SOURCES perception/object_model_test.cpp
+meshgrasp_add_test(object_model_test SOURCES perception/model/object_model_test.cpp
   LIBS meshgrasp_perception nlohmann_json::nlohmann_json)
-meshgrasp_add_test(pose_error_test SOURCES perception/pose_error_test.cpp
+meshgrasp_add_test(pose_error_test SOURCES perception/transfer/pose_error_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(grasp_region_transfer_test SOURCES perception/grasp_region_transfer_test.cpp
+meshgrasp_add_test(grasp_region_transfer_test SOURCES perception/transfer/grasp_region_transfer_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(depth_segmentation_test SOURCES perception/depth_segmentation_test.cpp
+meshgrasp_add_test(depth_segmentation_test SOURCES perception/segmentation/depth_segmentation_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(point_cloud_test SOURCES perception/point_cloud_test.cpp
+meshgrasp_add_test(point_cloud_test SOURCES perception/registration/point_cloud_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(fpfh_features_test SOURCES perception/fpfh_features_test.cpp
+meshgrasp_add_test(fpfh_features_test SOURCES perception/registration/fpfh_features_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(icp_refinement_test SOURCES perception/icp_refinement_test.cpp
+meshgrasp_add_test(icp_refinement_test SOURCES perception/registration/icp_refinement_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/hog_svm_classifier_test.cpp
+meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/fpfh_ransac_registration_test.cpp
+meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/registration/fpfh_ransac_registration_test.cpp
   LIBS meshgrasp_perception)
 
 meshgrasp_add_test(teapot_test SOURCES tools/teapot_test.cpp LIBS meshgrasp_objectgen)
@@ -46,10 +46,10 @@ meshgrasp_add_test(physics_world_test SOURCES sim/physics_world_test.cpp
   LIBS meshgrasp_sim meshgrasp_objectgen)
 meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset_generation_test.cpp
   LIBS meshgrasp_sim nlohmann_json::nlohmann_json)
-meshgrasp_add_test(classifier_training_test SOURCES sim/classifier_training_test.cpp
+meshgrasp_add_test(training_crops_test SOURCES perception/classification/training_crops_test.cpp
   LIBS meshgrasp_sim meshgrasp_perception TIMEOUT 900)
 meshgrasp_add_test(scene_simulation_test SOURCES sim/scene_simulation_test.cpp LIBS meshgrasp_sim)
-meshgrasp_add_test(detection_pipeline_test SOURCES perception/detection_pipeline_test.cpp
+meshgrasp_add_test(detection_pipeline_test SOURCES perception/pipeline/detection_pipeline_test.cpp
   LIBS meshgrasp_perception meshgrasp_sim TIMEOUT 900)
 meshgrasp_add_test(cli_render_test SOURCES tools/cli_render_test.cpp
   LIBS meshgrasp_perception nlohmann_json::nlohmann_json LABELS cli)
@@ -71,7 +71,7 @@ if(MESHGRASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   meshgrasp_add_benchmark(rgbd_renderer_benchmark SOURCES sim/rgbd_renderer_benchmark.cpp
     LIBS meshgrasp_sim)
-  meshgrasp_add_benchmark(registration_benchmark SOURCES perception/registration_benchmark.cpp
+  meshgrasp_add_benchmark(registration_benchmark SOURCES perception/registration/registration_benchmark.cpp
     LIBS meshgrasp_perception meshgrasp_sim)
   meshgrasp_add_benchmark(physics_world_benchmark SOURCES sim/physics_world_benchmark.cpp
     LIBS meshgrasp_sim)

@@ -3,7 +3,7 @@ meshgrasp_add_library(meshgrasp_objectgen
   SOURCES
     objectgen/teapot.cpp
     objectgen/objects.cpp
-  PUBLIC_LIBS meshgrasp_perception)
+  PUBLIC_LIBS meshgrasp_model)
 
 # The command-line tool, built as bin/meshgrasp.
 add_executable(meshgrasp meshgrasp_main.cpp commands_objects.cpp commands_render.cpp

@@ -6,7 +6,7 @@
 #include <map>
 #include <set>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::tools {
 namespace {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "grasp/grasp_trial.h"
-#include "perception/object_library.h"
+#include "perception/model/object_library.h"
 
 namespace meshgrasp::tools {
 

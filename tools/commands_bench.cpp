@@ -11,11 +11,11 @@
 #include <regex>
 
 #include "grasp/grasp_trial.h"
-#include "perception/detection_overlay.h"
-#include "perception/error.h"
-#include "perception/frame_io.h"
-#include "perception/hog_svm_classifier.h"
-#include "perception/training_crops.h"
+#include "perception/pipeline/detection_overlay.h"
+#include "perception/core/error.h"
+#include "perception/frame/frame_io.h"
+#include "perception/classification/hog_svm_classifier.h"
+#include "perception/classification/training_crops.h"
 #include "sim/dataset_generation.h"
 #include "tools/bench_report.h"
 #include "tools/commands.h"

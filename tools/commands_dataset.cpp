@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "perception/error.h"
-#include "perception/hog_svm_classifier.h"
-#include "perception/training_crops.h"
+#include "perception/core/error.h"
+#include "perception/classification/hog_svm_classifier.h"
+#include "perception/classification/training_crops.h"
 #include "sim/dataset_generation.h"
 #include "tools/commands.h"
 

@@ -3,10 +3,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "perception/detection_overlay.h"
-#include "perception/error.h"
-#include "perception/frame_io.h"
-#include "perception/hog_svm_classifier.h"
+#include "perception/pipeline/detection_overlay.h"
+#include "perception/core/error.h"
+#include "perception/frame/frame_io.h"
+#include "perception/classification/hog_svm_classifier.h"
 #include "tools/commands.h"
 
 namespace meshgrasp::tools {

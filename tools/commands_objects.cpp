@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "perception/object_library.h"
+#include "perception/model/object_library.h"
 #include "tools/commands.h"
 #include "tools/objectgen/objects.h"
 

@@ -5,8 +5,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "perception/error.h"
-#include "perception/frame_io.h"
+#include "perception/core/error.h"
+#include "perception/frame/frame_io.h"
 #include "sim/bop_format.h"
 #include "sim/scene_simulation.h"
 #include "tools/commands.h"

@@ -4,7 +4,7 @@
 #include <exception>
 #include <iostream>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 #include "tools/commands.h"
 
 int main(int argc, char** argv) {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "perception/object_library.h"
+#include "perception/model/object_library.h"
 #include "sim/scene_simulation.h"
 
 namespace meshgrasp::grasp {

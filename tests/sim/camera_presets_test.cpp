@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 #include "tests/support/temp_dir.h"
 
 namespace meshgrasp::sim {

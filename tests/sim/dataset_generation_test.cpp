@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "perception/error.h"
-#include "perception/frame_io.h"
+#include "perception/core/error.h"
+#include "perception/frame/frame_io.h"
 #include "tests/support/temp_dir.h"
 
 namespace meshgrasp::sim {

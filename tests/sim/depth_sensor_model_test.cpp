@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "perception/object_library.h"
+#include "perception/model/object_library.h"
 #include "sim/collision_shapes.h"
 #include "sim/physics_world.h"
 

@@ -15,8 +15,8 @@
 #include <thread>
 #include <vector>
 
-#include "perception/error.h"
-#include "perception/object_library.h"
+#include "perception/core/error.h"
+#include "perception/model/object_library.h"
 #include "sim/collision_shapes.h"
 #include "tools/objectgen/objects.h"
 

@@ -16,7 +16,7 @@
 #include <malloc.h>  // mallopt
 #endif
 
-#include "perception/mesh_primitives.h"
+#include "perception/model/mesh_primitives.h"
 #include "sim/rgbd_renderer.h"
 
 namespace meshgrasp::sim {

@@ -1,4 +1,4 @@
-#include "perception/mesh_primitives.h"
+#include "perception/model/mesh_primitives.h"
 #include "sim/rgbd_renderer.h"
 
 #include <gtest/gtest.h>
@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "perception/frame_io.h"
+#include "perception/frame/frame_io.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "perception/object_library.h"
+#include "perception/model/object_library.h"
 #include "tests/support/temp_dir.h"
 
 namespace meshgrasp::objectgen {

@@ -8,7 +8,7 @@
 #include <map>
 #include <string>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::objectgen {
 namespace {

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "perception/error.h"
-#include "perception/mesh_io.h"
-#include "perception/mesh_primitives.h"
+#include "perception/core/error.h"
+#include "perception/model/mesh_io.h"
+#include "perception/model/mesh_primitives.h"
 
 namespace meshgrasp::objectgen {
 namespace {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "perception/object_model.h"
+#include "perception/model/object_model.h"
 #include "tools/objectgen/teapot.h"
 
 namespace meshgrasp::objectgen {

@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "perception/error.h"
+#include "perception/core/error.h"
 
 namespace meshgrasp::objectgen {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "perception/triangle_mesh.h"
+#include "perception/model/triangle_mesh.h"
 
 namespace meshgrasp::objectgen {
 

@@ -1,0 +1,40 @@
+#pragma once
+// The classifier's training crops from a BOP-format dataset: the segments `meshgrasp datagen`
+// listed (train/SCENE/crops.json: label, box, Distance; crops_mask/: each segment's mask in its
+// box), cropped again from the scene's rgb/ and depth/ images by MakeSegmentCrop, exactly as the
+// classifier crops a frame; or, for a dataset
+// without crops.json (a real capture), crops made here the same way from Algorithm 1's segments of
+// each depth image, labelled by the object whose visible mask (mask_visib) covers them.
+
+#include <string>
+#include <vector>
+
+#include "perception/segmentation/depth_segmentation.h"
+#include "perception/classification/hog_svm_classifier.h"
+
+namespace meshgrasp {
+
+struct TrainingCropOptions {
+  SegmentationOptions segmentation;
+  double label_fraction = 0.5;  ///< share of a segment an object must cover to label it
+  int threads = 2;              ///< scenes read at once (>= 1); the result does not depend on it
+};
+
+struct TrainingCrops {
+  std::vector<LabelledCrop> crops;
+  int scenes = 0;
+  int scenes_with_made_crops = 0;  ///< scenes that had no crops.json and were segmented here
+};
+
+/// The crops of a per-object evaluation, the paper's test samples (Table 1, first column): for
+/// each object in each image, its crop that holds the largest share of its visible pixels (a
+/// segment that split from it, a bottle's cap, is not a sample of its own); and every background
+/// crop. Object crops without an object index (a dataset of an older datagen) are left out and
+/// counted in `*unknown` (may be null).
+std::vector<LabelledCrop> PerObjectCrops(const std::vector<LabelledCrop>& crops, int* unknown);
+
+/// Throws InputError naming the file and field for a directory that is not a BOP dataset (no
+/// train/ or train_pbr/ scenes), a broken JSON file, or an unreadable image.
+TrainingCrops LoadTrainingCrops(const std::string& dataset_dir, const TrainingCropOptions& options);
+
+}  // namespace meshgrasp

@@ -1,0 +1,120 @@
+#pragma once
+// An object of the model library: its mesh (the paper's model_i) with the grasp knowledge defined
+// on it (the paper's gp_i, Eq. 1), loaded from an annotation file beside the mesh.
+//
+// Annotation file (JSON), all lengths in the annotation's `units` ("m" by default, or "mm", which
+// also scales the mesh file):
+//   {"name": "cup", "class_id": 1, "mesh": "cup.ply", "units": "m", "mass_kg": 0.3,
+//    "friction": 0.8,
+//    "symmetry": {"type": "none"} | {"type": "continuous", "axis": [0,0,1], "point": [0,0,0]}
+//               | {"type": "discrete", "point": [x,y,z], "rotations": [[r00,...,r22], ...]},
+//    "grasp_regions": [{"name": "handle", "faces": [3, 4, 5], "face_ranges": [[10, 20]]}],
+//    "grasp_frames": [{"name": "handle_top", "region": "handle", "position": [x,y,z],
+//                      "approach": [ax,ay,az], "closing": [cx,cy,cz], "opening_width": 0.04}]}
+// `faces` lists triangle indices of the mesh; `face_ranges` adds half-open ranges [first, end).
+// The gripper frame G of a grasp frame has its origin midway between the finger pads, z along
+// `approach` (the direction the hand moves to reach the object) and y along `closing`.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "perception/model/triangle_mesh.h"
+
+namespace meshgrasp {
+
+/// Symmetry of an object's shape, for pose-error metrics: poses that differ by a symmetry look
+/// the same and count as equal.
+struct Symmetry {
+  enum class Type { kNone, kContinuous, kDiscrete };
+  Type type = Type::kNone;
+  Eigen::Vector3d axis_O = Eigen::Vector3d::UnitZ();   ///< kContinuous: unit rotation axis
+  /// A point the symmetry keeps fixed (m): on the axis (kContinuous), the centre of the rotations
+  /// (kDiscrete). A symmetry maps p to R (p - point_O) + point_O.
+  Eigen::Vector3d point_O = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Matrix3d> rotations;              ///< kDiscrete: R_OO' besides the identity
+};
+
+/// A named set of mesh triangles where the object may be grasped (the paper's gp_i).
+struct GraspRegion {
+  std::string name;
+  std::vector<int> triangles;  ///< sorted, unique indices into TriangleMesh::triangles
+};
+
+/// A gripper pose in the object frame that grasps one region.
+struct GraspFrame {
+  std::string name;
+  int region = -1;                                       ///< index into ObjectModel::grasp_regions
+  Eigen::Vector3d p_OG = Eigen::Vector3d::Zero();        ///< pad centre, m
+  Eigen::Vector3d approach_O = Eigen::Vector3d::UnitZ(); ///< unit; gripper z
+  Eigen::Vector3d closing_O = Eigen::Vector3d::UnitY();  ///< unit, ⟂ approach; gripper y
+  double opening_width_m = 0.0;                          ///< pre-grasp finger opening
+
+  /// Pose of the gripper frame G in the object frame O.
+  Eigen::Isometry3d X_OG() const;
+};
+
+struct ObjectModel {
+  std::string name;
+  int class_id = 0;             ///< 1..N; 0 is the background class
+  std::string annotation_path;  ///< the JSON file it was loaded from
+  std::string mesh_path;        ///< the mesh file, resolved against the annotation's folder
+  TriangleMesh mesh;            ///< metres, object frame O
+  std::vector<GraspRegion> grasp_regions;
+  std::vector<GraspFrame> grasp_frames;
+  double mass_kg = 0.0;
+  double friction = 0.0;        ///< Coulomb coefficient of the object's surface
+  Symmetry symmetry;
+  double diameter_m = 0.0;      ///< largest vertex-to-vertex distance
+
+  /// Index of the region called `name`, or -1.
+  int FindRegion(const std::string& name) const;
+};
+
+/// The parallel-jaw gripper that annotations are checked against (modelled on an 85 mm
+/// adaptive gripper such as the Robotiq 2F-85). Lengths in metres.
+struct GripperGeometry {
+  double max_opening_m = 0.085;     ///< widest gap between the pads
+  double pad_length_m = 0.038;      ///< pad extent along the approach axis (gripper z)
+  double pad_width_m = 0.022;       ///< pad extent along gripper x
+  double finger_thickness_m = 0.012;///< finger extent along the closing axis, outside the pad
+  double palm_clearance_m = 0.010;  ///< free space between the pads' back edge and the palm
+
+  /// Throws InputError naming the field when a length is not positive and finite.
+  void Validate() const;
+};
+
+struct ObjectLoadOptions {
+  GripperGeometry gripper;
+};
+
+/// Loads and validates one object. Throws InputError naming the file and the field for: a file
+/// that does not exist or is not JSON, a missing or mistyped field, a mesh that does not exist,
+/// does not load, has zero faces or non-finite vertices, a region face index out of range, a
+/// frame whose axes are not orthonormal, an opening wider than the gripper.
+ObjectModel LoadObjectModel(const std::string& annotation_path,
+                            const ObjectLoadOptions& options = {});
+
+/// Writes `model`'s annotation (not its mesh) as JSON to `annotation_path`, with `mesh_file_name`
+/// as the mesh reference. Regions are written as face ranges. Throws InputError if the file cannot
+/// be written; writes to a temporary file first, so a failure leaves no half-written file.
+void SaveObjectAnnotation(const ObjectModel& model, const std::string& mesh_file_name,
+                          const std::string& annotation_path);
+
+/// Whether a grasp frame can be executed by the gripper on the object's own geometry:
+/// something lies between the pads, it fits inside the frame's opening, the fingers at that
+/// opening and the palm behind them touch nothing. Checked on dense surface samples.
+struct GraspReachReport {
+  bool reachable = false;
+  int samples_between_pads = 0;
+  double span_along_closing_m = 0.0;  ///< extent of the material between the pads along y
+  int samples_in_fingers = 0;         ///< would collide with an open finger
+  int samples_in_palm = 0;            ///< would collide with the palm
+  std::string reason;                 ///< empty when reachable
+};
+GraspReachReport CheckGraspReach(const GraspFrame& frame,
+                                 const GripperGeometry& gripper,
+                                 const std::vector<SurfaceSample>& samples_O);
+
+}  // namespace meshgrasp

@@ -1,0 +1,427 @@
+#include "perception/pipeline/detection_pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "perception/core/error.h"
+#include "perception/registration/registration_internal.h"
+#include "perception/core/stopwatch.h"
+
+namespace meshgrasp {
+
+std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation) {
+  std::vector<std::uint8_t> mask;
+  if (!segmentation.plane_found) return mask;  // empty: every pixel
+  mask.resize(segmentation.plane_mask.size());
+  for (size_t i = 0; i < mask.size(); ++i) mask[i] = segmentation.plane_mask[i] == 0;
+  return mask;
+}
+DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectModel& model,
+                                 const SegmentationResult& segmentation) {
+  DetectorOptions out = options;
+  if (options.upright_prior && segmentation.plane_found &&
+      model.symmetry.type == Symmetry::Type::kNone) {
+    out.ransac.upright_axis_C = segmentation.plane.head<3>();
+  }
+  return out;
+}
+
+namespace {
+
+bool BetterDetection(const Detection& a, const Detection& b) {
+  const bool a_ok = a.registration.status == RegistrationStatus::kOk;
+  const bool b_ok = b.registration.status == RegistrationStatus::kOk;
+  if (a_ok != b_ok) return a_ok;
+  if (a.score != b.score) return a.score > b.score;
+  return a.segment < b.segment;
+}
+
+// Registers `prepared` to `segment_cloud` and carries the regions over on success.
+Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                        int segment, const SegmentCloud& segment_cloud,
+                        const PreparedModel& prepared, const DetectorOptions& options,
+                        DetectionTiming* timing) {
+  Detection detection;
+  detection.class_id = prepared.model->class_id;
+  detection.class_name = prepared.model->name;
+  detection.segment = segment;
+  auto start = std::chrono::steady_clock::now();
+  const DetectorOptions registering = WithUprightPrior(options, *prepared.model, segmentation);
+  detection.registration =
+      options.method == RegistrationMethod::kProposed && options.complete_segments
+          ? RegisterProposedCompleted(prepared, segment_cloud, frame, segmentation, segment,
+                                      registering, nullptr)
+          : RegisterModel(prepared, segment_cloud, options.method, registering, &frame);
+  timing->register_ms += MillisecondsSince(start);
+  // The registration's own judge: for the proposed method the fitness x the share of facing
+  // model points the depth image confirms, so that a small segment a model swallows whole
+  // (fitness 1, most of the model unseen where the camera looks) does not outrank the object.
+  detection.score = detection.registration.score;
+  if (detection.registration.status == RegistrationStatus::kOk) {
+    start = std::chrono::steady_clock::now();
+    detection.regions = TransferGraspRegions(prepared.regions, detection.registration.X_CM, frame,
+                                             TransferMask(segmentation), options.transfer);
+    timing->transfer_ms += MillisecondsSince(start);
+  }
+  return detection;
+}
+
+}  // namespace
+
+const char* ToString(RegistrationMethod method) {
+  switch (method) {
+    case RegistrationMethod::kProposed: return "proposed";
+    case RegistrationMethod::kPrerejective: return "prerejective";
+    case RegistrationMethod::kIcpClassic: return "icp-classic";
+    case RegistrationMethod::kIcpWithNormals: return "icp-withnormals";
+    case RegistrationMethod::kIcpNonLinear: return "icp-nonlinear";
+  }
+  return "unknown";
+}
+
+RegistrationMethod ParseRegistrationMethod(const std::string& name, const std::string& field) {
+  for (RegistrationMethod method :
+       {RegistrationMethod::kProposed, RegistrationMethod::kPrerejective,
+        RegistrationMethod::kIcpClassic, RegistrationMethod::kIcpWithNormals,
+        RegistrationMethod::kIcpNonLinear}) {
+    if (name == ToString(method)) return method;
+  }
+  throw InputError("", field,
+                   "unknown method '" + name +
+                       "' (known: proposed, prerejective, icp-classic, icp-withnormals, "
+                       "icp-nonlinear)");
+}
+
+void DetectorOptions::Validate() const {
+  segmentation.Validate();
+  cloud.Validate();
+  fpfh.Validate();
+  ransac.Validate();
+  icp.Validate();
+  transfer.Validate();
+  if (model_samples < 100) throw InputError("", "DetectorOptions.model_samples", "at least 100");
+  if (region_samples < 10) throw InputError("", "DetectorOptions.region_samples", "at least 10");
+  if (min_segment_points < 3) throw InputError("", "DetectorOptions.min_segment_points", "at least 3");
+  if (!(std::isfinite(verify_margin) && verify_margin >= 0.0)) {
+    throw InputError("", "DetectorOptions.verify_margin", "must be finite and non-negative");
+  }
+  if (verify_classes < 2) throw InputError("", "DetectorOptions.verify_classes", "at least 2");
+  if (!(verify_min_score >= 0.0 && verify_min_score <= 1.0)) {
+    throw InputError("", "DetectorOptions.verify_min_score", "must be in [0, 1]");
+  }
+}
+
+ModelDatabase::ModelDatabase(const DetectorOptions& options) : options_(options) {
+  options_.Validate();
+}
+
+const PreparedModel& ModelDatabase::Get(const ObjectModel& model) {
+  const auto found = models_.find(model.name);
+  if (found != models_.end()) return *found->second;
+  auto prepared = std::make_unique<PreparedModel>();
+  prepared->model = &model;
+  prepared->features.cloud =
+      SampleModelCloud(model.mesh, options_.cloud, options_.model_samples, options_.seed);
+  prepared->features.features = ComputeFpfh(prepared->features.cloud, options_.fpfh);
+  prepared->regions = SampleGraspRegions(model, options_.region_samples, options_.seed + 1);
+  for (const SurfaceSample& s : SampleSurfaceUniform(model.mesh, 2000, options_.seed + 2)) {
+    prepared->error_points_O.push_back(s.p_O);
+  }
+  const PreparedModel& reference = *prepared;
+  models_[model.name] = std::move(prepared);
+  return reference;
+}
+
+SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
+                              const DetectorOptions& options) {
+  SegmentCloud out;
+  const PointCloud raw = BackProjectDepth(frame, segment.mask);
+  out.cloud = EstimateNormals(VoxelDownsample(raw, options.cloud.voxel_size_m), options.cloud,
+                              Eigen::Vector3d::Zero());
+  if (static_cast<int>(out.cloud.size()) >= options.min_segment_points) {
+    ComputeSegmentFeatures(&out, options);
+  }
+  return out;
+}
+
+void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& options) {
+  std::vector<int> at;
+  if (options.method == RegistrationMethod::kProposed &&
+      options.ransac.variant == RansacOptions::Variant::kFast) {
+    at = RegistrationPoints(static_cast<int>(segment->cloud.size()), options.ransac);
+  }
+  segment->feature_points.clear();
+  if (!at.empty() && at.size() < segment->cloud.size()) {
+    segment->features = ComputeFpfhAt(segment->cloud, options.fpfh, &at);
+    segment->feature_points = std::move(at);
+  } else {
+    segment->features = ComputeFpfh(segment->cloud, options.fpfh);
+  }
+}
+
+namespace {
+
+// RegistrationResult::score for the methods without a judge of their own: the fitness.
+RegistrationResult WithFitnessScore(RegistrationResult result) {
+  result.score = result.status == RegistrationStatus::kOk ? result.fitness : 0.0;
+  return result;
+}
+
+// The segment's features as `method` reads them: the segment's own when they cover the points it
+// reads, else computed into `storage`.
+const std::vector<FpfhDescriptor>& FeaturesFor(const SegmentCloud& segment,
+                                               RegistrationMethod method,
+                                               const DetectorOptions& options,
+                                               std::vector<FpfhDescriptor>* storage) {
+  if (segment.feature_points.empty()) return segment.features;
+  if (method == RegistrationMethod::kProposed &&
+      options.ransac.variant == RansacOptions::Variant::kFast) {
+    const std::vector<int> needed =
+        RegistrationPoints(static_cast<int>(segment.cloud.size()), options.ransac);
+    if (needed == segment.feature_points) return segment.features;
+    *storage = ComputeFpfhAt(segment.cloud, options.fpfh, &needed);
+  } else {
+    *storage = ComputeFpfh(segment.cloud, options.fpfh);
+  }
+  return *storage;
+}
+
+}  // namespace
+
+RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
+                                 RegistrationMethod method, const DetectorOptions& options,
+                                 const RgbdFrame* view) {
+  if (static_cast<int>(segment.cloud.size()) < options.min_segment_points ||
+      model.features.cloud.size() < 3) {
+    RegistrationResult result;
+    result.status = RegistrationStatus::kTooFewPoints;
+    return result;
+  }
+  IcpOptions icp = options.icp;
+  std::vector<FpfhDescriptor> computed;  // features a method needs that the segment lacks
+  switch (method) {
+    case RegistrationMethod::kProposed:
+      if (options.ransac.variant == RansacOptions::Variant::kFast) {
+        return RegisterFpfhRansac(model.features, segment.cloud,
+                                  FeaturesFor(segment, method, options, &computed),
+                                  options.ransac, icp, view);  // sets its own score
+      }
+      return WithFitnessScore(RegisterFpfhRansac(model.features, segment.cloud,
+                                                 FeaturesFor(segment, method, options, &computed),
+                                                 options.ransac, icp, view));
+    case RegistrationMethod::kPrerejective:
+      return WithFitnessScore(RegisterPrerejective(
+          model.features, segment.cloud, FeaturesFor(segment, method, options, &computed),
+          options.ransac, icp));
+    case RegistrationMethod::kIcpClassic:
+      icp.variant = IcpOptions::Variant::kClassic;
+      break;
+    case RegistrationMethod::kIcpWithNormals:
+      icp.variant = IcpOptions::Variant::kWithNormals;
+      break;
+    case RegistrationMethod::kIcpNonLinear:
+      icp.variant = IcpOptions::Variant::kNonLinear;
+      break;
+  }
+  // The baselines of Table 1 start from the documented initial guess (identity rotation, model
+  // centroid on segment centroid) with a correspondence distance large enough to pull in from it.
+  icp.max_correspondence_distance_m =
+      std::max(icp.max_correspondence_distance_m, kBaselineCorrespondenceDistance);
+  return WithFitnessScore(RefineIcp(model.features.cloud, segment.cloud,
+                                    CentroidInitialGuess(model.features.cloud, segment.cloud), icp));
+}
+
+std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                                  int segment, const PreparedModel& model,
+                                  const Eigen::Isometry3d& X_CM) {
+  constexpr int kTouchPx = 2;
+  constexpr double kSphereMarginM = 0.01, kInsideShare = 0.8;
+  const int width = frame.width(), height = frame.height();
+  const Segment& own = segmentation.segments[segment];
+  // The segment's mask grown by kTouchPx, within its box grown as much.
+  const int x0 = std::max(0, own.x - kTouchPx), y0 = std::max(0, own.y - kTouchPx);
+  const int x1 = std::min(width - 1, own.x + own.w - 1 + kTouchPx);
+  const int y1 = std::min(height - 1, own.y + own.h - 1 + kTouchPx);
+  const int box_w = x1 - x0 + 1;
+  std::vector<std::uint8_t> grown(static_cast<size_t>(box_w) * (y1 - y0 + 1), 0);
+  for (int v = own.y; v < own.y + own.h; ++v) {
+    for (int u = own.x; u < own.x + own.w; ++u) {
+      if (!own.mask[static_cast<size_t>(v) * width + u]) continue;
+      for (int dv = -kTouchPx; dv <= kTouchPx; ++dv) {
+        for (int du = -kTouchPx; du <= kTouchPx; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < x0 || uu > x1 || vv < y0 || vv > y1) continue;
+          grown[static_cast<size_t>(vv - y0) * box_w + (uu - x0)] = 1;
+        }
+      }
+    }
+  }
+  // The posed model's bounding sphere.
+  const CentroidSphere sphere = ComputeCentroidSphere(model.features.cloud);
+  const Eigen::Vector3d centre_C = X_CM * sphere.centroid;
+  const double reach_squared =
+      (sphere.radius_m + kSphereMarginM) * (sphere.radius_m + kSphereMarginM);
+  std::vector<int> out;
+  for (int t = 0; t < static_cast<int>(segmentation.segments.size()); ++t) {
+    if (t == segment) continue;
+    const Segment& other = segmentation.segments[t];
+    if (other.x > x1 || other.y > y1 || other.x + other.w - 1 < x0 || other.y + other.h - 1 < y0) {
+      continue;  // boxes apart: the masks cannot touch
+    }
+    bool touches = false;
+    int with_depth = 0, inside = 0;
+    for (int v = other.y; v < other.y + other.h; ++v) {
+      for (int u = other.x; u < other.x + other.w; ++u) {
+        const size_t i = static_cast<size_t>(v) * width + u;
+        if (!other.mask[i]) continue;
+        if (u >= x0 && u <= x1 && v >= y0 && v <= y1 &&
+            grown[static_cast<size_t>(v - y0) * box_w + (u - x0)]) {
+          touches = true;
+        }
+        const float z = frame.depth_m[i];
+        if (!(z > 0.0f) || !std::isfinite(z)) continue;
+        ++with_depth;
+        inside += (frame.intrinsics.BackProject(u, v, z) - centre_C).squaredNorm() <= reach_squared;
+      }
+    }
+    if (touches && with_depth > 0 && inside >= kInsideShare * with_depth) out.push_back(t);
+  }
+  return out;
+}
+
+RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const SegmentCloud& cloud,
+                                             const RgbdFrame& frame,
+                                             const SegmentationResult& segmentation, int segment,
+                                             const DetectorOptions& options, int* merged) {
+  if (merged != nullptr) *merged = 0;
+  RegistrationResult first = RegisterModel(model, cloud, RegistrationMethod::kProposed, options, &frame);
+  if (!options.complete_segments || first.status != RegistrationStatus::kOk) return first;
+  const std::vector<int> parts = SplitOffSegments(frame, segmentation, segment, model, first.X_CM);
+  if (parts.empty()) return first;
+  Segment joined = segmentation.segments[segment];
+  int x1 = joined.x + joined.w - 1, y1 = joined.y + joined.h - 1;
+  for (int t : parts) {
+    const Segment& part = segmentation.segments[t];
+    for (size_t i = 0; i < joined.mask.size(); ++i) joined.mask[i] |= part.mask[i];
+    joined.pixel_count += part.pixel_count;
+    x1 = std::max(x1, part.x + part.w - 1), y1 = std::max(y1, part.y + part.h - 1);
+    joined.x = std::min(joined.x, part.x), joined.y = std::min(joined.y, part.y);
+  }
+  joined.w = x1 - joined.x + 1, joined.h = y1 - joined.y + 1;
+  const SegmentCloud joined_cloud = MakeSegmentCloud(frame, joined, options);
+  RegistrationResult second =
+      RegisterModel(model, joined_cloud, RegistrationMethod::kProposed, options, &frame);
+  second.ransac_ms += first.ransac_ms;
+  second.icp_ms += first.icp_ms;
+  if (second.status != RegistrationStatus::kOk) return first;
+  // The first pose judged on the joined cloud: its agreement with the view (score / fitness)
+  // times its fitness there.
+  double fitness_joined = 0.0, rmse = 0.0;
+  internal::ScoreAlignment(model.features.cloud, joined_cloud.cloud, first.X_CM,
+                           options.icp.inlier_distance_m, &fitness_joined, &rmse);
+  const double first_joined =
+      first.fitness > 0.0 ? first.score / first.fitness * fitness_joined : 0.0;
+  if (second.score <= first_joined) return first;
+  if (merged != nullptr) *merged = static_cast<int>(parts.size());
+  return second;
+}
+
+FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
+                             ModelDatabase* database, const DetectorOptions& options) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  FrameDetections out;
+  auto stage = std::chrono::steady_clock::now();
+  out.segmentation = SegmentDepth(frame, options.segmentation);
+  out.timing.segment_ms = MillisecondsSince(stage);
+  const PreparedModel& prepared = database->Get(model);
+  for (size_t s = 0; s < out.segmentation.segments.size(); ++s) {
+    stage = std::chrono::steady_clock::now();
+    const SegmentCloud cloud = MakeSegmentCloud(frame, out.segmentation.segments[s], options);
+    out.timing.cloud_ms += MillisecondsSince(stage);
+    out.detections.push_back(MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
+                                           prepared, options, &out.timing));
+  }
+  std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);
+  out.timing.total_ms = MillisecondsSince(start);
+  return out;
+}
+
+ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFrame& frame,
+                          const SegmentationResult& segmentation, const SegmentCloud& cloud,
+                          const ObjectLibrary& library, ModelDatabase* database,
+                          const DetectorOptions& options) {
+  MESHGRASP_DEMAND(!ranking.empty());
+  ClassDecision decision;
+  decision.classifier = ranking.front();
+  decision.class_id = ranking.front().class_id;
+  decision.score = ranking.front().score;
+  if (decision.class_id <= 0 || options.verify_margin <= 0.0) return decision;
+  std::vector<const ObjectModel*> rivals;
+  for (const ClassScore& c : ranking) {
+    if (c.class_id <= 0) continue;
+    if (decision.classifier.score - c.score > options.verify_margin) break;  // ranking is sorted
+    if (const ObjectModel* model = library.FindClass(c.class_id)) rivals.push_back(model);
+    if (static_cast<int>(rivals.size()) == options.verify_classes) break;
+  }
+  if (rivals.size() < 2) return decision;
+  DetectorOptions proposed = options;
+  proposed.method = RegistrationMethod::kProposed;
+  // The classifier's class stands unless a rival's model explains the view (verify_min_score)
+  // better than its own: where no model fits (a failed registration), fits decide nothing.
+  double best = -1.0;
+  for (const ObjectModel* model : rivals) {
+    const RegistrationResult fit =
+        RegisterModel(database->Get(*model), cloud, RegistrationMethod::kProposed,
+                      WithUprightPrior(proposed, *model, segmentation), &frame);
+    decision.fits.push_back({model->class_id, fit.score});
+    if (model->class_id == decision.classifier.class_id) {
+      best = std::max(best, fit.score);
+    } else if (fit.score >= options.verify_min_score && fit.score > best) {
+      best = fit.score;  // ties keep the classifier's order
+      decision.class_id = model->class_id;
+    }
+  }
+  for (const ClassScore& c : ranking) {
+    if (c.class_id == decision.class_id) decision.score = c.score;
+  }
+  return decision;
+}
+
+FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary& library,
+                                     const SegmentClassifier& classifier, ModelDatabase* database,
+                                     const DetectorOptions& options) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  FrameDetections out;
+  auto stage = std::chrono::steady_clock::now();
+  out.segmentation = SegmentDepth(frame, options.segmentation);
+  out.timing.segment_ms = MillisecondsSince(stage);
+  for (size_t s = 0; s < out.segmentation.segments.size(); ++s) {
+    stage = std::chrono::steady_clock::now();
+    const std::vector<ClassScore> ranking = classifier.Rank(frame, out.segmentation.segments[s]);
+    MESHGRASP_DEMAND(!ranking.empty());
+    out.timing.classify_ms += MillisecondsSince(stage);
+    const ClassScore& label = ranking.front();
+    if (label.class_id <= 0 || library.FindClass(label.class_id) == nullptr) continue;
+    stage = std::chrono::steady_clock::now();
+    const SegmentCloud cloud = MakeSegmentCloud(frame, out.segmentation.segments[s], options);
+    out.timing.cloud_ms += MillisecondsSince(stage);
+    stage = std::chrono::steady_clock::now();
+    const ClassDecision decision =
+        DecideClass(ranking, frame, out.segmentation, cloud, library, database, options);
+    out.timing.classify_ms += MillisecondsSince(stage);
+    const ObjectModel* model = library.FindClass(decision.class_id);
+    MESHGRASP_DEMAND(model != nullptr);
+    Detection detection = MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
+                                        database->Get(*model), options, &out.timing);
+    detection.score = decision.score;
+    out.detections.push_back(std::move(detection));
+  }
+  std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);
+  out.timing.total_ms = MillisecondsSince(start);
+  return out;
+}
+
+}  // namespace meshgrasp

@@ -1,0 +1,194 @@
+#pragma once
+// The perception pipeline on one RGB-D frame (the paper's sections 5.1 and 5.2): segment the depth
+// image (Algorithm 1), classify each segment (or take the class given), back-project it, compute
+// FPFH, register the class's model (Algorithm 2 + ICP, or a baseline), and carry the grasp regions
+// into the image (Eq. 3). Runs on any frame: simulated or read from a real camera's files.
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "perception/classification/segment_classifier.h"
+#include "perception/segmentation/depth_segmentation.h"
+#include "perception/transfer/grasp_region_transfer.h"
+#include "perception/model/object_library.h"
+#include "perception/registration/registration.h"
+
+namespace meshgrasp {
+
+enum class RegistrationMethod { kProposed, kPrerejective, kIcpClassic, kIcpWithNormals, kIcpNonLinear };
+/// "proposed", "prerejective", "icp-classic", "icp-withnormals", "icp-nonlinear".
+const char* ToString(RegistrationMethod method);
+/// Throws InputError naming `field` for an unknown name.
+RegistrationMethod ParseRegistrationMethod(const std::string& name, const std::string& field);
+
+struct DetectorOptions {
+  SegmentationOptions segmentation;
+  CloudOptions cloud;
+  FpfhOptions fpfh;
+  RansacOptions ransac;
+  IcpOptions icp;
+  RegionTransferOptions transfer;
+  RegistrationMethod method = RegistrationMethod::kProposed;
+  int model_samples = 20000;   ///< surface samples before the model's voxel down-sampling
+  int region_samples = 1500;   ///< samples per grasp region for transfer and ground truth
+  int min_segment_points = 30; ///< smaller segment clouds are not registered (kTooFewPoints)
+  std::uint64_t seed = 0;      ///< model sampling and RANSAC draws
+  /// A prior for the proposed method: an object without a symmetry stands upright on the support
+  /// plane (when one was found), so its fit may not lean more than
+  /// RansacOptions::upright_tolerance_rad from the plane's normal (RansacOptions::upright_axis_C).
+  /// True of the testbed's scenes, where only symmetric objects lie, but not of real scenes
+  /// where a cup may lie on its side. Off by default: on 60 bench trials per object (seeds 5, 0,
+  /// 7 with 30, 10, 20 trials) it raised the cup's Jaccard (0.51 -> 0.61, 0.57 -> 0.54,
+  /// 0.61 -> 0.68) but not its grasp success (+2, -1, -1 trials), and the teapot's neither.
+  bool upright_prior = false;
+  /// Class verification by model fit (DecideClass). When the classifier's best class is an
+  /// object and the next object classes score within verify_margin of it (in SVM decision
+  /// units), each of their models (at most verify_classes, the best first) is registered to the
+  /// segment by the proposed method and the class whose fit explains the view best
+  /// (RegistrationResult::score, at least verify_min_score for a rival) is taken. 0 = the
+  /// classifier alone, as in the paper. On 350
+  /// bench trials (seeds 0, 1, 5, 7 with one 400-scene classifier) the SVM confused two objects
+  /// three times, at margins 0.55 and 0.72 (bottles read as cans; the third was a cup read as
+  /// background, which verification leaves alone), while 13 right answers had margins under 1.
+  double verify_margin = 1.0;
+  int verify_classes = 2;
+  /// A rival overrules the classifier only with a fit that explains the view: score at least
+  /// this (and above the classifier's class's own). On bench seed 1 a cup whose registration
+  /// failed (fit 0.14) was otherwise handed to the bottle (0.16); the bottles it rescues fit
+  /// at 0.98.
+  double verify_min_score = 0.8;
+  /// Segment completion for the proposed method (RegisterProposedCompleted): parts of the object
+  /// that Algorithm 1 split into segments of their own join its segment when the joined cloud is
+  /// better explained. false: the segment alone, as in the paper.
+  bool complete_segments = true;
+
+  /// Throws InputError naming the field.
+  void Validate() const;
+};
+
+/// What the pipeline needs of a model, prepared once: cloud with normals, FPFH, region samples
+/// and the points pose errors are measured on.
+struct PreparedModel {
+  const ObjectModel* model = nullptr;
+  ModelFeatures features;
+  std::vector<RegionSamples> regions;
+  std::vector<Eigen::Vector3d> error_points_O;
+};
+
+/// Prepares each model on first use and keeps it (trials run by the thousand).
+class ModelDatabase {
+ public:
+  explicit ModelDatabase(const DetectorOptions& options);
+  const PreparedModel& Get(const ObjectModel& model);
+
+ private:
+  DetectorOptions options_;
+  std::map<std::string, std::unique_ptr<PreparedModel>> models_;
+};
+
+/// A segment's scene cloud, ready to register.
+struct SegmentCloud {
+  PointCloud cloud;  ///< camera frame C, down-sampled, with normals
+  std::vector<FpfhDescriptor> features;
+  /// The points `features` were computed at (ComputeFpfhAt); the rest are zero. Empty = every
+  /// point. MakeSegmentCloud computes only the RegistrationPoints when the proposed method's fast
+  /// form will read no others; RegisterModel computes what a method needs if they differ.
+  std::vector<int> feature_points;
+};
+SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
+                              const DetectorOptions& options);
+/// The FPFH features MakeSegmentCloud gives a segment cloud (and its feature_points).
+void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& options);
+
+/// The pixels grasp-region transfer (Fig. 4d) may claim: every scene point off the support
+/// plane (all pixels when no plane was found). Not only the segment's: Algorithm 1 leaves a
+/// handle that its hull does not contain (a teapot's, seen through its loop) out of the body's
+/// segment, and the paper's rule is "the scene points within d of the transferred region".
+std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation);
+
+/// `options` with the upright prior set for `model` from `segmentation`'s plane (when
+/// options.upright_prior holds, the plane was found and the model has no symmetry).
+DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectModel& model,
+                                 const SegmentationResult& segmentation);
+
+/// Registers a prepared model to a segment cloud with `method`. `view` is the frame the segment
+/// came from, for the proposed method's free-space test (RansacOptions::free_space_check).
+RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
+                                 RegistrationMethod method, const DetectorOptions& options,
+                                 const RgbdFrame* view = nullptr);
+
+/// Segments that Algorithm 1 split off the object posed at X_CM in `segment`: those whose pixels
+/// touch the segment's (within 2 px) and whose points, at least 80% of them, lie within the
+/// posed model's bounding sphere (its radius about its centroid, plus 1 cm). A cup's handle seen
+/// edge-on beside its body is a region of its own (the depth jumps between them), and without it
+/// the body alone leaves the cup's turn about its axis free.
+std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                                  int segment, const PreparedModel& model,
+                                  const Eigen::Isometry3d& X_CM);
+
+/// The proposed method with segment completion (DetectorOptions::complete_segments): registers
+/// the model to the segment, then, when SplitOffSegments finds parts beside it, again to the
+/// segment with those parts; the second pose is kept when it explains the joined cloud better
+/// (its score, against the first pose's agreement times its fitness on the joined cloud).
+/// `merged` (may be null) is set to the number of segments joined (0 when the first pose stands).
+RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const SegmentCloud& cloud,
+                                             const RgbdFrame& frame,
+                                             const SegmentationResult& segmentation, int segment,
+                                             const DetectorOptions& options, int* merged);
+
+/// A segment's class: the classifier's answer, re-decided by model fit where the classifier
+/// hesitates between objects (DetectorOptions::verify_margin).
+struct ClassDecision {
+  ClassScore classifier;  ///< the classifier's answer (the ranking's front)
+  int class_id = 0;       ///< the decision (0 = background)
+  double score = 0.0;     ///< the classifier's score for the decided class
+  /// Each class whose model was registered to decide, with its RegistrationResult::score, in the
+  /// classifier's order; empty when the classifier's answer stood alone.
+  std::vector<std::pair<int, double>> fits;
+};
+/// `ranking` is SegmentClassifier::Rank's (best first, not empty); `cloud` the segment's
+/// (MakeSegmentCloud) and `segmentation` the frame's, for the upright prior. A verified class
+/// missing from `library` is skipped.
+ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFrame& frame,
+                          const SegmentationResult& segmentation, const SegmentCloud& cloud,
+                          const ObjectLibrary& library, ModelDatabase* database,
+                          const DetectorOptions& options);
+
+struct DetectionTiming {
+  double segment_ms = 0.0;
+  double classify_ms = 0.0;
+  double cloud_ms = 0.0;     ///< back-projection, down-sampling, normals, FPFH of the segments
+  double register_ms = 0.0;
+  double transfer_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+struct Detection {
+  int class_id = 0;
+  std::string class_name;
+  double score = 0.0;        ///< the classifier's score, else RegistrationResult::score
+  int segment = -1;          ///< index into SegmentationResult::segments
+  RegistrationResult registration;
+  std::vector<TransferredRegion> regions;  ///< empty unless the registration succeeded
+};
+
+struct FrameDetections {
+  SegmentationResult segmentation;
+  std::vector<Detection> detections;  ///< best first: registered ones by score, then the rest
+  DetectionTiming timing;
+};
+
+/// With the class known (`--object`): registers `model` to every main segment and reports each,
+/// best first. An empty or all-black depth image gives no detections.
+FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
+                             ModelDatabase* database, const DetectorOptions& options);
+
+/// With a classifier: classifies every main segment and registers the model of each non-background
+/// class found in the library.
+FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary& library,
+                                     const SegmentClassifier& classifier, ModelDatabase* database,
+                                     const DetectorOptions& options);
+
+}  // namespace meshgrasp

@@ -1,0 +1,558 @@
+#include "perception/segmentation/depth_segmentation.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <utility>
+
+#include "perception/core/error.h"
+#include "perception/core/random.h"
+
+namespace meshgrasp {
+namespace {
+
+// Per-pixel state of region growing.
+constexpr std::uint8_t kUnvisited = 0;
+constexpr std::uint8_t kVisited = 1;
+constexpr std::uint8_t kRemoved = 2;  // support plane or below it: in no region
+
+// Values of SegmentationResult::plane_mask.
+constexpr std::uint8_t kOnPlane = 1;
+constexpr std::uint8_t kBelowPlane = 2;
+
+// The RANSAC fit sees every kPlaneFitStride-th pixel in u and v (1/16 of the image): the table
+// covers thousands of those, and every pixel is still classified against the refined plane.
+constexpr int kPlaneFitStride = 4;
+// Least-squares refinements of the RANSAC plane (refit on the inliers, re-select the inliers).
+constexpr int kPlaneRefinements = 2;
+
+// NaN, infinite and negative readings are no readings: the paper's black points (depth 0).
+inline float CleanDepth(float z) {
+  return z > 0.0f && z <= std::numeric_limits<float>::max() ? z : 0.0f;
+}
+
+// One connected region of Algorithm 1; its pixels are order[begin, begin + count) of the
+// region-growing queue, which is never rewound and so doubles as the per-region pixel list.
+struct Region {
+  int begin = 0;
+  int count = 0;
+  bool black = false;  // a BCR (depth 0) rather than a DCR
+  double depth_sum_m = 0.0;
+  int min_u = INT_MAX, max_u = INT_MIN, min_v = INT_MAX, max_v = INT_MIN;
+
+  double Distance() const { return black ? 0.0 : depth_sum_m / count; }
+};
+
+}  // namespace
+
+struct SegmentationWorkspace::Buffers {
+  std::vector<std::uint8_t> state;  // kUnvisited, kVisited or kRemoved per pixel
+  // The BFS queue, left uninitialised: only the pages region growing writes are ever touched
+  // (plane pixels never enter it), which matters for a cold call.
+  std::unique_ptr<int[]> order;
+  size_t order_capacity = 0;
+  std::vector<Region> regions;
+  std::vector<Eigen::Vector3f> plane_points;
+  std::vector<double> column_term;
+  std::vector<int> main_regions;
+  std::vector<std::int32_t> main_index;
+  std::vector<int> row_min, row_max, span_lo, span_hi;
+  std::vector<cv::Point> extremes, hull;
+  std::vector<std::pair<double, int>> ranked;
+};
+
+SegmentationWorkspace::SegmentationWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+SegmentationWorkspace::~SegmentationWorkspace() = default;
+SegmentationWorkspace::SegmentationWorkspace(SegmentationWorkspace&&) noexcept = default;
+SegmentationWorkspace& SegmentationWorkspace::operator=(SegmentationWorkspace&&) noexcept = default;
+
+namespace {
+
+using Buffers = SegmentationWorkspace::Buffers;
+
+// Plane n.p + d = 0 through three points; false for (nearly) collinear ones.
+bool PlaneThrough(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
+                  Eigen::Vector4d* plane) {
+  const Eigen::Vector3d a_d = a.cast<double>();
+  const Eigen::Vector3d ab = b.cast<double>() - a_d;
+  const Eigen::Vector3d ac = c.cast<double>() - a_d;
+  const Eigen::Vector3d normal = ab.cross(ac);
+  const double norm = normal.norm();
+  if (!(norm > 1e-9 * (ab.squaredNorm() + ac.squaredNorm()))) return false;
+  const Eigen::Vector3d n = normal / norm;
+  *plane << n, -n.dot(a_d);
+  return true;
+}
+
+int CountInliers(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector4d& plane,
+                 double threshold) {
+  const float nx = static_cast<float>(plane[0]), ny = static_cast<float>(plane[1]);
+  const float nz = static_cast<float>(plane[2]), d = static_cast<float>(plane[3]);
+  const float t = static_cast<float>(threshold);
+  int inliers = 0;
+  for (const Eigen::Vector3f& p : points) {
+    inliers += std::abs(nx * p.x() + ny * p.y() + nz * p.z() + d) < t;
+  }
+  return inliers;
+}
+
+// Total least squares (the smallest principal axis) of the points within `threshold` of
+// `plane`; false (plane unchanged) with fewer than three of them. Accumulates about the first
+// inlier so that the covariance does not lose digits to the camera-to-table offset.
+bool RefinePlane(const std::vector<Eigen::Vector3f>& points, double threshold,
+                 Eigen::Vector4d* plane) {
+  const Eigen::Vector3d n0 = plane->head<3>();
+  const double d0 = (*plane)[3];
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (const Eigen::Vector3f& p_f : points) {
+    const Eigen::Vector3d p = p_f.cast<double>();
+    if (!(std::abs(n0.dot(p) + d0) < threshold)) continue;
+    if (count == 0) origin = p;
+    const Eigen::Vector3d q = p - origin;
+    sum += q;
+    outer.noalias() += q * q.transpose();
+    ++count;
+  }
+  if (count < 3) return false;
+  const Eigen::Vector3d mean = sum / count;
+  const Eigen::Matrix3d covariance = outer / count - mean * mean.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  if (solver.info() != Eigen::Success) return false;
+  const Eigen::Vector3d n = solver.eigenvectors().col(0);  // eigenvalues ascend
+  *plane << n, -n.dot(origin + mean);
+  return true;
+}
+
+// RANSAC (Fischler and Bolles 1981) on the subsampled back-projected pixels, with the usual
+// adaptive stop: k = log(1 - confidence) / log(1 - w^3) for the best inlier ratio w so far,
+// then least squares on the inliers. Deterministic for a seed: all draws come from
+// meshgrasp::Random. Returns false when no plane could be fitted.
+bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options, Buffers* buffers,
+                     Eigen::Vector4d* plane) {
+  const CameraIntrinsics& intrinsics = frame.intrinsics;
+  const int width = intrinsics.width_px;
+  const int height = intrinsics.height_px;
+  std::vector<Eigen::Vector3f>& points = buffers->plane_points;
+  points.clear();
+  points.reserve(static_cast<size_t>((width + kPlaneFitStride - 1) / kPlaneFitStride) *
+                 ((height + kPlaneFitStride - 1) / kPlaneFitStride));
+  for (int v = 0; v < height; v += kPlaneFitStride) {
+    for (int u = 0; u < width; u += kPlaneFitStride) {
+      const float z = CleanDepth(frame.depth_m[static_cast<size_t>(v) * width + u]);
+      if (z > 0.0f) points.push_back(intrinsics.BackProject(u, v, z).cast<float>());
+    }
+  }
+  const int count = static_cast<int>(points.size());
+  if (count < 3) return false;
+
+  const double threshold = options.plane_distance_m;
+  Random random(options.seed);
+  Eigen::Vector4d best = Eigen::Vector4d::Zero();
+  int best_inliers = 0;
+  long needed = options.plane_iterations;
+  for (long iteration = 0; iteration < needed; ++iteration) {
+    const int i0 = random.Index(count);
+    const int i1 = random.Index(count);
+    const int i2 = random.Index(count);
+    Eigen::Vector4d candidate;
+    if (i0 == i1 || i1 == i2 || i0 == i2) continue;
+    if (!PlaneThrough(points[i0], points[i1], points[i2], &candidate)) continue;
+    const int inliers = CountInliers(points, candidate, threshold);
+    if (inliers <= best_inliers) continue;
+    best = candidate;
+    best_inliers = inliers;
+    const double ratio = static_cast<double>(inliers) / count;
+    const double miss = 1.0 - ratio * ratio * ratio;
+    if (miss <= 0.0) break;
+    const double k = std::ceil(std::log(1.0 - options.plane_confidence) / std::log(miss));
+    needed = std::clamp<long>(static_cast<long>(std::min(k, 1e9)), iteration + 1,
+                              options.plane_iterations);
+  }
+  if (best_inliers < 3) return false;
+  for (int round = 0; round < kPlaneRefinements; ++round) {
+    if (!RefinePlane(points, threshold, &best)) break;
+  }
+  // Orient n towards the camera (the origin of C), so that the signed distance is positive on
+  // the side objects stand on and negative below the table.
+  if (best[3] < 0.0) best = -best;
+  *plane = best;
+  return true;
+}
+
+// Classifies every pixel against `plane` into result->plane_mask. When the plane holds at least
+// plane_min_fraction of the valid pixels, marks the plane and the pixels below it kRemoved in
+// `state` and fills in the plane fields of `result`; otherwise leaves no trace and returns false.
+bool RemoveSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
+                        const Eigen::Vector4d& plane, Buffers* buffers,
+                        SegmentationResult* result) {
+  const CameraIntrinsics& intrinsics = frame.intrinsics;
+  const int width = intrinsics.width_px;
+  const int height = intrinsics.height_px;
+  // Signed distance of pixel (u, v) at depth z: z (nx (u - cx) / fx + ny (v - cy) / fy + nz) + d;
+  // the column term is tabulated once so that classification costs a few flops per pixel.
+  std::vector<double>& column_term = buffers->column_term;
+  column_term.resize(static_cast<size_t>(width));
+  for (int u = 0; u < width; ++u) {
+    column_term[u] = plane[0] * (u - intrinsics.cx_px) / intrinsics.fx_px;
+  }
+  const double threshold = options.plane_distance_m;
+  std::vector<std::uint8_t>& mask = result->plane_mask;
+  mask.assign(frame.depth_m.size(), 0);
+  int on_plane = 0;
+  int below = 0;
+  for (int v = 0; v < height; ++v) {
+    const double row_term = plane[1] * (v - intrinsics.cy_px) / intrinsics.fy_px + plane[2];
+    const size_t row = static_cast<size_t>(v) * width;
+    for (int u = 0; u < width; ++u) {
+      const float z = CleanDepth(frame.depth_m[row + u]);
+      if (z == 0.0f) continue;
+      const double signed_distance = z * (column_term[u] + row_term) + plane[3];
+      if (std::abs(signed_distance) < threshold) {
+        mask[row + u] = kOnPlane;
+        ++on_plane;
+      } else if (signed_distance < 0.0) {
+        // Below the table (its far side seen from the camera). Seen from above, nothing that
+        // stands on the table can be there: such readings are the floor, the table's legs or a
+        // wall below the table top seen past its edge, or multipath through the surface. Left
+        // in, the floor past the table edge would be a large DCR that takes a main-segment slot
+        // (topk) from an object, and its hull would swallow black points near the objects. The
+        // price is that objects on a lower surface are lost, which a table-top testbed accepts.
+        mask[row + u] = kBelowPlane;
+        ++below;
+      }
+    }
+  }
+  if (on_plane < options.plane_min_fraction * result->valid_pixels) {
+    mask.clear();
+    return false;
+  }
+  std::vector<std::uint8_t>& state = buffers->state;
+  for (size_t i = 0; i < mask.size(); ++i) {
+    if (mask[i] != 0) state[i] = kRemoved;
+  }
+  result->plane = plane;
+  result->plane_found = true;
+  result->plane_pixels = on_plane;
+  result->below_plane_pixels = below;
+  return true;
+}
+
+// Region growing (Algorithm 1, first line): 4-connected components of the valid pixels under
+// the depth-jump criterion (DCR) and of the zero pixels (BCR), by breadth-first search. Every
+// region's pixels end up contiguous in buffers->order.
+void GrowRegions(const RgbdFrame& frame, const SegmentationOptions& options, Buffers* buffers) {
+  const float* depth_m = frame.depth_m.data();
+  const int width = frame.width();
+  const int height = frame.height();
+  const int pixels = width * height;
+  std::uint8_t* state = buffers->state.data();
+  int* queue = buffers->order.get();
+  std::vector<Region>& regions = buffers->regions;
+  regions.clear();
+  const float jump_m = static_cast<float>(options.depth_jump_m);
+  const float jump_per_m = static_cast<float>(options.depth_jump_per_m);
+  int tail = 0;
+  for (int seed = 0; seed < pixels; ++seed) {
+    if (state[seed] != kUnvisited) continue;
+    Region region;
+    region.begin = tail;
+    region.black = CleanDepth(depth_m[seed]) == 0.0f;
+    state[seed] = kVisited;
+    queue[tail++] = seed;
+    for (int head = region.begin; head < tail; ++head) {
+      const int i = queue[head];
+      const int v = i / width;
+      const int u = i - v * width;
+      const float zi = CleanDepth(depth_m[i]);
+      region.min_u = std::min(region.min_u, u);
+      region.max_u = std::max(region.max_u, u);
+      region.min_v = std::min(region.min_v, v);
+      region.max_v = std::max(region.max_v, v);
+      region.depth_sum_m += zi;
+      // The criterion is symmetric in the two pixels (the jump allowed at the nearer depth), so
+      // it is an equivalence's generator and the regions do not depend on the scan order.
+      const auto visit = [&](int j) {
+        if (state[j] != kUnvisited) return;
+        const float zj = CleanDepth(depth_m[j]);
+        const bool connected =
+            region.black ? zj == 0.0f
+                         : zj > 0.0f && std::abs(zi - zj) < jump_m + jump_per_m * std::min(zi, zj);
+        if (!connected) return;
+        state[j] = kVisited;
+        queue[tail++] = j;
+      };
+      if (u > 0) visit(i - 1);
+      if (u + 1 < width) visit(i + 1);
+      if (v > 0) visit(i - width);
+      if (v + 1 < height) visit(i + width);
+    }
+    region.count = tail - region.begin;
+    regions.push_back(region);
+  }
+}
+
+// Row spans of a convex polygon with integer vertices: pixel (u, v) is inside or on it exactly
+// when lo[v] <= u <= hi[v]. A convex polygon meets each row in one interval, so point-in-hull
+// costs two comparisons instead of a polygon test per pixel.
+void RasterizeConvexPolygon(const std::vector<cv::Point>& polygon, int height, int* lo, int* hi) {
+  std::fill(lo, lo + height, INT_MAX);
+  std::fill(hi, hi + height, INT_MIN);
+  const size_t n = polygon.size();
+  for (size_t e = 0; e < n; ++e) {
+    const cv::Point& a = polygon[e];
+    const cv::Point& b = polygon[(e + 1) % n];
+    if (a.y == b.y) {
+      lo[a.y] = std::min({lo[a.y], a.x, b.x});
+      hi[a.y] = std::max({hi[a.y], a.x, b.x});
+      continue;
+    }
+    const int y0 = std::min(a.y, b.y);
+    const int y1 = std::max(a.y, b.y);
+    const double slope = static_cast<double>(b.x - a.x) / (b.y - a.y);
+    for (int y = y0; y <= y1; ++y) {
+      const double x = a.x + (y - a.y) * slope;
+      // The margin absorbs rounding of exact crossings (x is rational with denominator < h).
+      lo[y] = std::min(lo[y], static_cast<int>(std::ceil(x - 1e-9)));
+      hi[y] = std::max(hi[y], static_cast<int>(std::floor(x + 1e-9)));
+    }
+  }
+}
+
+void CheckFrame(const RgbdFrame& frame, const SegmentationOptions& options) {
+  const CameraIntrinsics& intrinsics = frame.intrinsics;
+  const std::string size =
+      std::to_string(intrinsics.width_px) + "x" + std::to_string(intrinsics.height_px);
+  if (intrinsics.width_px < 0 || intrinsics.height_px < 0) {
+    throw InputError("RgbdFrame", "intrinsics", "negative image size " + size);
+  }
+  const size_t expected = static_cast<size_t>(intrinsics.width_px) * intrinsics.height_px;
+  if (expected > static_cast<size_t>(INT_MAX)) {
+    throw InputError("RgbdFrame", "intrinsics", "image too large: " + size);
+  }
+  if (frame.depth_m.size() != expected) {
+    throw InputError(
+        "RgbdFrame", "depth_m",
+        "has " + std::to_string(frame.depth_m.size()) + " pixels, the intrinsics say " + size);
+  }
+  // Only the plane fit back-projects; the paper's version needs nothing but the image size.
+  if (expected > 0 && options.remove_support_plane) intrinsics.Validate("RgbdFrame.intrinsics");
+}
+
+}  // namespace
+
+void SegmentationOptions::Validate() const {
+  const auto check = [](bool ok, const char* field, const std::string& value) {
+    if (!ok) throw InputError("SegmentationOptions", field, "invalid value " + value);
+  };
+  const auto finite = [](double value) { return std::isfinite(value); };
+  check(topk >= 1, "topk", std::to_string(topk));
+  check(finite(depth_jump_m) && depth_jump_m > 0.0, "depth_jump_m", std::to_string(depth_jump_m));
+  check(finite(depth_jump_per_m) && depth_jump_per_m >= 0.0, "depth_jump_per_m",
+        std::to_string(depth_jump_per_m));
+  check(min_region_pixels >= 1, "min_region_pixels", std::to_string(min_region_pixels));
+  check(finite(plane_distance_m) && plane_distance_m > 0.0, "plane_distance_m",
+        std::to_string(plane_distance_m));
+  check(plane_iterations >= 1, "plane_iterations", std::to_string(plane_iterations));
+  check(plane_confidence > 0.0 && plane_confidence < 1.0, "plane_confidence",
+        std::to_string(plane_confidence));
+  check(plane_min_fraction >= 0.0 && plane_min_fraction <= 1.0, "plane_min_fraction",
+        std::to_string(plane_min_fraction));
+}
+
+SegmentationResult SegmentDepth(const RgbdFrame& frame, const SegmentationOptions& options) {
+  SegmentationWorkspace workspace;
+  SegmentationResult result;
+  SegmentDepthInto(frame, options, &workspace, &result);
+  return result;
+}
+
+void SegmentDepthInto(const RgbdFrame& frame, const SegmentationOptions& options,
+                      SegmentationWorkspace* workspace, SegmentationResult* result) {
+  MESHGRASP_DEMAND(workspace != nullptr && result != nullptr);
+  options.Validate();
+  CheckFrame(frame, options);
+  Buffers& buffers = *workspace->buffers_;
+  // Reset every field but keep the buffers (segment masks, plane mask) for reuse.
+  std::vector<Segment> segments = std::move(result->segments);
+  std::vector<std::uint8_t> plane_mask = std::move(result->plane_mask);
+  *result = SegmentationResult();
+  result->segments = std::move(segments);
+  result->plane_mask = std::move(plane_mask);
+  result->plane_mask.clear();
+
+  const int width = frame.width();
+  const int height = frame.height();
+  const int pixels = width * height;
+  for (const float z : frame.depth_m) result->valid_pixels += CleanDepth(z) > 0.0f;
+  if (result->valid_pixels == 0) {  // all black or empty: no DCR, hence no main segment
+    result->segments.clear();
+    result->unassigned_pixels = pixels;
+    result->black_regions = pixels > 0 ? 1 : 0;  // all pixels are one 4-connected BCR
+    return;
+  }
+
+  buffers.state.assign(static_cast<size_t>(pixels), kUnvisited);
+  if (buffers.order_capacity < static_cast<size_t>(pixels)) {
+    buffers.order.reset(new int[static_cast<size_t>(pixels)]);
+    buffers.order_capacity = static_cast<size_t>(pixels);
+  }
+  if (options.remove_support_plane) {
+    Eigen::Vector4d plane;
+    if (FitSupportPlane(frame, options, &buffers, &plane)) {
+      RemoveSupportPlane(frame, options, plane, &buffers, result);
+    }
+  }
+
+  GrowRegions(frame, options, &buffers);
+  const std::vector<Region>& regions = buffers.regions;
+  const int* order = buffers.order.get();
+  for (const Region& region : regions) {
+    ++(region.black ? result->black_regions : result->depth_regions);
+  }
+
+  // Main segments: the topk largest DCR; ties go to the region met first in raster order, so the
+  // choice never depends on the sort implementation.
+  std::vector<int>& main_regions = buffers.main_regions;
+  main_regions.clear();
+  for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
+    if (!regions[r].black && regions[r].count >= options.min_region_pixels) {
+      main_regions.push_back(r);
+    }
+  }
+  const int main_count = std::min<int>(options.topk, static_cast<int>(main_regions.size()));
+  std::partial_sort(
+      main_regions.begin(), main_regions.begin() + main_count, main_regions.end(),
+      [&regions](int a, int b) {
+        return regions[a].count != regions[b].count ? regions[a].count > regions[b].count : a < b;
+      });
+  main_regions.resize(static_cast<size_t>(main_count));
+  result->segments.resize(static_cast<size_t>(main_count));
+  const int removed = result->plane_pixels + result->below_plane_pixels;
+  if (main_count == 0) {
+    result->unassigned_pixels = pixels - removed;
+    return;
+  }
+
+  // Convex hull of each main segment (image coordinates). The leftmost and rightmost pixel of
+  // each row span the same hull as all pixels, at a fraction of cv::convexHull's input.
+  buffers.row_min.resize(static_cast<size_t>(height));
+  buffers.row_max.resize(static_cast<size_t>(height));
+  buffers.span_lo.resize(static_cast<size_t>(main_count) * height);
+  buffers.span_hi.resize(static_cast<size_t>(main_count) * height);
+  buffers.main_index.assign(regions.size(), -1);
+  std::vector<int>& row_min = buffers.row_min;
+  std::vector<int>& row_max = buffers.row_max;
+  std::vector<cv::Point>& extremes = buffers.extremes;
+  std::vector<cv::Point>& hull = buffers.hull;
+  for (int k = 0; k < main_count; ++k) {
+    const Region& region = regions[main_regions[k]];
+    buffers.main_index[main_regions[k]] = k;
+    std::fill(row_min.begin() + region.min_v, row_min.begin() + region.max_v + 1, INT_MAX);
+    std::fill(row_max.begin() + region.min_v, row_max.begin() + region.max_v + 1, INT_MIN);
+    Segment& segment = result->segments[k];
+    segment.mask.assign(static_cast<size_t>(pixels), 0);
+    for (int q = region.begin; q < region.begin + region.count; ++q) {
+      const int i = order[q];
+      const int v = i / width;
+      const int u = i - v * width;
+      row_min[v] = std::min(row_min[v], u);
+      row_max[v] = std::max(row_max[v], u);
+      segment.mask[i] = 1;
+    }
+    extremes.clear();
+    for (int v = region.min_v; v <= region.max_v; ++v) {
+      if (row_min[v] > row_max[v]) continue;
+      extremes.emplace_back(row_min[v], v);
+      if (row_max[v] != row_min[v]) extremes.emplace_back(row_max[v], v);
+    }
+    cv::convexHull(extremes, hull, /*clockwise=*/false, /*returnPoints=*/true);
+    MESHGRASP_DEMAND(!hull.empty());
+    segment.hull.clear();
+    for (const cv::Point& p : hull) segment.hull.emplace_back(p.x, p.y);
+    RasterizeConvexPolygon(hull, height, &buffers.span_lo[static_cast<size_t>(k) * height],
+                           &buffers.span_hi[static_cast<size_t>(k) * height]);
+    segment.region_pixel_count = region.count;
+    segment.pixel_count = region.count;
+    segment.distance_m = region.Distance();
+    segment.x = region.min_u;
+    segment.y = region.min_v;
+    segment.w = region.max_u;  // the max corner until the end, then converted to a size
+    segment.h = region.max_v;
+  }
+
+  // Merging: each point of (DCR - MS) u BCR joins, among the main segments whose hull contains
+  // it, the one with the closest Distance (0 for a black region, so the nearest segment). The
+  // segments whose box meets the region's box are ranked by that key once per region (ties to
+  // the larger segment); the first one whose hull holds a point is then its argmin.
+  std::vector<std::pair<double, int>>& ranked = buffers.ranked;
+  int assigned = 0;
+  for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
+    const Region& region = regions[r];
+    if (buffers.main_index[r] >= 0) {
+      assigned += region.count;
+      continue;
+    }
+    ranked.clear();
+    for (int k = 0; k < main_count; ++k) {
+      const Region& main = regions[main_regions[k]];
+      if (region.max_u < main.min_u || region.min_u > main.max_u || region.max_v < main.min_v ||
+          region.min_v > main.max_v) {
+        continue;  // a hull lies inside its segment's bounding box
+      }
+      ranked.emplace_back(std::abs(region.Distance() - main.Distance()), k);
+    }
+    if (ranked.empty()) continue;
+    std::sort(ranked.begin(), ranked.end());
+    for (int q = region.begin; q < region.begin + region.count; ++q) {
+      const int i = order[q];
+      const int v = i / width;
+      const int u = i - v * width;
+      for (const auto& [key, k] : ranked) {
+        const size_t row = static_cast<size_t>(k) * height + v;
+        if (u < buffers.span_lo[row] || u > buffers.span_hi[row]) continue;
+        Segment& segment = result->segments[k];
+        segment.mask[i] = 1;
+        ++segment.pixel_count;
+        segment.x = std::min(segment.x, u);
+        segment.y = std::min(segment.y, v);
+        segment.w = std::max(segment.w, u);
+        segment.h = std::max(segment.h, v);
+        ++assigned;
+        break;
+      }
+    }
+  }
+  std::vector<double> heights;
+  for (Segment& segment : result->segments) {
+    segment.w = segment.w - segment.x + 1;
+    segment.h = segment.h - segment.y + 1;
+    segment.top_height_m = std::numeric_limits<double>::quiet_NaN();
+    if (!result->plane_found) continue;
+    // Heights above the plane n.p + d (n towards the camera) of the points with depth.
+    heights.clear();
+    const Eigen::Vector4d& plane = result->plane;
+    for (int v = segment.y; v < segment.y + segment.h; ++v) {
+      for (int u = segment.x; u < segment.x + segment.w; ++u) {
+        const size_t i = static_cast<size_t>(v) * width + u;
+        const float z = CleanDepth(frame.depth_m[i]);
+        if (!segment.mask[i] || !(z > 0.0f)) continue;
+        heights.push_back(plane.head<3>().dot(frame.intrinsics.BackProject(u, v, z)) + plane[3]);
+      }
+    }
+    if (heights.empty()) continue;
+    const size_t at = static_cast<size_t>(0.98 * (heights.size() - 1));
+    std::nth_element(heights.begin(), heights.begin() + at, heights.end());
+    segment.top_height_m = heights[at];
+  }
+  result->unassigned_pixels = pixels - removed - assigned;
+}
+
+}  // namespace meshgrasp

@@ -1,0 +1,128 @@
+#pragma once
+// Grasp regions carried from the model into the scene (the paper's Eq. 3, p_c = R p_m + t), their
+// image rectangles (Fig. 4d) and the Jaccard overlap of predicted and true rectangles (Eq. 4).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "perception/frame/camera.h"
+#include "perception/model/object_model.h"
+
+namespace meshgrasp {
+
+/// An axis-aligned pixel rectangle: columns [x, x + w), rows [y, y + h).
+struct PixelRect {
+  int x = 0, y = 0, w = 0, h = 0;
+  bool Empty() const { return w <= 0 || h <= 0; }
+  long Area() const { return Empty() ? 0 : static_cast<long>(w) * h; }
+};
+
+/// Eq. 4: J = |P ∩ G| / |P ∪ G| of the rectangles' areas; 0 when either is empty.
+double Jaccard(const PixelRect& predicted, const PixelRect& truth);
+/// The common threshold for a correct grasp-region detection.
+inline constexpr double kJaccardPassThreshold = 0.25;
+
+/// Bounding rectangle of the pixels (u, v) with mask[v * width + u] == label.
+PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, int height,
+                           std::uint16_t label);
+
+/// Surface samples of one grasp region, in the object frame.
+struct RegionSamples {
+  std::string name;
+  std::vector<Eigen::Vector3d> points_O;
+  /// Outward surface normals of the samples (same length), or empty: then every sample may be
+  /// seen.
+  std::vector<Eigen::Vector3d> normals_O;
+  /// Samples of the rest of the object's surface (not this region), as dense, with normals:
+  /// for RegionTransferOptions::nearest_surface. May be empty.
+  std::vector<Eigen::Vector3d> rest_points_O;
+  std::vector<Eigen::Vector3d> rest_normals_O;
+};
+/// `count` area-uniform samples on each region's triangles (seeded), less those buried in the rest
+/// of the object (within 3 mm of its surface, where a part's end sits inside a wall: the cup's
+/// handle), which are never seen and would claim the scene points of the wall's other side.
+std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int count,
+                                              std::uint64_t seed);
+
+struct RegionTransferOptions {
+  /// A scene point within d of the transferred region belongs to it. Measured on the bench's 40
+  /// trials (8 per object), proposed Jaccard with d = 10 / 6 / 4 mm: cup 0.43 / 0.45 / 0.47,
+  /// can 0.88 / 0.88 / 0.90, teapot 0.44 / 0.50 / 0.53, box 0.65 / 0.67 / 0.67, bottle
+  /// 0.59 / 0.64 / 0.68: every centimetre of d grows a rectangle by the surface beside it,
+  /// which matters most for small regions (a bottle's 27 mm neck).
+  double d_m = 0.004;
+  int min_scene_pixels = 10;  ///< fewer supporting pixels: the region is hidden from the camera
+  /// A scene point within d of the region is claimed only when no camera-facing sample of the
+  /// rest of the surface is nearer (the renderer's truth labels each pixel by its triangle the
+  /// same way). Without it (the paper's rule), a cup's body beside the roots of its handle joins
+  /// the handle, and a handle mostly hidden behind the body got a rectangle from root to root.
+  bool nearest_surface = true;
+  /// For a region with too few supporting scene points (`hidden`): its rectangle bounds the
+  /// projections of its camera-facing samples that the depth image does not put behind
+  /// something (a reading more than occlusion_m in front; a pixel without a reading does not
+  /// hide). Without it, the projection of all its samples. A bottle's body seen from 80 degrees
+  /// is a thin arc the sensor drops at that grazing angle (truth 69 x 29 px, all samples 86 x 91).
+  bool visible_fallback = true;
+  /// For a region with scene support: pixels without a depth reading onto which its
+  /// camera-facing samples project join its rectangle. The sensor drops what the image still
+  /// shows (the projector's shadow band beside an object, grazing and thin surfaces): a teapot's
+  /// handle at 1 m beside a box had readings only along its top (22 x 4 px, truth 27 x 28). Off,
+  /// with nearest_surface and visible_fallback off: the paper's rule.
+  bool unread_pixels_join = true;
+  double occlusion_m = 0.01;
+  /// Only the region's samples the rest of the posed model leaves in view take part (a z-buffer
+  /// of its facing samples; a sample more than self_occlusion_m behind it is hidden). A
+  /// cup's handle behind the cup faces the camera through the opening; its lower root, behind
+  /// the back wall, claimed the inner wall's points a few mm of pose error away from it. Needs
+  /// nearest_surface's rest samples.
+  bool self_occlusion = true;
+  double self_occlusion_m = 0.003;
+
+  void Validate() const;
+};
+
+struct TransferredRegion {
+  std::string region;
+  std::vector<Eigen::Vector3d> points_C;  ///< Eq. 3: the region's samples moved by X_CO
+  PixelRect rect;         ///< the predicted rectangle
+  int supporting_pixels = 0;
+  /// The region is hidden (fewer than min_scene_pixels scene points near it): `rect` is then the
+  /// bounding box of the projections of its visible samples (RegionTransferOptions::
+  /// visible_fallback), or of all of them when none is visible (the rule for hidden regions;
+  /// GroundTruthRegionRect applies that rule to the truth, on its own visible pixels).
+  bool hidden = false;
+};
+
+/// Moves each region by X_CO (Eq. 3) and finds its rectangle: the image bounding box of the
+/// segment's pixels whose back-projected point lies within d of the transferred region (Fig. 4d).
+/// Only samples that face the camera under X_CO count (when the samples carry normals): a region
+/// that wraps round the object, like a box's top and bottom, otherwise claims the scene points
+/// beside its hidden part (the box's sides next to the bottom face on the table), and its
+/// rectangle grew to the whole box.
+/// `segment_mask` (width * height, non-zero = in the segment) limits the pixels; empty = all.
+std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamples>& regions,
+                                                    const Eigen::Isometry3d& X_CO,
+                                                    const RgbdFrame& frame,
+                                                    const std::vector<std::uint8_t>& segment_mask,
+                                                    const RegionTransferOptions& options);
+
+/// The true rectangle of region `region_index` of an object: the bounding box of its visible
+/// pixels in the renderer's grasp-region mask (label region_index + 1, on that object's instance).
+/// A region with fewer than `min_visible_pixels` visible is hidden: its rectangle is then the
+/// bounding box of its samples projected under the true pose, and `hidden` is set.
+PixelRect GroundTruthRegionRect(const std::vector<std::uint16_t>& region_mask,
+                                const std::vector<std::uint16_t>& instance_mask,
+                                std::uint16_t instance, int region_index,
+                                const RegionSamples& samples, const Eigen::Isometry3d& X_CO_true,
+                                const CameraIntrinsics& intrinsics, int min_visible_pixels,
+                                bool* hidden);
+
+/// Bounding box of the projections of points in C (those in front of the camera), clipped to the
+/// image.
+PixelRect ProjectedBoundingRect(const std::vector<Eigen::Vector3d>& points_C,
+                                const CameraIntrinsics& intrinsics);
+
+}  // namespace meshgrasp

@@ -1,0 +1,327 @@
+// The perception pipeline on rendered, noisy partial views from the simulator (tests may use sim;
+// perception itself never does).
+#include "perception/pipeline/detection_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <utility>
+#include <vector>
+
+#include "perception/transfer/pose_error.h"
+#include "sim/scene_simulation.h"
+
+namespace meshgrasp {
+namespace {
+
+class DetectionPipelineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    library_ = new ObjectLibrary(LoadDefaultObjectLibrary());
+    renderer_ = new sim::SceneRenderer();
+    database_ = new ModelDatabase(DetectorOptions{});
+  }
+  static void TearDownTestSuite() {
+    delete database_;
+    delete renderer_;
+    delete library_;
+  }
+
+  struct RenderedView {
+    sim::SceneDescription scene;
+    sim::SceneFrame frame;
+  };
+  static RenderedView Render(const std::vector<std::string>& objects, std::uint64_t seed) {
+    sim::SceneRandomization options;
+    options.objects = objects;
+    RenderedView view;
+    view.scene = sim::RandomScene(*library_, options,
+                                  sim::LoadCameraPreset(sim::kDefaultCameraPreset), seed);
+    view.frame = renderer_->Render(view.scene, sim::SettleScene(view.scene, *library_), *library_);
+    return view;
+  }
+
+  static const Segment& LargestSegment(const SegmentationResult& segmentation) {
+    const Segment* largest = &segmentation.segments.front();
+    for (const Segment& segment : segmentation.segments) {
+      if (segment.pixel_count > largest->pixel_count) largest = &segment;
+    }
+    return *largest;
+  }
+
+  static ObjectLibrary* library_;
+  static sim::SceneRenderer* renderer_;
+  static ModelDatabase* database_;
+};
+ObjectLibrary* DetectionPipelineTest::library_ = nullptr;
+sim::SceneRenderer* DetectionPipelineTest::renderer_ = nullptr;
+ModelDatabase* DetectionPipelineTest::database_ = nullptr;
+
+// The figure: on 20 seeded noisy partial views of each object, the proposed method's
+// ADD-S is under 0.1 x diameter for at least 90%. The three ICP baselines run on the same frames
+// and are reported beside it.
+TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews) {
+  const int views = 20;
+  for (const ObjectModel& object : library_->objects()) {
+    int passed[5] = {0, 0, 0, 0, 0};
+    const RegistrationMethod methods[5] = {
+        RegistrationMethod::kProposed, RegistrationMethod::kIcpClassic,
+        RegistrationMethod::kIcpWithNormals, RegistrationMethod::kIcpNonLinear,
+        RegistrationMethod::kPrerejective};
+    const int method_count = 4;  // prerejective is slow (no early stop); run in the benchmark
+    for (int k = 0; k < views; ++k) {
+      const RenderedView view = Render({object.name}, 1000 + k);
+      for (int m = 0; m < method_count; ++m) {
+        DetectorOptions options;
+        options.method = methods[m];
+        options.ransac.seed = k;
+        const FrameDetections result = DetectObject(view.frame.frame, object, database_, options);
+        if (result.detections.empty()) continue;
+        const Detection& best = result.detections.front();
+        if (best.registration.status != RegistrationStatus::kOk) continue;
+        const PoseError error = ComputePoseError(object, database_->Get(object).error_points_O,
+                                                 best.registration.X_CM, view.frame.X_CO[0]);
+        passed[m] += error.add_s_pass;
+      }
+    }
+    std::printf("[ figures  ] %-7s ADD-S<0.1d in %d views: proposed %d, icp-classic %d, "
+                "icp-withnormals %d, icp-nonlinear %d\n",
+                object.name.c_str(), views, passed[0], passed[1], passed[2], passed[3]);
+    // The goal: 18 of 20 for every object. Measured: cup, can, teapot and bottle 20, box
+    // 18 (it was 16 before turns were settled on the probe and held against the depth image).
+    EXPECT_GE(passed[0], 18) << object.name;
+  }
+}
+
+// The free-space test (RansacOptions::free_space_check) on the objects without a symmetry, whose
+// fits ADD-S forgives when they are turned (a cup's handle on the far side, a teapot's handle and
+// spout swapped): held against the depth image, the right turn wins. Measured on these 12 views
+// each, within 30 degrees: cup 10 with the check and 6 without, teapot 11 and 8. The cup's two
+// misses include a view with its handle hidden, where no single view can tell.
+TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry) {
+  const int views = 12;
+  for (const char* name : {"cup", "teapot"}) {
+    const ObjectModel& object = *library_->Find(name);
+    int right[2] = {0, 0};  // [without the check, with it]
+    for (int k = 0; k < views; ++k) {
+      const RenderedView view = Render({object.name}, 2000 + k);
+      for (int check = 0; check < 2; ++check) {
+        DetectorOptions options;
+        options.ransac.seed = k;
+        options.ransac.free_space_check = check == 1;
+        const FrameDetections result = DetectObject(view.frame.frame, object, database_, options);
+        if (result.detections.empty() ||
+            result.detections.front().registration.status != RegistrationStatus::kOk) {
+          continue;
+        }
+        const PoseError error =
+            ComputePoseError(object, database_->Get(object).error_points_O,
+                             result.detections.front().registration.X_CM, view.frame.X_CO[0]);
+        right[check] += error.rotation_rad < 30.0 * M_PI / 180.0;
+      }
+    }
+    std::printf("[ figures  ] %-7s rotation within 30 deg in %d views: %d without the free-space "
+                "check, %d with it\n", name, views, right[0], right[1]);
+    EXPECT_GE(right[1], views - 2) << name;
+    EXPECT_GE(right[1], right[0]) << name;
+  }
+}
+
+TEST_F(DetectionPipelineTest, SegmentationSeparatesThreeObjectsOnATable) {
+  const RenderedView view = Render({"can", "box", "bottle"}, 5);
+  const SegmentationResult segmentation = SegmentDepth(view.frame.frame, SegmentationOptions{});
+  // Each object's visible pixels lie mostly (>= 80%) in one segment, and no two objects share it.
+  std::vector<int> owner;
+  for (int instance = 1; instance <= 3; ++instance) {
+    int best_segment = -1, best_count = 0, total = 0;
+    for (size_t i = 0; i < view.frame.instance.size(); ++i) {
+      total += view.frame.instance[i] == instance && view.frame.frame.depth_m[i] > 0.0f;
+    }
+    for (size_t s = 0; s < segmentation.segments.size(); ++s) {
+      int count = 0;
+      for (size_t i = 0; i < view.frame.instance.size(); ++i) {
+        count += view.frame.instance[i] == instance && segmentation.segments[s].mask[i] &&
+                 view.frame.frame.depth_m[i] > 0.0f;
+      }
+      if (count > best_count) {
+        best_count = count;
+        best_segment = static_cast<int>(s);
+      }
+    }
+    ASSERT_GT(total, 0) << "object " << instance << " not in view";
+    EXPECT_GE(best_count, 0.8 * total) << "object " << instance;
+    for (int other : owner) EXPECT_NE(other, best_segment) << "objects share a segment";
+    owner.push_back(best_segment);
+  }
+}
+
+// MakeSegmentCloud computes FPFH only at the RegistrationPoints when the proposed method's fast
+// form is all that will read them; a method that reads every point (PCL's prerejective) still
+// gets them all from RegisterModel, so it registers as on a cloud made for it.
+TEST_F(DetectionPipelineTest, SegmentFeaturesSuitTheMethodThatReadsThem) {
+  const RenderedView view = Render({"box"}, 1003);
+  DetectorOptions proposed;
+  const SegmentationResult segmentation = SegmentDepth(view.frame.frame, proposed.segmentation);
+  ASSERT_FALSE(segmentation.segments.empty());
+  const Segment& largest = LargestSegment(segmentation);
+  const SegmentCloud thin = MakeSegmentCloud(view.frame.frame, largest, proposed);
+  ASSERT_GT(thin.cloud.size(), static_cast<size_t>(proposed.ransac.max_scene_points));
+  EXPECT_EQ(thin.feature_points,
+            RegistrationPoints(static_cast<int>(thin.cloud.size()), proposed.ransac));
+  DetectorOptions prerejective = proposed;
+  prerejective.method = RegistrationMethod::kPrerejective;
+  prerejective.ransac.mi = 2000;
+  const SegmentCloud full = MakeSegmentCloud(view.frame.frame, largest, prerejective);
+  EXPECT_TRUE(full.feature_points.empty());
+  const PreparedModel& model = database_->Get(*library_->Find("box"));
+  const RegistrationResult a =
+      RegisterModel(model, thin, RegistrationMethod::kPrerejective, prerejective, &view.frame.frame);
+  const RegistrationResult b =
+      RegisterModel(model, full, RegistrationMethod::kPrerejective, prerejective, &view.frame.frame);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 1e-9));
+}
+
+// A classifier that answers a fixed ranking, to drive DecideClass.
+class FixedRanking : public SegmentClassifier {
+ public:
+  explicit FixedRanking(std::vector<ClassScore> ranking) : ranking_(std::move(ranking)) {}
+  ClassScore Classify(const RgbdFrame&, const Segment&) const override { return ranking_.front(); }
+  std::vector<ClassScore> Rank(const RgbdFrame&, const Segment&) const override { return ranking_; }
+
+ private:
+  std::vector<ClassScore> ranking_;
+};
+
+// Verification by model fit: where the classifier ranks a rival object first by less than
+// verify_margin, registering both models gives the class back to the object in view, the
+// confusion the bench shows (a bottle seen end-on read as a can, and the other way round); past
+// the margin, with background first, or with verification off, the classifier's answer stands.
+TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
+  const int can = library_->Find("can")->class_id, bottle = library_->Find("bottle")->class_id;
+  int right = 0, views = 0;
+  for (const auto& [object, rival] : {std::pair{bottle, can}, std::pair{can, bottle}}) {
+    for (std::uint64_t seed : {1000, 1001, 1002}) {
+      const RenderedView view = Render({library_->FindClass(object)->name}, seed);
+      DetectorOptions options;
+      options.ransac.seed = seed;
+      const SegmentationResult segmentation = SegmentDepth(view.frame.frame, options.segmentation);
+      ASSERT_FALSE(segmentation.segments.empty());
+      const SegmentCloud cloud =
+          MakeSegmentCloud(view.frame.frame, LargestSegment(segmentation), options);
+      const std::vector<ClassScore> ranking = {{rival, 0.4}, {object, -0.2}, {0, -0.5}};
+      const ClassDecision decision = DecideClass(ranking, view.frame.frame, segmentation, cloud,
+                                                 *library_, database_, options);
+      EXPECT_EQ(decision.classifier.class_id, rival);
+      ASSERT_EQ(decision.fits.size(), 2u);
+      EXPECT_EQ(decision.fits[0].first, rival);
+      EXPECT_EQ(decision.fits[1].first, object);
+      ++views;
+      right += decision.class_id == object;
+      // The classifier's score of the class decided.
+      EXPECT_DOUBLE_EQ(decision.score, decision.class_id == object ? -0.2 : 0.4);
+      std::printf("[ figures  ] %s view %d: fit %.3f as %s, %.3f as %s\n",
+                  library_->FindClass(object)->name.c_str(), static_cast<int>(seed),
+                  decision.fits[1].second, library_->FindClass(object)->name.c_str(),
+                  decision.fits[0].second, library_->FindClass(rival)->name.c_str());
+
+      // Past the margin, behind background, or with verification off: no registration.
+      DetectorOptions narrow = options;
+      narrow.verify_margin = 0.5;
+      EXPECT_TRUE(DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_,
+                              database_, narrow).fits.empty());
+      // A rival needs a fit that explains the view: past any fit, the classifier's class stands.
+      DetectorOptions strict = options;
+      strict.verify_min_score = 1.0;
+      const ClassDecision kept =
+          DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_, database_, strict);
+      EXPECT_EQ(kept.class_id, rival);
+      EXPECT_EQ(kept.fits.size(), 2u);
+      DetectorOptions off = options;
+      off.verify_margin = 0.0;
+      const ClassDecision alone =
+          DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_, database_, off);
+      EXPECT_EQ(alone.class_id, rival);
+      EXPECT_TRUE(alone.fits.empty());
+      const ClassDecision background =
+          DecideClass({{0, 0.1}, {rival, 0.0}, {object, -0.1}}, view.frame.frame, segmentation,
+                      cloud, *library_, database_, options);
+      EXPECT_EQ(background.class_id, 0);
+      EXPECT_TRUE(background.fits.empty());
+    }
+  }
+  EXPECT_EQ(right, views);
+
+  // DetectWithClassifier decides the same way.
+  const RenderedView view = Render({"bottle"}, 1000);
+  const FixedRanking classifier({{can, 0.4}, {bottle, -0.2}, {0, -0.5}});
+  const FrameDetections detections =
+      DetectWithClassifier(view.frame.frame, *library_, classifier, database_, DetectorOptions{});
+  ASSERT_FALSE(detections.detections.empty());
+  for (const Detection& detection : detections.detections) {
+    if (detection.registration.status != RegistrationStatus::kOk) continue;
+    const Segment& segment = detections.segmentation.segments[detection.segment];
+    int bottle_pixels = 0;
+    for (size_t i = 0; i < segment.mask.size(); ++i) {
+      bottle_pixels += segment.mask[i] && view.frame.instance[i] == 1;
+    }
+    if (bottle_pixels > segment.pixel_count / 2) {
+      EXPECT_EQ(detection.class_id, bottle);
+    }
+  }
+}
+
+// Segment completion picks the segments that touch the target's and lie in the posed model's
+// bounding sphere: B (beside it, 2 cm deeper) joins; C (in the sphere, 3 px away), D (touching,
+// 40 cm behind) and E (touching, half of it out of the sphere) do not.
+TEST(SegmentCompletionTest, SplitOffSegmentsTouchAndLieInTheSphere) {
+  RgbdFrame frame;
+  frame.intrinsics = {100, 100, 100.0, 100.0, 50.0, 50.0};
+  frame.color_rgb.assign(100 * 100 * 3, 0);
+  frame.depth_m.assign(100 * 100, 0.0f);
+  SegmentationResult segmentation;
+  const auto add = [&](int u0, int u1, int v0, int v1, float z) {
+    Segment segment;
+    segment.mask.assign(100 * 100, 0);
+    for (int v = v0; v <= v1; ++v) {
+      for (int u = u0; u <= u1; ++u) {
+        segment.mask[v * 100 + u] = 1;
+        frame.depth_m[v * 100 + u] = z;
+        ++segment.pixel_count;
+      }
+    }
+    segment.x = u0, segment.y = v0, segment.w = u1 - u0 + 1, segment.h = v1 - v0 + 1;
+    segmentation.segments.push_back(segment);
+  };
+  add(20, 40, 20, 40, 0.5f);  // A, the target: 5 mm per pixel
+  add(41, 45, 20, 40, 0.52f);  // B
+  add(14, 17, 25, 35, 0.5f);   // C: columns 18 and 19 between
+  add(20, 40, 41, 44, 0.9f);   // D
+  add(41, 60, 41, 45, 0.5f);   // E: reaches 150 mm from A's centre
+  PreparedModel model;
+  for (int k = 0; k < 200; ++k) {  // points on a 10 cm sphere about the origin
+    const double a = 2.0 * M_PI * k / 200.0, b = std::acos(1.0 - 2.0 * (k + 0.5) / 200.0);
+    model.features.cloud.points.emplace_back(0.1 * std::sin(b) * std::cos(a),
+                                             0.1 * std::sin(b) * std::sin(a), 0.1 * std::cos(b));
+  }
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+  X_CM.translation() = frame.intrinsics.BackProject(30, 30, 0.5);
+  EXPECT_EQ(SplitOffSegments(frame, segmentation, 0, model, X_CM), std::vector<int>{1});
+  // Posed 40 cm away, nothing is in its sphere.
+  X_CM.translation().z() += 0.4;
+  EXPECT_TRUE(SplitOffSegments(frame, segmentation, 0, model, X_CM).empty());
+}
+
+TEST_F(DetectionPipelineTest, BlackDepthGivesNoDetections) {
+  RgbdFrame frame;
+  frame.intrinsics = sim::LoadCameraPreset(sim::kDefaultCameraPreset).intrinsics;
+  frame.color_rgb.assign(640 * 480 * 3, 0);
+  frame.depth_m.assign(640 * 480, 0.0f);
+  const FrameDetections result =
+      DetectObject(frame, *library_->Find("can"), database_, DetectorOptions{});
+  EXPECT_TRUE(result.detections.empty());
+}
+
+}  // namespace
+}  // namespace meshgrasp
