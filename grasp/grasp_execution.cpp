@@ -21,8 +21,8 @@ void MoveHand(ParallelJawGripper* gripper, sim::PhysicsWorld* world, const Eigen
   const Eigen::Vector3d delta = to.translation() - from.translation();
   const double distance = delta.norm();
   const int steps = distance > 0.0 ? StepsFor(distance / speed, dt) : 0;
-  const Eigen::Vector3d velocity = steps > 0 ? Eigen::Vector3d(delta / (steps * dt))
-                                             : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d velocity =
+      steps > 0 ? Eigen::Vector3d(delta / (steps * dt)) : Eigen::Vector3d::Zero();
   const Eigen::Quaterniond q_from(from.linear()), q_to(to.linear());
   for (int i = 1; i <= steps; ++i) {
     const double s = static_cast<double>(i) / steps;

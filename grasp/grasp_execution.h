@@ -40,14 +40,14 @@ struct GraspAttempt {
   /// between both fingers) or "slipped" (held, then lost).
   std::string failure;
   bool approach_collision = false;
-  std::string approach_detail;      ///< what the approach hit, when it did
-  double approach_push_m = 0.0;     ///< target displacement during the approach
-  double approach_tracking_m = 0.0; ///< hand distance from the grasp pose after the approach
-  bool held_after_close = false;    ///< both fingers on the object when closing ended
+  std::string approach_detail;       ///< what the approach hit, when it did
+  double approach_push_m = 0.0;      ///< target displacement during the approach
+  double approach_tracking_m = 0.0;  ///< hand distance from the grasp pose after the approach
+  bool held_after_close = false;     ///< both fingers on the object when closing ended
   double opening_after_close_m = 0.0;
-  double grip_force_n = 0.0;        ///< smaller finger's normal force on the object after closing
-  double rise_m = 0.0;              ///< height its centre of mass gained by the end
-  double tilt_rad = 0.0;            ///< how far the object turned from its resting orientation
+  double grip_force_n = 0.0;  ///< smaller finger's normal force on the object after closing
+  double rise_m = 0.0;        ///< height its centre of mass gained by the end
+  double tilt_rad = 0.0;      ///< how far the object turned from its resting orientation
   bool touches_both_at_end = false;
   double simulated_s = 0.0;
 };

@@ -109,8 +109,7 @@ GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
   MESHGRASP_DEMAND(X_WO.matrix().allFinite());
   GraspPlan plan;
   const Eigen::Vector3d p_WCoM = X_WO * sim::ComputeMeshMassProperties(model.mesh).p_OC;
-  const Eigen::Vector3d view_W =
-      (X_WO.translation() - scene.camera_position_W).normalized();
+  const Eigen::Vector3d view_W = (X_WO.translation() - scene.camera_position_W).normalized();
   for (const FrameCopy& copy : SymmetricFrames(model, options.symmetry_steps)) {
     const GraspFrame& frame = model.grasp_frames[copy.frame];
     GraspCandidate candidate;
@@ -134,8 +133,8 @@ GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
       plan.candidates.push_back(candidate);
       continue;
     }
-    const std::vector<Box> boxes = SweptGripper(gripper, frame.opening_width_m, palm_depth_m,
-                                                options.pregrasp_distance_m);
+    const std::vector<Box> boxes =
+        SweptGripper(gripper, frame.opening_width_m, palm_depth_m, options.pregrasp_distance_m);
     candidate.lowest_z_m = std::numeric_limits<double>::infinity();
     for (const Box& box : boxes) {
       for (int corner = 0; corner < 8; ++corner) {

@@ -21,10 +21,10 @@
 namespace meshgrasp::grasp {
 
 struct GraspPlannerOptions {
-  double pregrasp_distance_m = 0.10;  ///< the pre-grasp pose is this far back along the approach
-  double table_clearance_m = 0.004;   ///< gripper parts must stay this far above the table
+  double pregrasp_distance_m = 0.10;    ///< the pre-grasp pose is this far back along the approach
+  double table_clearance_m = 0.004;     ///< gripper parts must stay this far above the table
   double obstacle_inflation_m = 0.003;  ///< seen points this close to a gripper part count
-  int max_obstacle_points = 4;        ///< more seen points in the swept volume: discarded
+  int max_obstacle_points = 4;          ///< more seen points in the swept volume: discarded
   /// Score: approach_down_weight * (approach . -z_W) + camera_side_weight * (approach . view
   /// direction): top-down grasps, and grasps on the side the camera saw (where the estimate is
   /// best), first.
@@ -46,16 +46,16 @@ struct GraspPlannerOptions {
 };
 
 struct GraspCandidate {
-  int frame = -1;                     ///< index into ObjectModel::grasp_frames
-  double symmetry_turn_deg = 0.0;     ///< the frame turned by the object's symmetry (0 = as annotated)
-  std::string name;                   ///< the frame's name, "@degrees" when turned
+  int frame = -1;                  ///< index into ObjectModel::grasp_frames
+  double symmetry_turn_deg = 0.0;  ///< the frame turned by the object's symmetry (0 = as annotated)
+  std::string name;                ///< the frame's name, "@degrees" when turned
   Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();
   double opening_m = 0.0;
   double score = 0.0;
-  int obstacle_points = 0;            ///< seen points in the swept gripper volume
-  double lowest_z_m = 0.0;            ///< lowest gripper point along the approach, world
-  double torsion_lever_m = 0.0;       ///< gravity's lever about the closing axis
-  std::string rejected;               ///< empty when feasible
+  int obstacle_points = 0;       ///< seen points in the swept gripper volume
+  double lowest_z_m = 0.0;       ///< lowest gripper point along the approach, world
+  double torsion_lever_m = 0.0;  ///< gravity's lever about the closing axis
+  std::string rejected;          ///< empty when feasible
 };
 
 struct GraspPlan {
@@ -71,7 +71,7 @@ struct GraspScene {
 };
 
 GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
-                    const GraspScene& scene, const GripperGeometry& gripper,
-                    double palm_depth_m, const GraspPlannerOptions& options);
+                    const GraspScene& scene, const GripperGeometry& gripper, double palm_depth_m,
+                    const GraspPlannerOptions& options);
 
 }  // namespace meshgrasp::grasp

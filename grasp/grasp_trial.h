@@ -30,8 +30,8 @@ namespace meshgrasp::grasp {
 
 struct TrialOptions {
   std::string camera = "realsense-f200";  ///< a preset name or a JSON file (camera_presets.h)
-  int max_other_objects = 2;   ///< other library objects in the scene: 0..max
-  int max_distractors = 2;     ///< distractor primitives: 0..max
+  int max_other_objects = 2;              ///< other library objects in the scene: 0..max
+  int max_distractors = 2;                ///< distractor primitives: 0..max
   sim::PhysicsOptions physics;
   DetectorOptions detector;
   GripperOptions gripper;
@@ -40,7 +40,7 @@ struct TrialOptions {
   /// The target's segment: the main segment holding most of its visible pixels, of which the
   /// target must make up at least this fraction.
   double min_target_fraction = 0.5;
-  int seen_point_stride = 2;   ///< every n-th pixel in each direction feeds the planner's check
+  int seen_point_stride = 2;  ///< every n-th pixel in each direction feeds the planner's check
   /// A grasp region with fewer visible pixels in the rendered truth is hidden (Jaccard's rule).
   int min_truth_pixels = 20;
 
@@ -62,34 +62,34 @@ struct RegionScore {
 struct MethodOutcome {
   RegistrationMethod method = RegistrationMethod::kProposed;
   RegistrationResult registration;
-  PoseError error;             ///< against the true pose; meaningful when status is ok
-  bool pose_success = false;   ///< status ok and ADD-S under 0.1 x diameter
+  PoseError error;            ///< against the true pose; meaningful when status is ok
+  bool pose_success = false;  ///< status ok and ADD-S under 0.1 x diameter
   std::vector<RegionScore> regions;
-  double jaccard = 0.0;        ///< mean over the regions (0 for a failed registration)
+  double jaccard = 0.0;  ///< mean over the regions (0 for a failed registration)
   double register_ms = 0.0;
 };
 
 struct GraspOutcome {
-  bool attempted = false;      ///< a grasp was executed
+  bool attempted = false;  ///< a grasp was executed
   bool success = false;
   /// "" on success; else "not_segmented", "misclassified", "needs_new_viewpoint" (or another
   /// registration status), "no_feasible_grasp", or the execution's "collision_on_approach",
   /// "missed", "slipped".
   std::string failure;
-  std::string frame;           ///< the chosen grasp frame
+  std::string frame;  ///< the chosen grasp frame
   int feasible_frames = 0;
-  std::string first_rejection; ///< why the best-scored frame was discarded, when none is feasible
+  std::string first_rejection;  ///< why the best-scored frame was discarded, when none is feasible
   GraspAttempt attempt;
-  double wall_ms = 0.0;        ///< planning and simulation
+  double wall_ms = 0.0;  ///< planning and simulation
 };
 
 struct TrialTiming {
-  double render_ms = 0.0;      ///< settle and render
+  double render_ms = 0.0;  ///< settle and render
   double segment_ms = 0.0;
   double classify_ms = 0.0;
-  double register_ms = 0.0;    ///< the proposed method: segment cloud, FPFH, Algorithm 2, ICP
-  double grasp_ms = 0.0;       ///< the proposed grasp: planning and simulation
-  double trial_ms = 0.0;       ///< everything, baselines and oracle included
+  double register_ms = 0.0;  ///< the proposed method: segment cloud, FPFH, Algorithm 2, ICP
+  double grasp_ms = 0.0;     ///< the proposed grasp: planning and simulation
+  double trial_ms = 0.0;     ///< everything, baselines and oracle included
 };
 
 struct TrialResult {
@@ -99,15 +99,15 @@ struct TrialResult {
   // The scene.
   int other_objects = 0;
   int distractors = 0;
-  bool lying = false;          ///< the target rests on its side
+  bool lying = false;  ///< the target rests on its side
   double camera_distance_m = 0.0;
   double camera_elevation_rad = 0.0;
-  int visible_pixels = 0;      ///< of the target, with depth
+  int visible_pixels = 0;  ///< of the target, with depth
   // Perception.
   bool segmented = false;
   int segment = -1;
   int segment_pixels = 0;
-  double segment_purity = 0.0; ///< share of the segment's pixels that are the target's
+  double segment_purity = 0.0;  ///< share of the segment's pixels that are the target's
   /// Segments split off the target that the proposed registration joined to it
   /// (DetectorOptions::complete_segments); 0 when its segment alone stood.
   int merged_segments = 0;
@@ -118,8 +118,8 @@ struct TrialResult {
   std::vector<ClassScore> class_ranking;
   /// The classes whose models were registered to decide (DecideClass), with their fit scores.
   std::vector<std::pair<int, double>> class_fits;
-  bool classified = false;      ///< the decided class (predicted_class) is the target's
-  bool svm_classified = false;  ///< the classifier's own answer is (before verification)
+  bool classified = false;             ///< the decided class (predicted_class) is the target's
+  bool svm_classified = false;         ///< the classifier's own answer is (before verification)
   std::vector<MethodOutcome> methods;  ///< kTrialMethods' order; empty when not segmented
   GraspOutcome proposed, oracle;
   TrialTiming timing;

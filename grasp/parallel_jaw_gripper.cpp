@@ -278,8 +278,8 @@ void ParallelJawGripper::Step() {
   const double position[2] = {impl.JointPosition(0), impl.JointPosition(1)};
   const double mean = 0.5 * (position[0] + position[1]);
   for (int i = 0; i < 2; ++i) {
-    const double velocity = impl.finger_direction * o.finger_speed_mps +
-                            o.coupling_gain_per_s * (mean - position[i]);
+    const double velocity =
+        impl.finger_direction * o.finger_speed_mps + o.coupling_gain_per_s * (mean - position[i]);
     impl.joints[i]->setTargetLinMotorVelocity(
         std::clamp(velocity, -2.0 * o.finger_speed_mps, 2.0 * o.finger_speed_mps));
   }

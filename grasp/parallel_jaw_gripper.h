@@ -52,8 +52,8 @@ struct GripperOptions {
   double coupling_gain_per_s = 40;  ///< finger centring: velocity per metre of imbalance
   double max_hand_force_n = 120.0;
   double max_hand_torque_nm = 12.0;
-  double position_gain_per_s = 20.0;     ///< pose error to corrective velocity
-  double servo_time_constant_s = 0.02;   ///< velocity error to force
+  double position_gain_per_s = 20.0;    ///< pose error to corrective velocity
+  double servo_time_constant_s = 0.02;  ///< velocity error to force
   /// Contact margin of the gripper's shapes (m); polyhedral contacts keep the faces exact.
   double collision_margin_m = 0.001;
 
@@ -65,9 +65,9 @@ struct GripperOptions {
 struct GripperContacts {
   bool finger_touches_object[2] = {false, false};  ///< the tracked object (see Track)
   bool gripper_touches_table = false;
-  bool gripper_touches_other_object = false;       ///< any scene object but the tracked one
-  double table_force_n = 0.0;        ///< normal force between gripper and table
-  double object_force_n[2] = {0.0, 0.0};  ///< normal force of each finger on the tracked object
+  bool gripper_touches_other_object = false;  ///< any scene object but the tracked one
+  double table_force_n = 0.0;                 ///< normal force between gripper and table
+  double object_force_n[2] = {0.0, 0.0};      ///< normal force of each finger on the tracked object
 };
 
 class ParallelJawGripper {
@@ -93,8 +93,8 @@ class ParallelJawGripper {
 
   Eigen::Isometry3d HandPose() const;  ///< X_WG
   Eigen::Vector3d HandVelocity() const;
-  double Opening() const;              ///< gap between the pads, m
-  double FingerSpeed() const;          ///< the larger finger speed along its joint, m/s
+  double Opening() const;      ///< gap between the pads, m
+  double FingerSpeed() const;  ///< the larger finger speed along its joint, m/s
   const GripperContacts& contacts() const;
   const GripperOptions& options() const;
 

@@ -10,8 +10,8 @@ std::vector<BopObjectPose> LibraryObjectPoses(const SceneDescription& scene,
   std::vector<BopObjectPose> poses;
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     if (scene.objects[i].distractor) continue;
-    poses.push_back({ModelOf(scene.objects[i], library).class_id, static_cast<int>(i) + 1,
-                     frame.X_CO[i]});
+    poses.push_back(
+        {ModelOf(scene.objects[i], library).class_id, static_cast<int>(i) + 1, frame.X_CO[i]});
   }
   return poses;
 }

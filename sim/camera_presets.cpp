@@ -77,8 +77,8 @@ CameraPreset LoadCameraPreset(const std::string& name_or_file) {
     for (const std::string& n : CameraPresetNames()) known += (known.empty() ? "" : ", ") + n;
     throw InputError(file, field, "unknown camera preset '" + name + "' (known: " + known + ")");
   };
-  const bool is_file = name_or_file.size() > 5 &&
-                       name_or_file.compare(name_or_file.size() - 5, 5, ".json") == 0;
+  const bool is_file =
+      name_or_file.size() > 5 && name_or_file.compare(name_or_file.size() - 5, 5, ".json") == 0;
   if (!is_file) return by_name(name_or_file, "", "--camera");
 
   const std::string& file = name_or_file;
@@ -91,12 +91,14 @@ CameraPreset LoadCameraPreset(const std::string& name_or_file) {
     throw InputError(file, "", std::string("not valid JSON: ") + error.what());
   }
   if (!json.is_object()) throw InputError(file, "", "expected a JSON object");
-  CameraPreset preset = by_name(json.value("base", std::string(kDefaultCameraPreset)), file, "base");
+  CameraPreset preset =
+      by_name(json.value("base", std::string(kDefaultCameraPreset)), file, "base");
   preset.name = file;
   preset.source = "overrides from " + file + " on " + preset.source;
   const auto number = [&](const char* key, double* value) {
     if (!json.contains(key)) return;
-    if (!json[key].is_number()) throw InputError(file, key, "expected a number, got " + json[key].dump());
+    if (!json[key].is_number())
+      throw InputError(file, key, "expected a number, got " + json[key].dump());
     *value = json[key].get<double>();
   };
   double width = preset.intrinsics.width_px, height = preset.intrinsics.height_px;

@@ -1,17 +1,17 @@
 #include "sim/dataset_generation.h"
 
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "perception/core/error.h"
-#include "perception/frame/frame_io.h"
 #include "perception/classification/hog_svm_classifier.h"
-#include "perception/model/mesh_io.h"
+#include "perception/core/error.h"
 #include "perception/core/random.h"
+#include "perception/frame/frame_io.h"
+#include "perception/model/mesh_io.h"
 #include "sim/bop_format.h"
 #include "sim/scene_simulation.h"
 
@@ -50,8 +50,10 @@ json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
           {"max_distractors", options.max_distractors},
           {"crop_label_fraction", options.crop_label_fraction},
           {"objects", objects},
-          {"segmentation", {{"topk", s.topk}, {"depth_jump_m", s.depth_jump_m},
-                            {"remove_support_plane", s.remove_support_plane}}}};
+          {"segmentation",
+           {{"topk", s.topk},
+            {"depth_jump_m", s.depth_jump_m},
+            {"remove_support_plane", s.remove_support_plane}}}};
 }
 
 void WriteJson(const fs::path& path, const json& value) {
@@ -59,7 +61,8 @@ void WriteJson(const fs::path& path, const json& value) {
 }
 
 // The dataset-level files: camera, models in millimetres, models_info.
-void WriteDatasetFiles(const ObjectLibrary& library, const CameraPreset& camera, const fs::path& out) {
+void WriteDatasetFiles(const ObjectLibrary& library, const CameraPreset& camera,
+                       const fs::path& out) {
   const CameraFile file{camera.intrinsics, camera.sensor.depth_unit_m * 1000.0};
   WriteCameraFile(file, (out / "camera.json").string());
   fs::create_directories(out / "models");
@@ -69,10 +72,13 @@ void WriteDatasetFiles(const ObjectLibrary& library, const CameraPreset& camera,
     for (Eigen::Vector3d& v : millimetres.vertices_O) v *= 1000.0;
     SaveMesh(millimetres, (out / "models" / ("obj_" + BopIndex(model.class_id) + ".ply")).string());
     const AxisAlignedBox box = ComputeBoundingBox(millimetres);
-    info[std::to_string(model.class_id)] = {
-        {"diameter", model.diameter_m * 1000.0}, {"min_x", box.min.x()}, {"min_y", box.min.y()},
-        {"min_z", box.min.z()},                  {"size_x", box.Size().x()},
-        {"size_y", box.Size().y()},              {"size_z", box.Size().z()}};
+    info[std::to_string(model.class_id)] = {{"diameter", model.diameter_m * 1000.0},
+                                            {"min_x", box.min.x()},
+                                            {"min_y", box.min.y()},
+                                            {"min_z", box.min.z()},
+                                            {"size_x", box.Size().x()},
+                                            {"size_y", box.Size().y()},
+                                            {"size_z", box.Size().z()}};
   }
   WriteJson(out / "models" / "models_info.json", info);
 }
@@ -89,7 +95,8 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
   // Which objects: 1..max_objects distinct library objects, and 0..max_distractors primitives.
   std::vector<std::string> names;
   for (const ObjectModel& model : library.objects()) names.push_back(model.name);
-  for (size_t i = names.size(); i > 1; --i) std::swap(names[i - 1], names[random.Index(static_cast<int>(i))]);
+  for (size_t i = names.size(); i > 1; --i)
+    std::swap(names[i - 1], names[random.Index(static_cast<int>(i))]);
   const int object_count = 1 + random.Index(std::min<int>(options.max_objects, names.size()));
   SceneRandomization randomization;
   randomization.objects.assign(names.begin(), names.begin() + object_count);
@@ -97,7 +104,8 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
   SceneDescription scene = RandomScene(library, randomization, camera, random.Fork());
   SettledScene settled = SettleScene(scene, library);
 
-  for (const char* sub : {"rgb", "depth", "mask", "mask_visib", "crops", "crops_depth", "crops_mask"}) {
+  for (const char* sub :
+       {"rgb", "depth", "mask", "mask_visib", "crops", "crops_depth", "crops_mask"}) {
     fs::create_directories(folder / sub);
   }
   const CameraIntrinsics& k = camera.intrinsics;
@@ -112,8 +120,8 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
     if (view > 0) {
       // Another camera around the same settled scene, from the same ranges.
       CameraPlacement& placement = scene.camera_placement;
-      placement.distance_m = random.Uniform(randomization.camera_distance_min_m,
-                                            randomization.camera_distance_max_m);
+      placement.distance_m =
+          random.Uniform(randomization.camera_distance_min_m, randomization.camera_distance_max_m);
       placement.elevation_rad = random.Uniform(randomization.camera_elevation_min_rad,
                                                randomization.camera_elevation_max_rad);
       placement.azimuth_rad = random.Uniform(0.0, 2.0 * M_PI);
@@ -123,14 +131,16 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
     const SceneFrame frame = renderer->Render(scene, settled, library);
     const std::string image = BopIndex(view);
     WriteColorPng((folder / "rgb" / (image + ".png")).string(), w, h, frame.frame.color_rgb);
-    WriteDepthPng((folder / "depth" / (image + ".png")).string(), w, h, frame.frame.depth_m, depth_scale);
+    WriteDepthPng((folder / "depth" / (image + ".png")).string(), w, h, frame.frame.depth_m,
+                  depth_scale);
     const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
     scene_camera[std::to_string(view)] = {
         {"cam_K", {k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0}},
         {"depth_scale", depth_scale},
         {"cam_R_w2c", RowMajor(X_CW.linear())},
-        {"cam_t_w2c", {X_CW.translation().x() * 1000.0, X_CW.translation().y() * 1000.0,
-                       X_CW.translation().z() * 1000.0}}};
+        {"cam_t_w2c",
+         {X_CW.translation().x() * 1000.0, X_CW.translation().y() * 1000.0,
+          X_CW.translation().z() * 1000.0}}};
     const std::vector<BopObjectPose> poses = LibraryObjectPoses(scene, frame, library);
     json info = json::array();
     std::vector<int> visible_pixels(poses.size(), 0);  // per gt object, for crops' object_share
@@ -151,12 +161,13 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
       const std::string name = image + "_" + BopIndex(static_cast<int>(g));
       WriteLabelPng((folder / "mask" / (name + ".png")).string(), w, h, all);
       WriteLabelPng((folder / "mask_visib" / (name + ".png")).string(), w, h, visible);
-      info.push_back({{"bbox_obj", Box(MaskBoundingRect(all, w, h, 255))},
-                      {"bbox_visib", Box(MaskBoundingRect(visible, w, h, 255))},
-                      {"px_count_all", count_all},
-                      {"px_count_valid", count_valid},
-                      {"px_count_visib", count_visible},
-                      {"visib_fract", count_all > 0 ? static_cast<double>(count_visible) / count_all : 0.0}});
+      info.push_back(
+          {{"bbox_obj", Box(MaskBoundingRect(all, w, h, 255))},
+           {"bbox_visib", Box(MaskBoundingRect(visible, w, h, 255))},
+           {"px_count_all", count_all},
+           {"px_count_valid", count_valid},
+           {"px_count_visib", count_visible},
+           {"visib_fract", count_all > 0 ? static_cast<double>(count_visible) / count_all : 0.0}});
     }
     scene_gt_info[std::to_string(view)] = info;
     gt.push_back(poses);
@@ -179,12 +190,11 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
         }
       }
       const std::string name = image + "_" + BopIndex(static_cast<int>(s));
-      WriteLabelPng((folder / "crops" / (name + ".png")).string(), kCropSize, kCropSize,
-                    [&] {
-                      const std::vector<std::uint8_t> gray =
-                          CropSegment(frame.frame, segment.x, segment.y, segment.w, segment.h);
-                      return std::vector<std::uint16_t>(gray.begin(), gray.end());
-                    }());
+      WriteLabelPng((folder / "crops" / (name + ".png")).string(), kCropSize, kCropSize, [&] {
+        const std::vector<std::uint8_t> gray =
+            CropSegment(frame.frame, segment.x, segment.y, segment.w, segment.h);
+        return std::vector<std::uint16_t>(gray.begin(), gray.end());
+      }());
       const std::vector<std::uint8_t> relief = CropSegmentDepth(
           frame.frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
       WriteLabelPng((folder / "crops_depth" / (name + ".png")).string(), kCropSize, kCropSize,
@@ -195,13 +205,13 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
       for (const std::uint8_t in : SegmentBoxMask(segment, w)) box_mask.push_back(in ? 255 : 0);
       WriteLabelPng((folder / "crops_mask" / (name + ".png")).string(), segment.w, segment.h,
                     box_mask);
-      crops[name] = {{"obj_id", class_id},
-                     {"distance_m", segment.distance_m},
-                     {"top_height_m", std::isfinite(segment.top_height_m)
-                                          ? json(segment.top_height_m)
-                                          : json(nullptr)},
-                     {"image", view},
-                     {"bbox", {segment.x, segment.y, segment.w, segment.h}}};
+      crops[name] = {
+          {"obj_id", class_id},
+          {"distance_m", segment.distance_m},
+          {"top_height_m",
+           std::isfinite(segment.top_height_m) ? json(segment.top_height_m) : json(nullptr)},
+          {"image", view},
+          {"bbox", {segment.x, segment.y, segment.w, segment.h}}};
       if (gt_index >= 0) {
         // Which object of scene_gt it covers, and how much of that object's visible pixels.
         crops[name]["gt_index"] = gt_index;

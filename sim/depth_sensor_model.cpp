@@ -9,7 +9,6 @@
 
 namespace meshgrasp::sim {
 
-
 void DepthSensorSpec::Validate(const std::string& source) const {
   const auto check = [&source](bool ok, const char* field, double value) {
     if (!ok) throw InputError(source, field, "invalid value " + std::to_string(value));
@@ -56,7 +55,8 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
   std::vector<float> measured(count, 0.0f);
   if (!options.noise) {
     for (size_t i = 0; i < count; ++i) {
-      if (clean_depth_m[i] > 0.0f && in_range(clean_depth_m[i])) measured[i] = quantise(clean_depth_m[i]);
+      if (clean_depth_m[i] > 0.0f && in_range(clean_depth_m[i]))
+        measured[i] = quantise(clean_depth_m[i]);
     }
     return measured;
   }
@@ -97,8 +97,8 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
         continue;
       }
       if (theta > spec.grazing_start_rad &&
-          random.Uniform() < (theta - spec.grazing_start_rad) /
-                                 (spec.grazing_full_rad - spec.grazing_start_rad)) {
+          random.Uniform() <
+              (theta - spec.grazing_start_rad) / (spec.grazing_full_rad - spec.grazing_start_rad)) {
         valid[i] = 0;
         continue;
       }
@@ -121,10 +121,10 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
       if (!valid[i]) continue;
       const double theta = std::acos(std::clamp(static_cast<double>(cos_incidence[i]), 0.0, 1.0));
       const double sigma_l = spec.lateral_noise_scale * LateralNoiseSigmaPx(theta);
-      const int su = std::clamp(static_cast<int>(std::lround(u + sigma_l * random.Normal())), 0,
-                                width - 1);
-      const int sv = std::clamp(static_cast<int>(std::lround(v + sigma_l * random.Normal())), 0,
-                                height - 1);
+      const int su =
+          std::clamp(static_cast<int>(std::lround(u + sigma_l * random.Normal())), 0, width - 1);
+      const int sv =
+          std::clamp(static_cast<int>(std::lround(v + sigma_l * random.Normal())), 0, height - 1);
       const size_t j = static_cast<size_t>(sv) * width + su;
       const size_t source = valid[j] ? j : i;
       const double z = clean_depth_m[source];

@@ -14,10 +14,10 @@
 namespace meshgrasp::sim {
 
 struct DepthSensorSpec {
-  double min_range_m = 0.2;    ///< nearer than this reads 0
-  double max_range_m = 1.0;    ///< farther than this reads 0
-  double depth_unit_m = 0.001; ///< quantisation step of the sensor's output
-  double baseline_m = 0.05;    ///< projector (or second imager) offset along +x of the camera
+  double min_range_m = 0.2;     ///< nearer than this reads 0
+  double max_range_m = 1.0;     ///< farther than this reads 0
+  double depth_unit_m = 0.001;  ///< quantisation step of the sensor's output
+  double baseline_m = 0.05;     ///< projector (or second imager) offset along +x of the camera
   /// Dropout at grazing incidence: none below `grazing_start_rad`, certain above
   /// `grazing_full_rad`, linear in between.
   double grazing_start_rad = 1.22;  // 70 deg

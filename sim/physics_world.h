@@ -13,9 +13,9 @@
 namespace meshgrasp::sim {
 
 struct PhysicsOptions {
-  double time_step_s = 1.0 / 240.0;  ///< fixed step
-  double gravity_mps2 = 9.81;        ///< along -z of the world
-  double collision_margin_m = 0.001; ///< Bullet's 4 cm default is half a cup
+  double time_step_s = 1.0 / 240.0;   ///< fixed step
+  double gravity_mps2 = 9.81;         ///< along -z of the world
+  double collision_margin_m = 0.001;  ///< Bullet's 4 cm default is half a cup
   int solver_iterations = 50;
   /// Bullet's rolling friction of the objects (m: a lever arm, times the other body's friction).
   /// Round objects on their side are polygons to Bullet and rock from facet to facet without it;
@@ -59,10 +59,10 @@ class PhysicsWorld {
   void Step(int steps = 1);
 
   int object_count() const;
-  Eigen::Isometry3d Pose(int body) const;         ///< X_WO of the body's object frame
-  Eigen::Vector3d CenterOfMass(int body) const;   ///< p_W of the body's centre of mass
-  double LinearSpeed(int body) const;             ///< m/s
-  double AngularSpeed(int body) const;            ///< rad/s
+  Eigen::Isometry3d Pose(int body) const;        ///< X_WO of the body's object frame
+  Eigen::Vector3d CenterOfMass(int body) const;  ///< p_W of the body's centre of mass
+  double LinearSpeed(int body) const;            ///< m/s
+  double AngularSpeed(int body) const;           ///< rad/s
   CollisionShapeKind ShapeKind(int body) const;
   int ConvexPartCount(int body) const;
   /// Deepest penetration (m, >= 0) among the contact points between `body_a` and `body_b`
@@ -81,8 +81,8 @@ class PhysicsWorld {
 };
 
 struct SettleReport {
-  bool settled = false;          ///< false when max_settle_time_s ran out first
-  double time_s = 0.0;           ///< simulated time spent
+  bool settled = false;  ///< false when max_settle_time_s ran out first
+  double time_s = 0.0;   ///< simulated time spent
   int steps = 0;
   double max_linear_speed_mps = 0.0;  ///< at the end
 };

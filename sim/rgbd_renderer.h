@@ -25,10 +25,10 @@ struct RendererOptions {
 
 /// One mesh instance in the scene.
 struct RenderInstance {
-  int mesh = -1;                                    ///< id returned by RgbdRenderer::AddMesh
+  int mesh = -1;  ///< id returned by RgbdRenderer::AddMesh
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
-  Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};   ///< albedo, 0..1
-  std::uint16_t instance_id = 0;                    ///< written to the instance mask; 0 = none
+  Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};  ///< albedo, 0..1
+  std::uint16_t instance_id = 0;                   ///< written to the instance mask; 0 = none
 };
 
 struct RenderLight {
@@ -52,10 +52,11 @@ struct RenderOutput {
   int width_px = 0;
   int height_px = 0;
   std::vector<std::uint8_t> color_rgb;
-  std::vector<float> depth_m;         ///< z along the optical axis; 0 where nothing was hit
-  std::vector<std::uint16_t> instance;///< RenderInstance::instance_id; 0 = background/none
-  std::vector<std::uint16_t> region;  ///< the triangle's region label (see AddMesh); 0 = none
-  std::vector<float> cos_incidence;   ///< |cos| of angle between surface normal and the ray; 0 = none
+  std::vector<float> depth_m;           ///< z along the optical axis; 0 where nothing was hit
+  std::vector<std::uint16_t> instance;  ///< RenderInstance::instance_id; 0 = background/none
+  std::vector<std::uint16_t> region;    ///< the triangle's region label (see AddMesh); 0 = none
+  std::vector<float>
+      cos_incidence;  ///< |cos| of angle between surface normal and the ray; 0 = none
 };
 
 class RgbdRenderer {
@@ -68,7 +69,8 @@ class RgbdRenderer {
 
   /// Uploads a mesh (metres, its own frame); `triangle_labels` gives each triangle's region label
   /// for the region mask (empty = all 0). Returns the mesh id.
-  virtual int AddMesh(const TriangleMesh& mesh, const std::vector<std::uint16_t>& triangle_labels) = 0;
+  virtual int AddMesh(const TriangleMesh& mesh,
+                      const std::vector<std::uint16_t>& triangle_labels) = 0;
 
   /// Renders all outputs at the scene's intrinsics. Deterministic: the same scene gives the same
   /// bytes.

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "perception/core/error.h"
-#include "perception/model/mesh_primitives.h"
 #include "perception/core/random.h"
+#include "perception/model/mesh_primitives.h"
 
 namespace meshgrasp::sim {
 namespace {
@@ -113,9 +113,9 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
     SceneObject& object = objects[i];
     const ObjectModel& model = ModelOf(object, library);
     const std::vector<Eigen::Matrix3d> resting = RestingPoses(model);
-    const Eigen::Matrix3d R_rest =
-        options.allow_lying ? resting[random.Index(static_cast<int>(resting.size()))]
-                            : resting.front();
+    const Eigen::Matrix3d R_rest = options.allow_lying
+                                       ? resting[random.Index(static_cast<int>(resting.size()))]
+                                       : resting.front();
     const Eigen::Matrix3d R_WO =
         Eigen::AngleAxisd(random.Uniform(0.0, 2.0 * M_PI), Eigen::Vector3d::UnitZ()) * R_rest;
     double radius = 0.0, min_z = 0.0;
@@ -124,8 +124,7 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
     // search widens its ring as attempts fail, so it always ends.
     Eigen::Vector2d xy = Eigen::Vector2d::Zero();
     for (int attempt = 0;; ++attempt) {
-      const double reach =
-          (i == 0 ? 0.05 : options.placement_radius_m) * (1.0 + 0.02 * attempt);
+      const double reach = (i == 0 ? 0.05 : options.placement_radius_m) * (1.0 + 0.02 * attempt);
       const double angle = random.Uniform(0.0, 2.0 * M_PI);
       const double r = reach * std::sqrt(random.Uniform());
       xy = Eigen::Vector2d(r * std::cos(angle), r * std::sin(angle));
@@ -153,13 +152,13 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
   scene.light.ambient = random.Uniform(0.2, 0.4);
 
   CameraPlacement& placement = scene.camera_placement;
-  placement.distance_m = random.Uniform(options.camera_distance_min_m, options.camera_distance_max_m);
+  placement.distance_m =
+      random.Uniform(options.camera_distance_min_m, options.camera_distance_max_m);
   placement.elevation_rad =
       random.Uniform(options.camera_elevation_min_rad, options.camera_elevation_max_rad);
   placement.azimuth_rad = random.Uniform(0.0, 2.0 * M_PI);
-  placement.look_at_offset_m =
-      Eigen::Vector3d(random.Uniform(-0.01, 0.01), random.Uniform(-0.01, 0.01),
-                      random.Uniform(-0.01, 0.01));
+  placement.look_at_offset_m = Eigen::Vector3d(
+      random.Uniform(-0.01, 0.01), random.Uniform(-0.01, 0.01), random.Uniform(-0.01, 0.01));
   placement.roll_rad = random.Uniform(-5.0, 5.0) * M_PI / 180.0;
   return scene;
 }

@@ -18,20 +18,20 @@ namespace meshgrasp::sim {
 /// One object in the scene: a library object, or a distractor primitive (not in the library,
 /// labelled background for training and scoring).
 struct SceneObject {
-  std::string name;                  ///< library name, or "distractor_K"
+  std::string name;  ///< library name, or "distractor_K"
   bool distractor = false;
-  ObjectModel distractor_model;      ///< the primitive, when `distractor`
+  ObjectModel distractor_model;  ///< the primitive, when `distractor`
   Eigen::Isometry3d X_WO_drop = Eigen::Isometry3d::Identity();  ///< pose released above the table
   Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};
 };
 
 /// The camera looks at the first object's settled centre from a point on a sphere around it.
 struct CameraPlacement {
-  double distance_m = 0.6;        ///< from the look-at point
-  double elevation_rad = 0.7;     ///< above the table plane
-  double azimuth_rad = 0.0;       ///< about the world z axis
+  double distance_m = 0.6;                                     ///< from the look-at point
+  double elevation_rad = 0.7;                                  ///< above the table plane
+  double azimuth_rad = 0.0;                                    ///< about the world z axis
   Eigen::Vector3d look_at_offset_m = Eigen::Vector3d::Zero();  ///< jitter of the look-at point
-  double roll_rad = 0.0;          ///< about the optical axis
+  double roll_rad = 0.0;                                       ///< about the optical axis
 };
 
 struct SceneDescription {

@@ -153,7 +153,8 @@ SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledSce
     if (instance == 0 || scene.objects[instance - 1].distractor) frame.region[p] = 0;
   }
   frame.X_WC = settled.X_WC;
-  for (const Eigen::Isometry3d& X_WO : settled.X_WO) frame.X_CO.push_back(settled.X_WC.inverse() * X_WO);
+  for (const Eigen::Isometry3d& X_WO : settled.X_WO)
+    frame.X_CO.push_back(settled.X_WC.inverse() * X_WO);
   return frame;
 }
 

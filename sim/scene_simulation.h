@@ -34,12 +34,12 @@ SettledScene SettleSceneInto(const SceneDescription& scene, const ObjectLibrary&
 
 /// One rendered frame with its ground truth.
 struct SceneFrame {
-  RgbdFrame frame;                     ///< what the sensor measures: colour and noisy depth
-  std::vector<float> clean_depth_m;    ///< the true depth (0 = nothing hit), for ground truth
-  std::vector<std::uint16_t> instance; ///< scene object index + 1 at each pixel; 0 = table/none
-  std::vector<std::uint16_t> region;   ///< grasp region index + 1 of the object shown; 0 = none
+  RgbdFrame frame;                      ///< what the sensor measures: colour and noisy depth
+  std::vector<float> clean_depth_m;     ///< the true depth (0 = nothing hit), for ground truth
+  std::vector<std::uint16_t> instance;  ///< scene object index + 1 at each pixel; 0 = table/none
+  std::vector<std::uint16_t> region;    ///< grasp region index + 1 of the object shown; 0 = none
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  std::vector<Eigen::Isometry3d> X_CO; ///< per scene object
+  std::vector<Eigen::Isometry3d> X_CO;  ///< per scene object
 };
 
 /// Renders scenes, keeping the GL context and uploaded meshes between frames.

@@ -1,12 +1,12 @@
 // Every library of the dependency stack compiles, links and does one real thing, so a broken or
 // mismatched Debian package shows up here first, named, rather than deep inside a module.
 #include <EGL/egl.h>
+#include <assimp/version.h>
 #include <btBulletDynamicsCommon.h>
 #include <gtest/gtest.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 
-#include <assimp/version.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 

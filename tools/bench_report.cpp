@@ -15,11 +15,16 @@ using nlohmann::json;
 
 const char* MethodKey(RegistrationMethod method) {
   switch (method) {
-    case RegistrationMethod::kProposed: return "proposed";
-    case RegistrationMethod::kIcpClassic: return "icp_classic";
-    case RegistrationMethod::kIcpWithNormals: return "icp_withnormals";
-    case RegistrationMethod::kIcpNonLinear: return "icp_nonlinear";
-    case RegistrationMethod::kPrerejective: return "prerejective";
+    case RegistrationMethod::kProposed:
+      return "proposed";
+    case RegistrationMethod::kIcpClassic:
+      return "icp_classic";
+    case RegistrationMethod::kIcpWithNormals:
+      return "icp_withnormals";
+    case RegistrationMethod::kIcpNonLinear:
+      return "icp_nonlinear";
+    case RegistrationMethod::kPrerejective:
+      return "prerejective";
   }
   return "?";
 }
@@ -34,9 +39,12 @@ json PoseJson(const Eigen::Isometry3d& X) {
 }
 
 json GraspJson(const grasp::GraspOutcome& g) {
-  json out = {{"attempted", g.attempted},     {"success", g.success},
-              {"failure", g.failure},         {"frame", g.frame},
-              {"feasible_frames", g.feasible_frames}, {"wall_ms", g.wall_ms}};
+  json out = {{"attempted", g.attempted},
+              {"success", g.success},
+              {"failure", g.failure},
+              {"frame", g.frame},
+              {"feasible_frames", g.feasible_frames},
+              {"wall_ms", g.wall_ms}};
   if (!g.first_rejection.empty()) out["first_rejection"] = g.first_rejection;
   if (g.attempted) {
     const grasp::GraspAttempt& a = g.attempt;
@@ -190,8 +198,9 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
   for (size_t i = 0; i < library.objects().size(); ++i) order[library.objects()[i].name] = i;
   for (const json& t : trials) {
     if (!order.count(t["object"].get<std::string>())) {
-      throw InputError("", "object", "trial of '" + t["object"].get<std::string>() +
-                                         "', which is not in the object library");
+      throw InputError(
+          "", "object",
+          "trial of '" + t["object"].get<std::string>() + "', which is not in the object library");
     }
   }
   std::sort(trials.begin(), trials.end(), [&order](const json& a, const json& b) {
@@ -202,9 +211,10 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
   for (size_t i = 1; i < trials.size(); ++i) {
     if (trials[i]["object"] == trials[i - 1]["object"] &&
         trials[i]["index"] == trials[i - 1]["index"]) {
-      throw InputError("", "index", "trial " + trials[i]["index"].dump() + " of " +
-                                        trials[i]["object"].get<std::string>() +
-                                        " appears twice (overlapping shards?)");
+      throw InputError("", "index",
+                       "trial " + trials[i]["index"].dump() + " of " +
+                           trials[i]["object"].get<std::string>() +
+                           " appears twice (overlapping shards?)");
     }
   }
 
@@ -223,7 +233,8 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
       if (t["object"] != model.name) continue;
       ++samples;
       classified += t["classification"]["correct"].get<bool>();
-      svm_classified += t["classification"].value("svm_correct", t["classification"]["correct"].get<bool>());
+      svm_classified +=
+          t["classification"].value("svm_correct", t["classification"]["correct"].get<bool>());
       const json& g = t["grasp"];
       grasped += g["proposed"]["success"].get<bool>();
       oracle += g["oracle"]["success"].get<bool>();
@@ -286,9 +297,8 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
   // The paper's Table 1 layout, then grasp and pose success.
   std::string& text = table.text;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-8s %7s %9s | %-41s | %-15s | %s\n", "", "Test",
-                "Classif.", "Jaccard (Eq. 4)", "Grasp success",
-                "Pose success (ADD-S < 0.1 d)");
+  std::snprintf(line, sizeof(line), "%-8s %7s %9s | %-41s | %-15s | %s\n", "", "Test", "Classif.",
+                "Jaccard (Eq. 4)", "Grasp success", "Pose success (ADD-S < 0.1 d)");
   text += line;
   std::snprintf(line, sizeof(line),
                 "%-8s %7s %9s | %8s %10s %10s %9s | %7s %7s | %8s %8s %8s %8s\n", "Category",
@@ -311,8 +321,10 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
                   Percent(c["pose_success"]["icp_nonlinear"]).c_str());
     text += line;
   }
-  text += "\nClassification is the SVM's class, re-decided by model fit where it hesitates between "
-          "objects\n(DetectorOptions::verify_margin). The SVM alone: " + svm_text + "\n";
+  text +=
+      "\nClassification is the SVM's class, re-decided by model fit where it hesitates between "
+      "objects\n(DetectorOptions::verify_margin). The SVM alone: " +
+      svm_text + "\n";
   text += "\nFailures:\n" + failures_text;
   std::snprintf(line, sizeof(line),
                 "\nMedian ms per trial: render %.1f, segment %.1f, classify %.1f, register %.1f, "

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "perception/pipeline/detection_pipeline.h"
 #include "perception/model/object_library.h"
+#include "perception/pipeline/detection_pipeline.h"
 #include "sim/scene_simulation.h"
 
 namespace meshgrasp::tools {

@@ -11,11 +11,11 @@
 #include <regex>
 
 #include "grasp/grasp_trial.h"
-#include "perception/pipeline/detection_overlay.h"
-#include "perception/core/error.h"
-#include "perception/frame/frame_io.h"
 #include "perception/classification/hog_svm_classifier.h"
 #include "perception/classification/training_crops.h"
+#include "perception/core/error.h"
+#include "perception/frame/frame_io.h"
+#include "perception/pipeline/detection_overlay.h"
 #include "sim/dataset_generation.h"
 #include "tools/bench_report.h"
 #include "tools/commands.h"
@@ -51,8 +51,8 @@ Shard ParseShard(const std::string& text) {
 }
 
 struct ClassifierFlags {
-  std::string classifier;     // load this model file instead of training
-  std::string train_data;     // keep (and reuse) the training dataset here
+  std::string classifier;  // load this model file instead of training
+  std::string train_data;  // keep (and reuse) the training dataset here
   std::string save_classifier;
   int train_scenes = 400;  // 200 scenes: 95-97% of targets classified (seeds 5, 7); 400: 96.7-100%
   bool grey_only = false;
@@ -104,10 +104,11 @@ HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFl
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "classifier: %zu crops from %d generated scenes, trained in %.1f s\n",
                  crops.crops.size(), crops.scenes, seconds);
-    (*config)["classifier"] = {{"source", "trained"},
-                               {"train_scenes", flags.train_scenes},
-                               {"train_seed", data.seed},
-                               {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents+height"}};
+    (*config)["classifier"] = {
+        {"source", "trained"},
+        {"train_scenes", flags.train_scenes},
+        {"train_seed", data.seed},
+        {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents+height"}};
     if (!flags.save_classifier.empty()) classifier.Save(flags.save_classifier);
     return classifier;
   } catch (...) {
@@ -119,8 +120,9 @@ HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFl
 void AddClassifierFlags(CLI::App* command, ClassifierFlags* flags) {
   command->add_option("--classifier", flags->classifier,
                       "Load this classifier (from `train`) instead of training one");
-  command->add_option("--train-scenes", flags->train_scenes,
-                      "Generated scenes to train the classifier on")
+  command
+      ->add_option("--train-scenes", flags->train_scenes,
+                   "Generated scenes to train the classifier on")
       ->capture_default_str();
   command->add_option("--train-data", flags->train_data,
                       "Keep the generated training dataset here (reused when rerun)");
@@ -144,8 +146,9 @@ void RegisterBenchCommand(CLI::App& app) {
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* command = app.add_subcommand(
-      "bench", "The main job: randomised grasp trials per object; prints the paper's Table 1 "
-               "with grasp success, pose success and stage timings");
+      "bench",
+      "The main job: randomised grasp trials per object; prints the paper's Table 1 "
+      "with grasp success, pose success and stage timings");
   command->add_option("--trials-per-object", flags->trials_per_object, "Trials per object")
       ->capture_default_str();
   command->add_option("--seed", flags->seed, "Seed of the whole bench")->capture_default_str();
@@ -156,15 +159,18 @@ void RegisterBenchCommand(CLI::App& app) {
   command->add_option("--jsonl", flags->jsonl_out, "Write one JSON line per trial here");
   command->add_option("--shard", flags->shard, "Run only shard I of K (0 <= I < K)")
       ->capture_default_str();
-  command->add_option("--max-other-objects", flags->trial.max_other_objects,
-                      "Other library objects per scene: 0..N")
+  command
+      ->add_option("--max-other-objects", flags->trial.max_other_objects,
+                   "Other library objects per scene: 0..N")
       ->capture_default_str();
-  command->add_option("--max-distractors", flags->trial.max_distractors,
-                      "Distractor primitives per scene: 0..N")
+  command
+      ->add_option("--max-distractors", flags->trial.max_distractors,
+                   "Distractor primitives per scene: 0..N")
       ->capture_default_str();
-  command->add_option("--transfer-d", flags->trial.detector.transfer.d_m,
-                      "Grasp-region transfer: scene points within this distance (m) of the "
-                      "transferred region belong to it (the paper's d)")
+  command
+      ->add_option("--transfer-d", flags->trial.detector.transfer.d_m,
+                   "Grasp-region transfer: scene points within this distance (m) of the "
+                   "transferred region belong to it (the paper's d)")
       ->capture_default_str();
   command->add_flag("--upright-prior", flags->trial.detector.upright_prior,
                     "The proposed method fits objects without a symmetry standing upright on the "
@@ -284,7 +290,8 @@ void RegisterTrialCommand(CLI::App& app) {
     grasp::TrialRunner runner(library, classifier ? &*classifier : nullptr, flags->trial);
     grasp::TrialArtifacts artifacts;
     const grasp::TrialResult result = runner.Run(flags->object, flags->seed, &artifacts);
-    json config = {{"trial", true}, {"camera", flags->camera},
+    json config = {{"trial", true},
+                   {"camera", flags->camera},
                    {"classifier", flags->classifier.empty() ? "class given" : flags->classifier}};
     const json record = TrialJson(result, 0, config);
 
@@ -303,12 +310,12 @@ void RegisterTrialCommand(CLI::App& app) {
       }
       std::printf("\n");
     };
-    std::printf("trial %s seed %llu: %d other objects, %d distractors, %s, camera %.2f m at "
-                "%.0f deg; %d visible pixels\n",
-                result.object.c_str(), static_cast<unsigned long long>(result.seed),
-                result.other_objects, result.distractors, result.lying ? "lying" : "upright",
-                result.camera_distance_m, result.camera_elevation_rad * 180.0 / M_PI,
-                result.visible_pixels);
+    std::printf(
+        "trial %s seed %llu: %d other objects, %d distractors, %s, camera %.2f m at "
+        "%.0f deg; %d visible pixels\n",
+        result.object.c_str(), static_cast<unsigned long long>(result.seed), result.other_objects,
+        result.distractors, result.lying ? "lying" : "upright", result.camera_distance_m,
+        result.camera_elevation_rad * 180.0 / M_PI, result.visible_pixels);
     std::printf("segment %d (%d pixels, %.0f%% target); classified as %s (score %.2f)\n",
                 result.segment, result.segment_pixels, 100.0 * result.segment_purity,
                 result.predicted_name.c_str(), result.class_score);
@@ -335,11 +342,10 @@ void RegisterTrialCommand(CLI::App& app) {
       WriteRenderedFrame(artifacts.scene, artifacts.settled, artifacts.frame, library,
                          runner.RendererDescription(), flags->save);
       const RgbdFrame& frame = artifacts.frame.frame;
-      const std::vector<std::uint8_t> overlay =
-          DrawDetectionOverlay(frame, artifacts.detections, &runner.database(), &library,
-                               library.Find(flags->object));
-      WriteColorPng((fs::path(flags->save) / "overlay.png").string(), frame.width(),
-                    frame.height(), overlay);
+      const std::vector<std::uint8_t> overlay = DrawDetectionOverlay(
+          frame, artifacts.detections, &runner.database(), &library, library.Find(flags->object));
+      WriteColorPng((fs::path(flags->save) / "overlay.png").string(), frame.width(), frame.height(),
+                    overlay);
       WriteTextFileAtomically((fs::path(flags->save) / "outcome.json").string(),
                               record.dump(2) + "\n");
       std::printf("saved %s\n", flags->save.c_str());
@@ -354,8 +360,8 @@ void RegisterMergeCommand(CLI::App& app) {
     std::string json_out;
   };
   auto flags = std::make_shared<Flags>();
-  CLI::App* command = app.add_subcommand(
-      "merge", "Join the JSONL of bench shards into the table one run gives");
+  CLI::App* command =
+      app.add_subcommand("merge", "Join the JSONL of bench shards into the table one run gives");
   command->add_option("trials", flags->inputs, "JSONL files from bench --jsonl")->required();
   command->add_option("--json", flags->json_out, "Write the table as JSON here");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");

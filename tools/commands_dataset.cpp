@@ -6,16 +6,17 @@
 #include <cstdio>
 #include <memory>
 
-#include "perception/core/error.h"
 #include "perception/classification/hog_svm_classifier.h"
 #include "perception/classification/training_crops.h"
+#include "perception/core/error.h"
 #include "sim/dataset_generation.h"
 #include "tools/commands.h"
 
 namespace meshgrasp::tools {
 
 ProgressReporter::ProgressReporter(std::string label)
-    : label_(std::move(label)), terminal_(isatty(fileno(stderr)) != 0),
+    : label_(std::move(label)),
+      terminal_(isatty(fileno(stderr)) != 0),
       start_(std::chrono::steady_clock::now()) {}
 
 void ProgressReporter::Update(int done, int total) {
@@ -30,7 +31,8 @@ void ProgressReporter::Update(int done, int total) {
   } else if (percent / 10 != last_decile_ || done == total) {
     // Not a terminal (a log, CI): a line per tenth instead of a redrawn bar.
     last_decile_ = percent / 10;
-    std::fprintf(stderr, "%s %d/%d (%d%%, %.0f s)\n", label_.c_str(), done, total, percent, elapsed);
+    std::fprintf(stderr, "%s %d/%d (%d%%, %.0f s)\n", label_.c_str(), done, total, percent,
+                 elapsed);
   }
 }
 
@@ -63,12 +65,14 @@ void RegisterDatagenCommand(CLI::App& app) {
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
     ProgressReporter progress("datagen");
-    const sim::DatasetReport report = sim::GenerateDataset(
-        library, flags->options, [&progress](int done, int total) { progress.Update(done, total); });
-    std::printf("%d scenes written, %d already complete; %d images, %d crops in %.1f s "
-                "(%.2f images/s)\n",
-                report.scenes_written, report.scenes_skipped, report.images, report.crops,
-                report.seconds, report.seconds > 0 ? report.images / report.seconds : 0.0);
+    const sim::DatasetReport report =
+        sim::GenerateDataset(library, flags->options,
+                             [&progress](int done, int total) { progress.Update(done, total); });
+    std::printf(
+        "%d scenes written, %d already complete; %d images, %d crops in %.1f s "
+        "(%.2f images/s)\n",
+        report.scenes_written, report.scenes_skipped, report.images, report.crops, report.seconds,
+        report.seconds > 0 ? report.images / report.seconds : 0.0);
   });
 }
 
@@ -111,19 +115,25 @@ void RegisterTrainCommand(CLI::App& app) {
                     "depth relief, HOG of the context around the box, the box's metric size, the "
                     "segment's 3D extents and height above the table)");
   command->add_option("--c", flags->options.c, "SVM soft-margin weight C")->capture_default_str();
-  command->add_flag("--no-size", [flags](std::int64_t) { flags->options.use_size = false; },
-                    "Leave out the segment's metric box size");
-  command->add_flag("--no-extents", [flags](std::int64_t) { flags->options.use_extents = false; },
-                    "Leave out the segment's 3D extents (for a dataset without crops_mask/)");
-  command->add_flag("--no-height", [flags](std::int64_t) { flags->options.use_height = false; },
-                    "Leave out the segment's height above the support plane");
-  command->add_flag("--no-context", [flags](std::int64_t) { flags->options.use_context = false; },
-                    "Leave out HOG of the context around the box");
-  command->add_option("--size-weight", flags->options.size_weight,
-                      "Scale of the size features against HOG's")
+  command->add_flag(
+      "--no-size", [flags](std::int64_t) { flags->options.use_size = false; },
+      "Leave out the segment's metric box size");
+  command->add_flag(
+      "--no-extents", [flags](std::int64_t) { flags->options.use_extents = false; },
+      "Leave out the segment's 3D extents (for a dataset without crops_mask/)");
+  command->add_flag(
+      "--no-height", [flags](std::int64_t) { flags->options.use_height = false; },
+      "Leave out the segment's height above the support plane");
+  command->add_flag(
+      "--no-context", [flags](std::int64_t) { flags->options.use_context = false; },
+      "Leave out HOG of the context around the box");
+  command
+      ->add_option("--size-weight", flags->options.size_weight,
+                   "Scale of the size features against HOG's")
       ->capture_default_str();
-  command->add_option("--max-iterations", flags->options.max_iterations,
-                      "Most solver iterations per SVM")
+  command
+      ->add_option("--max-iterations", flags->options.max_iterations,
+                   "Most solver iterations per SVM")
       ->capture_default_str();
   command->add_flag("--balance", flags->options.balance_classes,
                     "Weight positives and negatives equally in each SVM");
@@ -146,19 +156,21 @@ void RegisterTrainCommand(CLI::App& app) {
     }
     const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
     const auto trained = std::chrono::steady_clock::now();
-    std::printf("%zu crops from %d scenes (%d segmented here): %zu train, %zu test scenes' "
-                "crops held out; loaded in %.1f s, trained in %.1f s\n\n",
-                data.crops.size(), data.scenes, data.scenes_with_made_crops, train.size(),
-                test.size(), std::chrono::duration<double>(loaded - start).count(),
-                std::chrono::duration<double>(trained - loaded).count());
+    std::printf(
+        "%zu crops from %d scenes (%d segmented here): %zu train, %zu test scenes' "
+        "crops held out; loaded in %.1f s, trained in %.1f s\n\n",
+        data.crops.size(), data.scenes, data.scenes_with_made_crops, train.size(), test.size(),
+        std::chrono::duration<double>(loaded - start).count(),
+        std::chrono::duration<double>(trained - loaded).count());
     PrintEvaluation(classifier.Evaluate(test));
     // The paper's test samples are objects: each object in each held-out image, by its segment
     // holding most of it, and every background segment.
     int unknown = 0;
     const std::vector<LabelledCrop> objects = PerObjectCrops(test, &unknown);
-    std::printf("\nper object (each object in each held-out image by its segment holding most of "
-                "it, and every background segment): %zu samples",
-                objects.size());
+    std::printf(
+        "\nper object (each object in each held-out image by its segment holding most of "
+        "it, and every background segment): %zu samples",
+        objects.size());
     if (unknown > 0) std::printf(" (%d object crops without an object index left out)", unknown);
     std::printf("\n");
     PrintEvaluation(classifier.Evaluate(objects));
@@ -169,14 +181,17 @@ void RegisterTrainCommand(CLI::App& app) {
     for (const LabelledCrop& crop : objects) {
       if (!crop.at_border) in_frame.push_back(crop);
     }
-    std::printf("\nper object, those not cut by the image's edge (their segment's box inside the "
-                "image): %zu of %zu samples\n",
-                in_frame.size(), objects.size());
+    std::printf(
+        "\nper object, those not cut by the image's edge (their segment's box inside the "
+        "image): %zu of %zu samples\n",
+        in_frame.size(), objects.size());
     PrintEvaluation(classifier.Evaluate(in_frame));
     if (!flags->errors.empty()) {
       std::FILE* file = std::fopen(flags->errors.c_str(), "w");
       if (file == nullptr) throw InputError(flags->errors, "--errors", "cannot be opened");
-      std::fprintf(file, "scene,crop,true,predicted,score,width_m,height_m,extent0_m,extent1_m,extent2_m,top_height_m\n");
+      std::fprintf(file,
+                   "scene,crop,true,predicted,score,width_m,height_m,extent0_m,extent1_m,extent2_m,"
+                   "top_height_m\n");
       for (const LabelledCrop& crop : test) {
         const ClassScore result = classifier.ClassifyCrop(crop);
         if (result.class_id == crop.class_id) continue;

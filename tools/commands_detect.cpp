@@ -3,10 +3,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "perception/pipeline/detection_overlay.h"
+#include "perception/classification/hog_svm_classifier.h"
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
-#include "perception/classification/hog_svm_classifier.h"
+#include "perception/pipeline/detection_overlay.h"
 #include "tools/commands.h"
 
 namespace meshgrasp::tools {
@@ -39,8 +39,12 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
                     {"rmse_mm", r.inlier_rmse_m * 1000.0},
                     {"ransac_iterations", r.ransac_iterations},
                     {"icp_iterations", r.icp_iterations},
-                    {"segment", {{"x", segment.x}, {"y", segment.y}, {"w", segment.w},
-                                 {"h", segment.h}, {"distance_m", segment.distance_m}}},
+                    {"segment",
+                     {{"x", segment.x},
+                      {"y", segment.y},
+                      {"w", segment.w},
+                      {"h", segment.h},
+                      {"distance_m", segment.distance_m}}},
                     {"grasp_rects", rects}});
   }
   return list;
@@ -54,22 +58,27 @@ void RegisterDetectCommand(CLI::App& app) {
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* command = app.add_subcommand(
-      "detect", "Run the perception pipeline on RGB-D files: segments, registered poses, grasp "
-                "region rectangles");
+      "detect",
+      "Run the perception pipeline on RGB-D files: segments, registered poses, grasp "
+      "region rectangles");
   command->add_option("--color", flags->color, "Colour image (PNG, ...)")->required();
-  command->add_option("--depth", flags->depth,
-                      "Depth image: 16-bit PNG in depth_scale units, or 32-bit float TIFF (m)")
+  command
+      ->add_option("--depth", flags->depth,
+                   "Depth image: 16-bit PNG in depth_scale units, or 32-bit float TIFF (m)")
       ->required();
-  command->add_option("--camera", flags->camera, "camera.json (fx, fy, cx, cy, width, height, "
-                                                 "depth_scale)")
+  command
+      ->add_option("--camera", flags->camera,
+                   "camera.json (fx, fy, cx, cy, width, height, "
+                   "depth_scale)")
       ->required();
   CLI::Option* object = command->add_option("--object", flags->object, "The object's class (name)");
   CLI::Option* classifier =
       command->add_option("--classifier", flags->classifier,
                           "Classifier model file (meshgrasp train): classify every segment");
   object->excludes(classifier);
-  command->add_option("--method", flags->method,
-                      "proposed | prerejective | icp-classic | icp-withnormals | icp-nonlinear")
+  command
+      ->add_option("--method", flags->method,
+                   "proposed | prerejective | icp-classic | icp-withnormals | icp-nonlinear")
       ->capture_default_str();
   command->add_option("--json", flags->json, "Output JSON file")->required();
   command->add_option("--overlay", flags->overlay, "Output overlay image (PNG)");
@@ -98,14 +107,14 @@ void RegisterDetectCommand(CLI::App& app) {
     const FrameDetections detections =
         model != nullptr ? DetectObject(frame, *model, &database, options)
                          : DetectWithClassifier(frame, library, *svm, &database, options);
-    const nlohmann::json out{
-        {"detections", DetectionsJson(detections)},
-        {"method", ToString(options.method)},
-        {"timing_ms", {{"segment", detections.timing.segment_ms},
-                       {"cloud", detections.timing.cloud_ms},
-                       {"register", detections.timing.register_ms},
-                       {"transfer", detections.timing.transfer_ms},
-                       {"total", detections.timing.total_ms}}}};
+    const nlohmann::json out{{"detections", DetectionsJson(detections)},
+                             {"method", ToString(options.method)},
+                             {"timing_ms",
+                              {{"segment", detections.timing.segment_ms},
+                               {"cloud", detections.timing.cloud_ms},
+                               {"register", detections.timing.register_ms},
+                               {"transfer", detections.timing.transfer_ms},
+                               {"total", detections.timing.total_ms}}}};
     if (!flags->overlay.empty()) {
       WriteColorPng(flags->overlay, frame.width(), frame.height(),
                     DrawDetectionOverlay(frame, detections, &database, &library, model));

@@ -46,14 +46,16 @@ void WriteRenderedFrame(const sim::SceneDescription& scene, const sim::SettledSc
       {"camera", scene.camera.name},
       {"sensor_noise", scene.sensor_noise},
       {"renderer", renderer},
-      {"settle", {{"settled", settled.settle.settled},
-                  {"time_s", settled.settle.time_s},
-                  {"max_linear_speed_mps", settled.settle.max_linear_speed_mps}}},
+      {"settle",
+       {{"settled", settled.settle.settled},
+        {"time_s", settled.settle.time_s},
+        {"max_linear_speed_mps", settled.settle.max_linear_speed_mps}}},
       {"objects", objects},
-      {"files", {{"mask.png", "obj_id (class id) per pixel, 0 = background"},
-                 {"instances.png", "scene object index + 1 per pixel (see objects), 0 = none"},
-                 {"grasp_regions.png", "grasp region index + 1 of the object shown, 0 = none"},
-                 {"depth_clean.png", "true depth without the sensor model, depth_scale units"}}}};
+      {"files",
+       {{"mask.png", "obj_id (class id) per pixel, 0 = background"},
+        {"instances.png", "scene object index + 1 per pixel (see objects), 0 = none"},
+        {"grasp_regions.png", "grasp region index + 1 of the object shown, 0 = none"},
+        {"depth_clean.png", "true depth without the sensor model, depth_scale units"}}}};
   WriteColorPng(path("color.png"), w, h, frame.frame.color_rgb);
   WriteDepthPng(path("depth.png"), w, h, frame.frame.depth_m, camera.depth_scale_mm);
   WriteDepthPng(path("depth_clean.png"), w, h, frame.clean_depth_m, camera.depth_scale_mm);
@@ -78,13 +80,15 @@ void RegisterRenderCommand(CLI::App& app) {
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* command =
-      app.add_subcommand("render", "Render one settled scene (BOP files: colour, depth, masks, "
-                                   "camera, ground-truth poses)");
+      app.add_subcommand("render",
+                         "Render one settled scene (BOP files: colour, depth, masks, "
+                         "camera, ground-truth poses)");
   command->add_option("--object", flags->object, "The object on the table")->required();
   command->add_option("--seed", flags->seed, "Seed of the scene")->required();
   command->add_option("--out", flags->out, "Output directory")->required();
-  command->add_option("--camera", flags->camera,
-                      "Camera preset (realsense-f200, realsense-d435, kinect-v1) or FILE.json")
+  command
+      ->add_option("--camera", flags->camera,
+                   "Camera preset (realsense-f200, realsense-d435, kinect-v1) or FILE.json")
       ->capture_default_str();
   command->add_flag("--no-noise", flags->no_noise, "Ideal depth: no sensor noise or dropout");
   command->add_option("--distractors", flags->distractors, "Distractor objects")

@@ -1,11 +1,11 @@
 #include "perception/classification/hog_svm_classifier.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <map>
-#include <Eigen/Eigenvalues>
 #include <functional>
+#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/ml.hpp>
@@ -79,8 +79,8 @@ void AddJointSoftBins(double a, double b, double low, double high, int bins, flo
 
 // The box size: log width, log height, and both together.
 constexpr double kSizeMinM = 0.015, kSizeMaxM = 0.45;
-constexpr int kSizeBins = 12;     // each of log width and log height
-constexpr int kJointBins = 8;     // per axis of (log width, log height) together
+constexpr int kSizeBins = 12;  // each of log width and log height
+constexpr int kJointBins = 8;  // per axis of (log width, log height) together
 constexpr int kSizeFeatures = 2 * kSizeBins + kJointBins * kJointBins;
 
 cv::Mat SizeFeatures(double width_m, double height_m, double weight) {
@@ -137,7 +137,8 @@ struct FeatureKind {
 int FeatureCount(const FeatureKind& kind) {
   const int channels = kind.use_depth ? 2 : 1;
   return static_cast<int>(MakeHog().getDescriptorSize()) * channels +
-         (kind.use_context ? static_cast<int>(MakeContextHog().getDescriptorSize()) * channels : 0) +
+         (kind.use_context ? static_cast<int>(MakeContextHog().getDescriptorSize()) * channels
+                           : 0) +
          (kind.use_size ? kSizeFeatures : 0) + (kind.use_extents ? kExtentFeatures : 0) +
          (kind.use_height ? kHeightFeatures : 0);
 }
@@ -212,7 +213,8 @@ LinearSvm ToLinear(const cv::ml::SVM& svm) {
   MESHGRASP_DEMAND(norm_squared > 0.0);
   cv::Mat probe;
   w.convertTo(probe, CV_32F);
-  probe *= static_cast<float>(2.0 * (std::abs(rho) + 1.0) / norm_squared);  // w.x - rho >= |rho| + 2
+  probe *=
+      static_cast<float>(2.0 * (std::abs(rho) + 1.0) / norm_squared);  // w.x - rho >= |rho| + 2
   cv::Mat raw, label;
   svm.predict(probe, raw, cv::ml::StatModel::RAW_OUTPUT);
   svm.predict(probe, label);
@@ -248,7 +250,8 @@ BoxSize SegmentBoxSize(const CameraIntrinsics& intrinsics, int w_px, int h_px, d
 
 std::vector<std::uint8_t> CropSegment(const RgbdFrame& frame, int x, int y, int w, int h) {
   const int width = frame.width(), height = frame.height();
-  const cv::Rect box = cv::Rect(x, y, std::max(1, w), std::max(1, h)) & cv::Rect(0, 0, width, height);
+  const cv::Rect box =
+      cv::Rect(x, y, std::max(1, w), std::max(1, h)) & cv::Rect(0, 0, width, height);
   MESHGRASP_DEMAND(box.area() > 0);
   const cv::Mat rgb(height, width, CV_8UC3, const_cast<std::uint8_t*>(frame.color_rgb.data()));
   cv::Mat gray;
@@ -263,15 +266,17 @@ std::vector<std::uint8_t> CropSegment(const RgbdFrame& frame, int x, int y, int 
 std::vector<std::uint8_t> CropSegmentDepth(const RgbdFrame& frame, int x, int y, int w, int h,
                                            double reference_m) {
   const int width = frame.width(), height = frame.height();
-  const cv::Rect box = cv::Rect(x, y, std::max(1, w), std::max(1, h)) & cv::Rect(0, 0, width, height);
+  const cv::Rect box =
+      cv::Rect(x, y, std::max(1, w), std::max(1, h)) & cv::Rect(0, 0, width, height);
   MESHGRASP_DEMAND(box.area() > 0);
   cv::Mat relief(box.height, box.width, CV_8UC1);
   for (int v = 0; v < box.height; ++v) {
     for (int u = 0; u < box.width; ++u) {
       const float z = frame.Depth(box.x + u, box.y + v);
-      relief.at<std::uint8_t>(v, u) =
-          z > 0.0f ? static_cast<std::uint8_t>(std::clamp(128.0 + (reference_m - z) * 1270.0, 1.0, 255.0))
-                   : 0;
+      relief.at<std::uint8_t>(v, u) = z > 0.0f
+                                          ? static_cast<std::uint8_t>(std::clamp(
+                                                128.0 + (reference_m - z) * 1270.0, 1.0, 255.0))
+                                          : 0;
     }
   }
   cv::Mat resized;
@@ -283,9 +288,9 @@ std::vector<std::uint8_t> CropSegmentDepth(const RgbdFrame& frame, int x, int y,
 void CropSegmentContext(const RgbdFrame& frame, int x, int y, int w, int h, double reference_m,
                         std::vector<std::uint8_t>* gray, std::vector<std::uint8_t>* depth) {
   const int margin = static_cast<int>(std::lround(kContextMargin * std::max(w, h)));
-  const cv::Rect box = cv::Rect(x - margin, y - margin, std::max(1, w) + 2 * margin,
-                                std::max(1, h) + 2 * margin) &
-                       cv::Rect(0, 0, frame.width(), frame.height());
+  const cv::Rect box =
+      cv::Rect(x - margin, y - margin, std::max(1, w) + 2 * margin, std::max(1, h) + 2 * margin) &
+      cv::Rect(0, 0, frame.width(), frame.height());
   const auto shrink = [](const std::vector<std::uint8_t>& crop, int interpolation) {
     const cv::Mat image(kCropSize, kCropSize, CV_8UC1, const_cast<std::uint8_t*>(crop.data()));
     cv::Mat small;
@@ -311,8 +316,9 @@ LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
   return crop;
 }
 
-std::array<double, 3> SegmentExtents(const RgbdFrame& frame, const std::vector<std::uint8_t>& box_mask,
-                                     int x, int y, int w, int h) {
+std::array<double, 3> SegmentExtents(const RgbdFrame& frame,
+                                     const std::vector<std::uint8_t>& box_mask, int x, int y, int w,
+                                     int h) {
   MESHGRASP_DEMAND(w >= 1 && h >= 1 && box_mask.size() == static_cast<size_t>(w) * h);
   MESHGRASP_DEMAND(x >= 0 && y >= 0 && x + w <= frame.width() && y + h <= frame.height());
   std::vector<Eigen::Vector3d> points;
@@ -394,7 +400,7 @@ HogSvmClassifier HogSvmClassifier::Train(const std::vector<LabelledCrop>& crops,
   classifier.use_extents_ = options.use_extents;
   classifier.use_height_ = options.use_height;
   classifier.size_weight_ = options.size_weight;
-  const FeatureKind kind{options.use_depth, options.use_size, options.use_context,
+  const FeatureKind kind{options.use_depth,   options.use_size,   options.use_context,
                          options.use_extents, options.use_height, options.size_weight};
   cv::Mat features;
   std::vector<cv::Mat> rows;
@@ -449,8 +455,8 @@ ClassScore HogSvmClassifier::ClassifyCrop(const LabelledCrop& crop) const {
 }
 
 std::vector<ClassScore> HogSvmClassifier::RankCrop(const LabelledCrop& crop) const {
-  const FeatureKind kind{use_depth_, use_size_, use_context_, use_extents_, use_height_,
-                         size_weight_};
+  const FeatureKind kind{use_depth_,   use_size_,   use_context_,
+                         use_extents_, use_height_, size_weight_};
   const cv::Mat features = Features(impl_->hog, impl_->context_hog, kind, crop);
   std::vector<ClassScore> ranked;
   cv::Mat x;
@@ -537,8 +543,10 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
     const bool opencv_svms = format == kFormatOpenCvSvm;
     if (format.rfind("meshgrasp-hog-svm-", 0) == 0 && format != kFormat && !opencv_svms) {
       throw InputError(path, "format",
-                       "a meshgrasp HOG+SVM model of another version ('" + format + "', this build "
-                       "reads '" + std::string(kFormat) + "'); train it again");
+                       "a meshgrasp HOG+SVM model of another version ('" + format +
+                           "', this build "
+                           "reads '" +
+                           std::string(kFormat) + "'); train it again");
     }
     if (format != kFormat && !opencv_svms) {
       throw InputError(path, "format", "not a meshgrasp HOG+SVM model (format '" + format + "')");
@@ -605,8 +613,8 @@ HogSvmClassifier HogSvmClassifier::Load(const std::string& path) {
         throw InputError(path, field + ".weights", std::string("unreadable: ") + error.what());
       }
       const cv::FileNode rho = node["rho"];
-      if (svm.weights.rows != 1 || svm.weights.cols != features ||
-          svm.weights.type() != CV_32F || !cv::checkRange(svm.weights)) {
+      if (svm.weights.rows != 1 || svm.weights.cols != features || svm.weights.type() != CV_32F ||
+          !cv::checkRange(svm.weights)) {
         throw InputError(path, field + ".weights",
                          "missing, or not " + std::to_string(features) + " finite floats");
       }
@@ -644,14 +652,16 @@ void HogSvmClassifier::CheckClassesMatch(const ObjectLibrary& library) const {
 void SplitByScene(const std::vector<LabelledCrop>& crops, double test_fraction, std::uint64_t seed,
                   std::vector<LabelledCrop>* train, std::vector<LabelledCrop>* test) {
   if (!(test_fraction > 0.0 && test_fraction < 1.0)) {
-    throw InputError("", "--test-fraction", "must be in (0, 1), got " + std::to_string(test_fraction));
+    throw InputError("", "--test-fraction",
+                     "must be in (0, 1), got " + std::to_string(test_fraction));
   }
   std::set<std::string> scene_set;
   for (const LabelledCrop& crop : crops) scene_set.insert(crop.scene);
   std::vector<std::string> scenes(scene_set.begin(), scene_set.end());
   // A seeded shuffle (Fisher-Yates with the project's generator), then the first part is test.
   Random random(seed);
-  for (size_t i = scenes.size(); i > 1; --i) std::swap(scenes[i - 1], scenes[random.Index(static_cast<int>(i))]);
+  for (size_t i = scenes.size(); i > 1; --i)
+    std::swap(scenes[i - 1], scenes[random.Index(static_cast<int>(i))]);
   size_t test_count = static_cast<size_t>(std::lround(test_fraction * scenes.size()));
   if (scenes.size() >= 2) test_count = std::clamp<size_t>(test_count, 1, scenes.size() - 1);
   const std::set<std::string> test_scenes(scenes.begin(), scenes.begin() + test_count);

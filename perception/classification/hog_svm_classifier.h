@@ -48,7 +48,7 @@ struct LabelledCrop {
   std::string name;   ///< the crop's name within its scene (crops.json key), for reports
 };
 
-inline constexpr int kCropSize = 64;  ///< the paper's 64 x 64 ("according to experiments")
+inline constexpr int kCropSize = 64;     ///< the paper's 64 x 64 ("according to experiments")
 inline constexpr int kContextSize = 32;  ///< the context crops' side (px)
 /// The context crop's margin on each side, as a share of the box's larger side: a fragment of an
 /// object (a bottle's cap, a cup's rim) is told by what surrounds it.
@@ -80,8 +80,7 @@ void CropSegmentContext(const RgbdFrame& frame, int x, int y, int w, int h, doub
 
 /// Everything the classifier sees of a segment with box (x, y, w, h) and Distance `distance_m`:
 /// the grey, relief and context crops and the box's metric size; class 0, no scene.
-LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
-                             double distance_m);
+LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h, double distance_m);
 
 /// The 3D extents of a segment: its pixels in box (x, y, w, h) where `box_mask` (w * h, row-major,
 /// non-zero = in) is set, back-projected with the frame's depth; the 2nd-to-98th percentile spread
@@ -89,8 +88,9 @@ LabelledCrop MakeSegmentCrop(const RgbdFrame& frame, int x, int y, int w, int h,
 /// size, the longest extent hardly shortens when an object is seen obliquely: a can is 122 mm
 /// long, a bottle's body without its neck longer, a distractor cylinder at most 100 mm. All 0 for
 /// fewer than 10 points with depth.
-std::array<double, 3> SegmentExtents(const RgbdFrame& frame, const std::vector<std::uint8_t>& box_mask,
-                                     int x, int y, int w, int h);
+std::array<double, 3> SegmentExtents(const RgbdFrame& frame,
+                                     const std::vector<std::uint8_t>& box_mask, int x, int y, int w,
+                                     int h);
 
 /// The segment's mask within its box (w * h, row-major, 1 = in), cut from its image-sized mask in
 /// an image `image_width` pixels wide: what SegmentExtents reads and datagen writes (crops_mask/).
@@ -124,7 +124,7 @@ struct HogSvmOptions {
   double size_weight = 4.0;
   /// true: each SVM weights its positives and negatives so both sides count equally.
   bool balance_classes = false;
-  double c = 0.1;          ///< SVM soft-margin weight (linear kernel)
+  double c = 0.1;  ///< SVM soft-margin weight (linear kernel)
   int max_iterations = 2000;
   double epsilon = 1e-4;
 

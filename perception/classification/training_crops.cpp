@@ -1,15 +1,15 @@
 #include "perception/classification/training_crops.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
-#include <atomic>
-#include <exception>
 #include <map>
-#include <tuple>
-#include <thread>
 #include <nlohmann/json.hpp>
+#include <thread>
+#include <tuple>
 
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
@@ -104,7 +104,8 @@ void LoadWrittenCrops(const fs::path& scene, std::pair<int, int> size, TrainingC
       const fs::path mask_path = scene / "crops_mask" / (name + ".png");
       if (fs::exists(mask_path)) {
         int mask_w = 0, mask_h = 0;
-        const std::vector<std::uint16_t> box_mask = ReadLabelPng(mask_path.string(), &mask_w, &mask_h);
+        const std::vector<std::uint16_t> box_mask =
+            ReadLabelPng(mask_path.string(), &mask_w, &mask_h);
         if (mask_w != w || mask_h != h) {
           throw InputError(mask_path.string(), "",
                            "is " + std::to_string(mask_w) + " x " + std::to_string(mask_h) +
@@ -153,7 +154,9 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
         int w = 0, h = 0;
         Visible object;
         object.obj_id = gt[image_key][g].at("obj_id").get<int>();
-        object.mask = ReadLabelPng((scene / "mask_visib" / (name + "_" + BopIndex(static_cast<int>(g)) + ".png")).string(), &w, &h);
+        object.mask = ReadLabelPng(
+            (scene / "mask_visib" / (name + "_" + BopIndex(static_cast<int>(g)) + ".png")).string(),
+            &w, &h);
         for (const std::uint16_t label : object.mask) object.pixels += label != 0;
         visible.push_back(std::move(object));
       }
@@ -173,7 +176,8 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
         if (covered >= options.label_fraction * segment.pixel_count) {
           crop.class_id = object.obj_id;
           crop.object_index = static_cast<int>(g);
-          crop.object_share = object.pixels > 0 ? static_cast<double>(covered) / object.pixels : 0.0;
+          crop.object_share =
+              object.pixels > 0 ? static_cast<double>(covered) / object.pixels : 0.0;
         }
       }
       out->crops.push_back(std::move(crop));
@@ -210,12 +214,14 @@ std::vector<LabelledCrop> PerObjectCrops(const std::vector<LabelledCrop>& crops,
   return out;
 }
 
-TrainingCrops LoadTrainingCrops(const std::string& dataset_dir, const TrainingCropOptions& options) {
+TrainingCrops LoadTrainingCrops(const std::string& dataset_dir,
+                                const TrainingCropOptions& options) {
   if (options.threads < 1) {
     throw InputError("", "TrainingCropOptions.threads",
                      "at least 1, got " + std::to_string(options.threads));
   }
-  if (!fs::is_directory(dataset_dir)) throw InputError(dataset_dir, "", "dataset directory does not exist");
+  if (!fs::is_directory(dataset_dir))
+    throw InputError(dataset_dir, "", "dataset directory does not exist");
   std::vector<fs::path> scenes;
   for (const char* split : {"train", "train_pbr", "test"}) {
     const fs::path folder = fs::path(dataset_dir) / split;

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "perception/segmentation/depth_segmentation.h"
 #include "perception/classification/hog_svm_classifier.h"
+#include "perception/segmentation/depth_segmentation.h"
 
 namespace meshgrasp {
 

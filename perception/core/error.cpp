@@ -19,8 +19,8 @@ InputError::InputError(std::string file, std::string field, const std::string& m
       field_(std::move(field)) {}
 
 void ThrowInternalError(const char* condition, const char* file, int line) {
-  throw InternalError(std::string("internal invariant failed: ") + condition + " at " + file +
-                      ":" + std::to_string(line));
+  throw InternalError(std::string("internal invariant failed: ") + condition + " at " + file + ":" +
+                      std::to_string(line));
 }
 
 }  // namespace meshgrasp

@@ -36,9 +36,9 @@ class InternalError : public std::logic_error {
 }  // namespace meshgrasp
 
 /// Always-on internal invariant check (Drake's DRAKE_DEMAND): never compiled out.
-#define MESHGRASP_DEMAND(condition)                                   \
-  do {                                                                \
-    if (!(condition)) {                                               \
+#define MESHGRASP_DEMAND(condition)                                    \
+  do {                                                                 \
+    if (!(condition)) {                                                \
       ::meshgrasp::ThrowInternalError(#condition, __FILE__, __LINE__); \
-    }                                                                 \
+    }                                                                  \
   } while (false)

@@ -77,8 +77,8 @@ CameraFile ReadCameraFile(const std::string& path) {
   const double height = number("height");
   if (width != std::floor(width) || height != std::floor(height) || width < 1 || height < 1 ||
       width > 16384 || height > 16384) {
-    throw InputError(path, width != std::floor(width) || width < 1 || width > 16384 ? "width"
-                                                                                   : "height",
+    throw InputError(path,
+                     width != std::floor(width) || width < 1 || width > 16384 ? "width" : "height",
                      "must be a whole number of pixels, 1..16384");
   }
   camera.intrinsics.width_px = static_cast<int>(width);
@@ -95,9 +95,12 @@ CameraFile ReadCameraFile(const std::string& path) {
 
 void WriteCameraFile(const CameraFile& camera, const std::string& path) {
   const CameraIntrinsics& k = camera.intrinsics;
-  const nlohmann::json json{{"fx", k.fx_px},         {"fy", k.fy_px},
-                            {"cx", k.cx_px},         {"cy", k.cy_px},
-                            {"width", k.width_px},   {"height", k.height_px},
+  const nlohmann::json json{{"fx", k.fx_px},
+                            {"fy", k.fy_px},
+                            {"cx", k.cx_px},
+                            {"cy", k.cy_px},
+                            {"width", k.width_px},
+                            {"height", k.height_px},
                             {"depth_scale", camera.depth_scale_mm}};
   WriteTextFileAtomically(path, json.dump(2) + "\n");
 }
@@ -109,17 +112,17 @@ RgbdFrame ReadRgbdFrame(const std::string& color_path, const std::string& depth_
   const cv::Mat depth = ReadImage(depth_path, cv::IMREAD_UNCHANGED);
   const auto check_size = [&k](const cv::Mat& image, const std::string& path) {
     if (image.cols != k.width_px || image.rows != k.height_px) {
-      throw InputError(path, "", "image is " + std::to_string(image.cols) + "x" +
-                                     std::to_string(image.rows) + " but the camera is " +
-                                     std::to_string(k.width_px) + "x" +
-                                     std::to_string(k.height_px));
+      throw InputError(path, "",
+                       "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                           " but the camera is " + std::to_string(k.width_px) + "x" +
+                           std::to_string(k.height_px));
     }
   };
   check_size(color, color_path);
   check_size(depth, depth_path);
   if (depth.channels() != 1) {
-    throw InputError(depth_path, "", "depth image must have one channel, has " +
-                                         std::to_string(depth.channels()));
+    throw InputError(depth_path, "",
+                     "depth image must have one channel, has " + std::to_string(depth.channels()));
   }
   RgbdFrame frame;
   frame.intrinsics = k;

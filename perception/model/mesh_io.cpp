@@ -1,10 +1,10 @@
 #include "perception/model/mesh_io.h"
 
-#include <assimp/Exporter.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -27,8 +27,8 @@ void AppendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& par
       const aiVector3D p = transform * part.mVertices[v];
       const Eigen::Vector3d vertex(p.x, p.y, p.z);
       if (!vertex.allFinite()) {
-        throw InputError(path, "vertex " + std::to_string(v) + " of mesh '" +
-                                   part.mName.C_Str() + "'",
+        throw InputError(path,
+                         "vertex " + std::to_string(v) + " of mesh '" + part.mName.C_Str() + "'",
                          "non-finite vertex coordinate");
       }
       mesh->vertices_O.push_back(vertex * unit_m);
@@ -79,19 +79,25 @@ TriangleMesh LoadMesh(const std::string& path, double unit_m) {
 void SaveMesh(const TriangleMesh& mesh, const std::string& path) {
   const std::string extension = fs::path(path).extension().string();
   std::string format;
-  if (extension == ".ply") format = "ply";
-  else if (extension == ".obj") format = "obj";
-  else if (extension == ".stl") format = "stl";
-  else if (extension == ".glb") format = "glb2";
-  else if (extension == ".gltf") format = "gltf2";
-  else throw InputError(path, "", "unsupported mesh extension '" + extension + "'");
+  if (extension == ".ply")
+    format = "ply";
+  else if (extension == ".obj")
+    format = "obj";
+  else if (extension == ".stl")
+    format = "stl";
+  else if (extension == ".glb")
+    format = "glb2";
+  else if (extension == ".gltf")
+    format = "gltf2";
+  else
+    throw InputError(path, "", "unsupported mesh extension '" + extension + "'");
 
   // A minimal scene: one node, one mesh, one default material (some exporters need one).
   aiScene scene;
   scene.mRootNode = new aiNode();
-  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene.mNumMaterials = 1;
-  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mMeshes = new aiMesh* [1] { new aiMesh() };
   scene.mNumMeshes = 1;
   scene.mRootNode->mMeshes = new unsigned[1]{0};
   scene.mRootNode->mNumMeshes = 1;

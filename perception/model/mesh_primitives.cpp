@@ -86,8 +86,8 @@ void RefineProfile(double max_length_m, std::vector<ProfilePoint>* profile,
 }
 
 LabelledMesh SweepTube(const std::vector<Eigen::Vector3d>& centerline,
-                       const Eigen::Vector3d& binormal, double radius_m, int sides,
-                       int tube_label, int cap_label) {
+                       const Eigen::Vector3d& binormal, double radius_m, int sides, int tube_label,
+                       int cap_label) {
   MESHGRASP_DEMAND(centerline.size() >= 2 && sides >= 3 && radius_m > 0.0);
   const Eigen::Vector3d b = binormal.normalized();
   LabelledMesh out;

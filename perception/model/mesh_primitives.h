@@ -40,8 +40,8 @@ void RefineProfile(double max_length_m, std::vector<ProfilePoint>* profile,
 /// in a plane perpendicular to `binormal`, capped with flat discs at both ends. `tube_label`
 /// labels the wall, `cap_label` the discs.
 LabelledMesh SweepTube(const std::vector<Eigen::Vector3d>& centerline,
-                       const Eigen::Vector3d& binormal, double radius_m, int sides,
-                       int tube_label, int cap_label);
+                       const Eigen::Vector3d& binormal, double radius_m, int sides, int tube_label,
+                       int cap_label);
 
 /// An axis-aligned box centred at `center`, each face a grid of cells no larger than
 /// `cell_m`, welded into one closed mesh. Labels per face: 0 -x, 1 +x, 2 -y, 3 +y, 4 -z, 5 +z.

@@ -11,8 +11,9 @@ namespace meshgrasp {
 namespace fs = std::filesystem;
 
 ObjectLibrary::ObjectLibrary(std::vector<ObjectModel> objects) : objects_(std::move(objects)) {
-  std::stable_sort(objects_.begin(), objects_.end(),
-                   [](const ObjectModel& a, const ObjectModel& b) { return a.class_id < b.class_id; });
+  std::stable_sort(
+      objects_.begin(), objects_.end(),
+      [](const ObjectModel& a, const ObjectModel& b) { return a.class_id < b.class_id; });
   for (size_t i = 0; i < objects_.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
       if (objects_[i].name == objects_[j].name) {

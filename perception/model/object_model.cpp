@@ -57,7 +57,8 @@ class FieldReader {
 
   Eigen::Vector3d Vector3(const std::string& key) const {
     const json& value = Get(key);
-    if (!value.is_array() || value.size() != 3) Fail(key, "expected [x, y, z], got " + value.dump());
+    if (!value.is_array() || value.size() != 3)
+      Fail(key, "expected [x, y, z], got " + value.dump());
     Eigen::Vector3d v;
     for (int i = 0; i < 3; ++i) {
       if (!value[i].is_number()) Fail(key, "expected numbers, got " + value.dump());
@@ -86,8 +87,8 @@ class FieldReader {
 };
 
 std::string FormatVector(const Eigen::Vector3d& v) {
-  return "[" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " +
-         std::to_string(v.z()) + "]";
+  return "[" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) +
+         "]";
 }
 
 json ReadJsonFile(const std::string& path) {
@@ -262,8 +263,8 @@ ObjectModel LoadObjectModel(const std::string& annotation_path, const ObjectLoad
   if (model.name.empty()) reader.Fail("name", "must not be empty");
   model.class_id = reader.Integer("class_id");
   if (model.class_id < 1) {
-    reader.Fail("class_id", "must be at least 1 (0 is the background), got " +
-                                std::to_string(model.class_id));
+    reader.Fail("class_id",
+                "must be at least 1 (0 is the background), got " + std::to_string(model.class_id));
   }
   double unit_m = 1.0;
   if (reader.Has("units")) {
@@ -275,11 +276,10 @@ ObjectModel LoadObjectModel(const std::string& annotation_path, const ObjectLoad
     }
   }
   const fs::path mesh_file = reader.String("mesh");
-  model.mesh_path = (mesh_file.is_absolute()
-                         ? mesh_file
-                         : fs::path(annotation_path).parent_path() / mesh_file)
-                        .lexically_normal()
-                        .string();
+  model.mesh_path =
+      (mesh_file.is_absolute() ? mesh_file : fs::path(annotation_path).parent_path() / mesh_file)
+          .lexically_normal()
+          .string();
   try {
     model.mesh = LoadMesh(model.mesh_path, unit_m);
   } catch (const InputError& error) {
@@ -385,8 +385,7 @@ void SaveObjectAnnotation(const ObjectModel& model, const std::string& mesh_file
   fs::rename(temporary, annotation_path);
 }
 
-GraspReachReport CheckGraspReach(const GraspFrame& frame,
-                                 const GripperGeometry& gripper,
+GraspReachReport CheckGraspReach(const GraspFrame& frame, const GripperGeometry& gripper,
                                  const std::vector<SurfaceSample>& samples_O) {
   const Eigen::Isometry3d X_GO = frame.X_OG().inverse();
   const double half_pad_length = 0.5 * gripper.pad_length_m;

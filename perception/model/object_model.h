@@ -29,11 +29,11 @@ namespace meshgrasp {
 struct Symmetry {
   enum class Type { kNone, kContinuous, kDiscrete };
   Type type = Type::kNone;
-  Eigen::Vector3d axis_O = Eigen::Vector3d::UnitZ();   ///< kContinuous: unit rotation axis
+  Eigen::Vector3d axis_O = Eigen::Vector3d::UnitZ();  ///< kContinuous: unit rotation axis
   /// A point the symmetry keeps fixed (m): on the axis (kContinuous), the centre of the rotations
   /// (kDiscrete). A symmetry maps p to R (p - point_O) + point_O.
   Eigen::Vector3d point_O = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Matrix3d> rotations;              ///< kDiscrete: R_OO' besides the identity
+  std::vector<Eigen::Matrix3d> rotations;  ///< kDiscrete: R_OO' besides the identity
 };
 
 /// A named set of mesh triangles where the object may be grasped (the paper's gp_i).
@@ -45,11 +45,11 @@ struct GraspRegion {
 /// A gripper pose in the object frame that grasps one region.
 struct GraspFrame {
   std::string name;
-  int region = -1;                                       ///< index into ObjectModel::grasp_regions
-  Eigen::Vector3d p_OG = Eigen::Vector3d::Zero();        ///< pad centre, m
-  Eigen::Vector3d approach_O = Eigen::Vector3d::UnitZ(); ///< unit; gripper z
-  Eigen::Vector3d closing_O = Eigen::Vector3d::UnitY();  ///< unit, ⟂ approach; gripper y
-  double opening_width_m = 0.0;                          ///< pre-grasp finger opening
+  int region = -1;                                        ///< index into ObjectModel::grasp_regions
+  Eigen::Vector3d p_OG = Eigen::Vector3d::Zero();         ///< pad centre, m
+  Eigen::Vector3d approach_O = Eigen::Vector3d::UnitZ();  ///< unit; gripper z
+  Eigen::Vector3d closing_O = Eigen::Vector3d::UnitY();   ///< unit, ⟂ approach; gripper y
+  double opening_width_m = 0.0;                           ///< pre-grasp finger opening
 
   /// Pose of the gripper frame G in the object frame O.
   Eigen::Isometry3d X_OG() const;
@@ -64,9 +64,9 @@ struct ObjectModel {
   std::vector<GraspRegion> grasp_regions;
   std::vector<GraspFrame> grasp_frames;
   double mass_kg = 0.0;
-  double friction = 0.0;        ///< Coulomb coefficient of the object's surface
+  double friction = 0.0;  ///< Coulomb coefficient of the object's surface
   Symmetry symmetry;
-  double diameter_m = 0.0;      ///< largest vertex-to-vertex distance
+  double diameter_m = 0.0;  ///< largest vertex-to-vertex distance
 
   /// Index of the region called `name`, or -1.
   int FindRegion(const std::string& name) const;
@@ -75,11 +75,11 @@ struct ObjectModel {
 /// The parallel-jaw gripper that annotations are checked against (modelled on an 85 mm
 /// adaptive gripper such as the Robotiq 2F-85). Lengths in metres.
 struct GripperGeometry {
-  double max_opening_m = 0.085;     ///< widest gap between the pads
-  double pad_length_m = 0.038;      ///< pad extent along the approach axis (gripper z)
-  double pad_width_m = 0.022;       ///< pad extent along gripper x
-  double finger_thickness_m = 0.012;///< finger extent along the closing axis, outside the pad
-  double palm_clearance_m = 0.010;  ///< free space between the pads' back edge and the palm
+  double max_opening_m = 0.085;       ///< widest gap between the pads
+  double pad_length_m = 0.038;        ///< pad extent along the approach axis (gripper z)
+  double pad_width_m = 0.022;         ///< pad extent along gripper x
+  double finger_thickness_m = 0.012;  ///< finger extent along the closing axis, outside the pad
+  double palm_clearance_m = 0.010;    ///< free space between the pads' back edge and the palm
 
   /// Throws InputError naming the field when a length is not positive and finite.
   void Validate() const;
@@ -113,8 +113,7 @@ struct GraspReachReport {
   int samples_in_palm = 0;            ///< would collide with the palm
   std::string reason;                 ///< empty when reachable
 };
-GraspReachReport CheckGraspReach(const GraspFrame& frame,
-                                 const GripperGeometry& gripper,
+GraspReachReport CheckGraspReach(const GraspFrame& frame, const GripperGeometry& gripper,
                                  const std::vector<SurfaceSample>& samples_O);
 
 }  // namespace meshgrasp

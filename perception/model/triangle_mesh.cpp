@@ -102,9 +102,9 @@ std::vector<SurfaceSample> SampleSurfaceUniform(const TriangleMesh& mesh, int co
   const auto uniform01 = [&random]() { return random.Uniform(); };
   for (int i = 0; i < count; ++i) {
     const double pick = uniform01() * total;
-    const int index = static_cast<int>(
-        std::upper_bound(cumulative_area.begin(), cumulative_area.end(), pick) -
-        cumulative_area.begin());
+    const int index =
+        static_cast<int>(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), pick) -
+                         cumulative_area.begin());
     const int triangle = std::min(index, static_cast<int>(mesh.triangles.size()) - 1);
     const Eigen::Vector3i& t = mesh.triangles[triangle];
     double r1 = std::sqrt(uniform01());
@@ -140,8 +140,8 @@ int WeldVertices(TriangleMesh* mesh, double tolerance_m, std::vector<int>* kept_
     for (long long dx = -1; dx <= 1 && found < 0; ++dx) {
       for (long long dy = -1; dy <= 1 && found < 0; ++dy) {
         for (long long dz = -1; dz <= 1 && found < 0; ++dz) {
-          const auto it = grid.find(
-              {std::get<0>(key) + dx, std::get<1>(key) + dy, std::get<2>(key) + dz});
+          const auto it =
+              grid.find({std::get<0>(key) + dx, std::get<1>(key) + dy, std::get<2>(key) + dz});
           if (it == grid.end()) continue;
           for (int candidate : it->second) {
             if ((kept[candidate] - v).norm() <= tolerance_m) {

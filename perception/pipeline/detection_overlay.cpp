@@ -14,7 +14,7 @@ std::vector<std::uint8_t> DrawDetectionOverlay(const RgbdFrame& frame,
   cv::Mat image(k.height_px, k.width_px, CV_8UC3);
   std::copy(frame.color_rgb.begin(), frame.color_rgb.end(), image.data);
   // Segments: a tint per main segment, and its bounding box in white (the paper's Fig. 3e).
-  static const cv::Vec3b kTints[] = {{230, 25, 75}, {60, 180, 75}, {0, 130, 200},
+  static const cv::Vec3b kTints[] = {{230, 25, 75},  {60, 180, 75},  {0, 130, 200},
                                      {245, 130, 48}, {145, 30, 180}, {70, 240, 240}};
   for (size_t s = 0; s < detections.segmentation.segments.size(); ++s) {
     const Segment& segment = detections.segmentation.segments[s];
@@ -30,8 +30,9 @@ std::vector<std::uint8_t> DrawDetectionOverlay(const RgbdFrame& frame,
   for (const Detection& detection : detections.detections) {
     if (detection.registration.status != RegistrationStatus::kOk) continue;
     const ObjectModel* model =
-        fixed_model != nullptr ? fixed_model
-                               : (library != nullptr ? library->FindClass(detection.class_id) : nullptr);
+        fixed_model != nullptr
+            ? fixed_model
+            : (library != nullptr ? library->FindClass(detection.class_id) : nullptr);
     if (model != nullptr) {
       // The registered model: its cloud projected, in green.
       for (const Eigen::Vector3d& p_M : database->Get(*model).features.cloud.points) {

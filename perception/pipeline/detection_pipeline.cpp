@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "perception/core/error.h"
-#include "perception/registration/registration_internal.h"
 #include "perception/core/stopwatch.h"
+#include "perception/registration/registration_internal.h"
 
 namespace meshgrasp {
 
@@ -38,10 +38,9 @@ bool BetterDetection(const Detection& a, const Detection& b) {
 }
 
 // Registers `prepared` to `segment_cloud` and carries the regions over on success.
-Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmentation,
-                        int segment, const SegmentCloud& segment_cloud,
-                        const PreparedModel& prepared, const DetectorOptions& options,
-                        DetectionTiming* timing) {
+Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmentation, int segment,
+                        const SegmentCloud& segment_cloud, const PreparedModel& prepared,
+                        const DetectorOptions& options, DetectionTiming* timing) {
   Detection detection;
   detection.class_id = prepared.model->class_id;
   detection.class_name = prepared.model->name;
@@ -71,11 +70,16 @@ Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmen
 
 const char* ToString(RegistrationMethod method) {
   switch (method) {
-    case RegistrationMethod::kProposed: return "proposed";
-    case RegistrationMethod::kPrerejective: return "prerejective";
-    case RegistrationMethod::kIcpClassic: return "icp-classic";
-    case RegistrationMethod::kIcpWithNormals: return "icp-withnormals";
-    case RegistrationMethod::kIcpNonLinear: return "icp-nonlinear";
+    case RegistrationMethod::kProposed:
+      return "proposed";
+    case RegistrationMethod::kPrerejective:
+      return "prerejective";
+    case RegistrationMethod::kIcpClassic:
+      return "icp-classic";
+    case RegistrationMethod::kIcpWithNormals:
+      return "icp-withnormals";
+    case RegistrationMethod::kIcpNonLinear:
+      return "icp-nonlinear";
   }
   return "unknown";
 }
@@ -102,7 +106,8 @@ void DetectorOptions::Validate() const {
   transfer.Validate();
   if (model_samples < 100) throw InputError("", "DetectorOptions.model_samples", "at least 100");
   if (region_samples < 10) throw InputError("", "DetectorOptions.region_samples", "at least 10");
-  if (min_segment_points < 3) throw InputError("", "DetectorOptions.min_segment_points", "at least 3");
+  if (min_segment_points < 3)
+    throw InputError("", "DetectorOptions.min_segment_points", "at least 3");
   if (!(std::isfinite(verify_margin) && verify_margin >= 0.0)) {
     throw InputError("", "DetectorOptions.verify_margin", "must be finite and non-negative");
   }
@@ -204,16 +209,16 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
     case RegistrationMethod::kProposed:
       if (options.ransac.variant == RansacOptions::Variant::kFast) {
         return RegisterFpfhRansac(model.features, segment.cloud,
-                                  FeaturesFor(segment, method, options, &computed),
-                                  options.ransac, icp, view);  // sets its own score
+                                  FeaturesFor(segment, method, options, &computed), options.ransac,
+                                  icp, view);  // sets its own score
       }
       return WithFitnessScore(RegisterFpfhRansac(model.features, segment.cloud,
                                                  FeaturesFor(segment, method, options, &computed),
                                                  options.ransac, icp, view));
     case RegistrationMethod::kPrerejective:
-      return WithFitnessScore(RegisterPrerejective(
-          model.features, segment.cloud, FeaturesFor(segment, method, options, &computed),
-          options.ransac, icp));
+      return WithFitnessScore(RegisterPrerejective(model.features, segment.cloud,
+                                                   FeaturesFor(segment, method, options, &computed),
+                                                   options.ransac, icp));
     case RegistrationMethod::kIcpClassic:
       icp.variant = IcpOptions::Variant::kClassic;
       break;
@@ -229,7 +234,8 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   icp.max_correspondence_distance_m =
       std::max(icp.max_correspondence_distance_m, kBaselineCorrespondenceDistance);
   return WithFitnessScore(RefineIcp(model.features.cloud, segment.cloud,
-                                    CentroidInitialGuess(model.features.cloud, segment.cloud), icp));
+                                    CentroidInitialGuess(model.features.cloud, segment.cloud),
+                                    icp));
 }
 
 std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
@@ -295,7 +301,8 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
                                              const SegmentationResult& segmentation, int segment,
                                              const DetectorOptions& options, int* merged) {
   if (merged != nullptr) *merged = 0;
-  RegistrationResult first = RegisterModel(model, cloud, RegistrationMethod::kProposed, options, &frame);
+  RegistrationResult first =
+      RegisterModel(model, cloud, RegistrationMethod::kProposed, options, &frame);
   if (!options.complete_segments || first.status != RegistrationStatus::kOk) return first;
   const std::vector<int> parts = SplitOffSegments(frame, segmentation, segment, model, first.X_CM);
   if (parts.empty()) return first;

@@ -10,14 +10,20 @@
 #include <vector>
 
 #include "perception/classification/segment_classifier.h"
-#include "perception/segmentation/depth_segmentation.h"
-#include "perception/transfer/grasp_region_transfer.h"
 #include "perception/model/object_library.h"
 #include "perception/registration/registration.h"
+#include "perception/segmentation/depth_segmentation.h"
+#include "perception/transfer/grasp_region_transfer.h"
 
 namespace meshgrasp {
 
-enum class RegistrationMethod { kProposed, kPrerejective, kIcpClassic, kIcpWithNormals, kIcpNonLinear };
+enum class RegistrationMethod {
+  kProposed,
+  kPrerejective,
+  kIcpClassic,
+  kIcpWithNormals,
+  kIcpNonLinear
+};
 /// "proposed", "prerejective", "icp-classic", "icp-withnormals", "icp-nonlinear".
 const char* ToString(RegistrationMethod method);
 /// Throws InputError naming `field` for an unknown name.
@@ -31,10 +37,10 @@ struct DetectorOptions {
   IcpOptions icp;
   RegionTransferOptions transfer;
   RegistrationMethod method = RegistrationMethod::kProposed;
-  int model_samples = 20000;   ///< surface samples before the model's voxel down-sampling
-  int region_samples = 1500;   ///< samples per grasp region for transfer and ground truth
-  int min_segment_points = 30; ///< smaller segment clouds are not registered (kTooFewPoints)
-  std::uint64_t seed = 0;      ///< model sampling and RANSAC draws
+  int model_samples = 20000;    ///< surface samples before the model's voxel down-sampling
+  int region_samples = 1500;    ///< samples per grasp region for transfer and ground truth
+  int min_segment_points = 30;  ///< smaller segment clouds are not registered (kTooFewPoints)
+  std::uint64_t seed = 0;       ///< model sampling and RANSAC draws
   /// A prior for the proposed method: an object without a symmetry stands upright on the support
   /// plane (when one was found), so its fit may not lean more than
   /// RansacOptions::upright_tolerance_rad from the plane's normal (RansacOptions::upright_axis_C).
@@ -159,7 +165,7 @@ ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFram
 struct DetectionTiming {
   double segment_ms = 0.0;
   double classify_ms = 0.0;
-  double cloud_ms = 0.0;     ///< back-projection, down-sampling, normals, FPFH of the segments
+  double cloud_ms = 0.0;  ///< back-projection, down-sampling, normals, FPFH of the segments
   double register_ms = 0.0;
   double transfer_ms = 0.0;
   double total_ms = 0.0;
@@ -168,8 +174,8 @@ struct DetectionTiming {
 struct Detection {
   int class_id = 0;
   std::string class_name;
-  double score = 0.0;        ///< the classifier's score, else RegistrationResult::score
-  int segment = -1;          ///< index into SegmentationResult::segments
+  double score = 0.0;  ///< the classifier's score, else RegistrationResult::score
+  int segment = -1;    ///< index into SegmentationResult::segments
   RegistrationResult registration;
   std::vector<TransferredRegion> regions;  ///< empty unless the registration succeeded
 };

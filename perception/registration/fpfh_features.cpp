@@ -40,8 +40,9 @@ pcl::Indices RequestedPclIndices(const std::vector<int>& at, size_t cloud_size,
   pcl::Indices out;
   for (int i : at) {
     if (i < 0 || static_cast<size_t>(i) >= cloud_size) {
-      throw InputError("", "at", "ComputeFpfhAt: index " + std::to_string(i) +
-                                     " outside a cloud of " + std::to_string(cloud_size));
+      throw InputError("", "at",
+                       "ComputeFpfhAt: index " + std::to_string(i) + " outside a cloud of " +
+                           std::to_string(cloud_size));
     }
     const int j = pcl_index[i];
     if (j < 0 || taken[j]) continue;  // non-finite (keeps the zero descriptor), or repeated
@@ -162,8 +163,8 @@ void SampledFpfh(const internal::PclCloud::Ptr& pcl_cloud, const std::vector<int
 
 void FpfhOptions::Validate() const {
   if (spfh_points < 0) {
-    throw InputError("", "FpfhOptions.spfh_points", "must not be negative, got " +
-                                                        std::to_string(spfh_points));
+    throw InputError("", "FpfhOptions.spfh_points",
+                     "must not be negative, got " + std::to_string(spfh_points));
   }
   if (spfh_neighbours < 0 || spfh_neighbours == 1) {
     throw InputError("", "FpfhOptions.spfh_neighbours",
@@ -205,8 +206,7 @@ std::vector<FpfhDescriptor> ComputeFpfhAt(const PointCloud& cloud, const FpfhOpt
   estimation.setRadiusSearch(options.feature_radius_m);
   std::vector<int> where;  // cloud index of each point asked for
   if (at != nullptr) {
-    auto indices =
-        std::make_shared<pcl::Indices>(RequestedPclIndices(*at, cloud.size(), kept));
+    auto indices = std::make_shared<pcl::Indices>(RequestedPclIndices(*at, cloud.size(), kept));
     if (indices->empty()) return descriptors;
     if (options.spfh_neighbours > 0 ||
         (options.spfh_points > 0 && cloud.size() > static_cast<size_t>(options.spfh_points))) {

@@ -34,9 +34,9 @@ struct FpfhOptions {
 std::vector<FpfhDescriptor> ComputeFpfh(const PointCloud& cloud, const FpfhOptions& options);
 
 /// Like ComputeFpfh, but only the points listed in `at` (indices into `cloud`; null = all) get a
-/// descriptor; the others are zero. Neighbourhoods still come from the whole cloud. With `at` given,
-/// spfh_points and spfh_neighbours apply (estimates of ComputeFpfh's histograms from fewer pair
-/// features); with both 0, or `at` null, each histogram is exactly ComputeFpfh's.
+/// descriptor; the others are zero. Neighbourhoods still come from the whole cloud. With `at`
+/// given, spfh_points and spfh_neighbours apply (estimates of ComputeFpfh's histograms from fewer
+/// pair features); with both 0, or `at` null, each histogram is exactly ComputeFpfh's.
 std::vector<FpfhDescriptor> ComputeFpfhAt(const PointCloud& cloud, const FpfhOptions& options,
                                           const std::vector<int>* at);
 

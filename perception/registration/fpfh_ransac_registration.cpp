@@ -10,8 +10,8 @@
 #include <cmath>
 
 #include "perception/core/error.h"
-#include "perception/core/stopwatch.h"
 #include "perception/core/random.h"
+#include "perception/core/stopwatch.h"
 #include "perception/registration/registration.h"
 #include "perception/registration/registration_internal.h"
 
@@ -61,7 +61,8 @@ RegistrationResult Finish(const CloudKdTree& model_tree, const PointCloud& scene
   IcpOptions classic = icp;
   classic.variant =
       point_to_plane ? IcpOptions::Variant::kWithNormals : IcpOptions::Variant::kClassic;
-  const RegistrationResult refined = internal::RefineIcpWithTree(model_tree, scene, best.X_CM, classic);
+  const RegistrationResult refined =
+      internal::RefineIcpWithTree(model_tree, scene, best.X_CM, classic);
   result.status = refined.status;
   result.X_CM = refined.X_CM;
   result.fitness = refined.fitness;
@@ -164,10 +165,12 @@ const std::vector<Eigen::Matrix3d>& TurnSet() {
       }
       out.push_back(R);
     };
-    const Eigen::Matrix3d flip = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Matrix3d flip =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
     // Cube group: any z direction (six), then four quarter-turns about it.
     const Eigen::Matrix3d to_z[6] = {
-        Eigen::Matrix3d::Identity(), flip,
+        Eigen::Matrix3d::Identity(),
+        flip,
         Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
         Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix(),
         Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix(),
@@ -217,8 +220,7 @@ struct FastInputs {
     Eigen::MatrixXf similarity;
     for (Eigen::Index first = 0; first < scene_features_n.cols(); first += kBlock) {
       const Eigen::Index count = std::min(kBlock, scene_features_n.cols() - first);
-      similarity.noalias() =
-          model_features.transpose() * scene_features_n.middleCols(first, count);
+      similarity.noalias() = model_features.transpose() * scene_features_n.middleCols(first, count);
       for (Eigen::Index c = 0; c < count; ++c) {
         Eigen::Index m = 0;
         const float best = similarity.col(c).maxCoeff(&m);
@@ -275,7 +277,8 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     double squared = 0.0;
     for (int i : model_probe) {
       const Eigen::Vector3d p = X_CM * model.cloud.points[i];
-      if (model.cloud.HasNormals() && (X_CM.linear() * model.cloud.normals[i]).dot(-p) <= 0.0) continue;
+      if (model.cloud.HasNormals() && (X_CM.linear() * model.cloud.normals[i]).dot(-p) <= 0.0)
+        continue;
       ++facing;
       seen += scene_tree.Nearest(p, &index, &squared) && squared < 4.0 * ransac.mad * ransac.mad;
     }
@@ -342,15 +345,18 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
   std::vector<Scored> top;
   const auto remember = [&](const Hypothesis& hypothesis, double score) {
     for (Scored& other : top) {
-      const double angle = Eigen::AngleAxisd(other.hypothesis.X_CM.linear().transpose() *
-                                             hypothesis.X_CM.linear()).angle();
-      if (angle < 0.2 && (other.hypothesis.X_CM.translation() - hypothesis.X_CM.translation()).norm() < 0.02) {
+      const double angle =
+          Eigen::AngleAxisd(other.hypothesis.X_CM.linear().transpose() * hypothesis.X_CM.linear())
+              .angle();
+      if (angle < 0.2 &&
+          (other.hypothesis.X_CM.translation() - hypothesis.X_CM.translation()).norm() < 0.02) {
         if (score > other.score) other = {hypothesis, score};
         return;
       }
     }
     top.push_back({hypothesis, score});
-    std::sort(top.begin(), top.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+    std::sort(top.begin(), top.end(),
+              [](const Scored& a, const Scored& b) { return a.score > b.score; });
     if (static_cast<int>(top.size()) > ransac.refined_hypotheses) top.pop_back();
   };
   int iteration = 0;
@@ -495,7 +501,8 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
                                               n_pairs, ransac_ms, ransac, screen, s.point_to_plane);
       icp_ms += early.icp_ms;
       if (early.status != RegistrationStatus::kOk) continue;
-      screened.push_back({judge(early), {{early.X_CM, s.hypothesis.also_inliers}, s.point_to_plane}});
+      screened.push_back(
+          {judge(early), {{early.X_CM, s.hypothesis.also_inliers}, s.point_to_plane}});
     }
     std::stable_sort(screened.begin(), screened.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
@@ -550,8 +557,8 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
       // centre sits elsewhere once its sides swap), so a few cheap point-to-point steps on the
       // probe settle it before the turn is judged.
       const Eigen::Isometry3d X_CM = settle_on_probe(result.X_CM * T);
-      turned.push_back({{X_CM, start_support},
-                        probe_fitness(X_CM) * agreement(X_CM, false) * plausible(X_CM)});
+      turned.push_back(
+          {{X_CM, start_support}, probe_fitness(X_CM) * agreement(X_CM, false) * plausible(X_CM)});
     };
     for (const Eigen::Matrix3d& R : TurnSet()) add_turn(R);
     std::stable_sort(turned.begin(), turned.end(),
@@ -562,7 +569,8 @@ RegistrationResult RegisterFast(const ModelFeatures& model, const PointCloud& sc
     }
     refine(turn_starts, 1);
   }
-  if (result.status == RegistrationStatus::kOk || result.status == RegistrationStatus::kNeedsNewViewpoint) {
+  if (result.status == RegistrationStatus::kOk ||
+      result.status == RegistrationStatus::kNeedsNewViewpoint) {
     if (result.fitness > 0.0 && inputs.thinned) {
       // Judge the refined pose on the whole segment.
       const internal::AlignmentScore score =
@@ -596,7 +604,8 @@ bool CheckInputs(const ModelFeatures& model, const PointCloud& scene,
 }  // namespace
 
 std::vector<int> RegistrationPoints(int scene_size, const RansacOptions& ransac) {
-  if (ransac.variant == RansacOptions::Variant::kPaper) return SpreadSubset(scene_size, scene_size, 0);
+  if (ransac.variant == RansacOptions::Variant::kPaper)
+    return SpreadSubset(scene_size, scene_size, 0);
   // A large segment (a box seen close up: thousands of points) is thinned to a spread subset
   // for correspondences and ICP; the final score uses every point.
   return SpreadSubset(scene_size, ransac.max_scene_points, ransac.seed ^ 0x51ce);
@@ -607,11 +616,13 @@ void RansacOptions::Validate() const {
     throw InputError("", std::string("RansacOptions.") + field, message);
   };
   if (!(sim >= -1.0 && sim < 1.0)) fail("sim", "must be in [-1, 1), got " + std::to_string(sim));
-  if (!(std::isfinite(mad) && mad > 0.0)) fail("mad", "must be positive, got " + std::to_string(mad));
+  if (!(std::isfinite(mad) && mad > 0.0))
+    fail("mad", "must be positive, got " + std::to_string(mad));
   if (mi < 1) fail("mi", "must be at least 1, got " + std::to_string(mi));
   if (an < 0) fail("an", "must not be negative, got " + std::to_string(an));
   if (subset_size < 3) fail("subset_size", "must be at least 3");
-  if (!(edge_similarity > 0.0 && edge_similarity <= 1.0)) fail("edge_similarity", "must be in (0, 1]");
+  if (!(edge_similarity > 0.0 && edge_similarity <= 1.0))
+    fail("edge_similarity", "must be in (0, 1]");
   if (!(confidence > 0.0 && confidence < 1.0)) fail("confidence", "must be in (0, 1)");
   if (!(min_fitness >= 0.0 && min_fitness <= 1.0)) fail("min_fitness", "must be in [0, 1]");
   if (max_scene_points < 3) fail("max_scene_points", "must be at least 3");
@@ -675,8 +686,7 @@ RegistrationResult RegisterFpfhRansac(const ModelFeatures& model, const PointClo
     RansacOptions again = ransac;
     again.seed = reseed.Fork();
     double other_score = 0.0;
-    RegistrationResult other =
-        RegisterFast(model, scene, inputs, again, icp, view, &other_score);
+    RegistrationResult other = RegisterFast(model, scene, inputs, again, icp, view, &other_score);
     other.ransac_ms += result.ransac_ms;
     other.icp_ms += result.icp_ms;
     other.ransac_iterations += result.ransac_iterations;

@@ -21,9 +21,9 @@ struct PointCloud {
 };
 
 struct CloudOptions {
-  double voxel_size_m = 0.005;    ///< voxel grid leaf (5 mm, as the Open3D comparison used)
-  double normal_radius_m = 0.015; ///< neighbourhood radius for normals (the paper's `radius`)
-  int min_normal_neighbours = 5;  ///< points with fewer neighbours are dropped (no stable normal)
+  double voxel_size_m = 0.005;     ///< voxel grid leaf (5 mm, as the Open3D comparison used)
+  double normal_radius_m = 0.015;  ///< neighbourhood radius for normals (the paper's `radius`)
+  int min_normal_neighbours = 5;   ///< points with fewer neighbours are dropped (no stable normal)
 
   /// Throws InputError naming the field.
   void Validate() const;

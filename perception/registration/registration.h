@@ -18,16 +18,16 @@ namespace meshgrasp {
 
 enum class RegistrationStatus {
   kOk,
-  kNeedsNewViewpoint,    ///< no transform found (the paper's identity case): move the camera
-  kTooFewPoints,         ///< the segment or model has too few points to register
-  kDiverged,             ///< the estimate became non-finite (kept as a result, not a crash)
+  kNeedsNewViewpoint,  ///< no transform found (the paper's identity case): move the camera
+  kTooFewPoints,       ///< the segment or model has too few points to register
+  kDiverged,           ///< the estimate became non-finite (kept as a result, not a crash)
 };
 const char* ToString(RegistrationStatus status);  ///< "ok", "needs_new_viewpoint", ...
 
 struct RegistrationResult {
   RegistrationStatus status = RegistrationStatus::kNeedsNewViewpoint;
   Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();  ///< model frame M in camera frame C
-  double fitness = 0.0;      ///< fraction of scene points with a model point within the inlier distance
+  double fitness = 0.0;  ///< fraction of scene points with a model point within the inlier distance
   double inlier_rmse_m = 0.0;
   /// How well the pose explains the view, in [0, 1]: the proposed fast form's own judge (fitness
   /// x the share of camera-facing model points the depth image confirms, when the frame is
@@ -35,16 +35,16 @@ struct RegistrationResult {
   double score = 0.0;
   int ransac_iterations = 0;
   int icp_iterations = 0;
-  int correspondences = 0;   ///< feature correspondences RANSAC drew from
+  int correspondences = 0;  ///< feature correspondences RANSAC drew from
   double ransac_ms = 0.0;
   double icp_ms = 0.0;
 };
 
 /// The paper's Algorithm 2 parameters, by its symbols, plus the implementation's own.
 struct RansacOptions {
-  double sim = 0.7;        ///< min cosine similarity of FPFH descriptors for a pair
-  double mad = 0.01;       ///< max acceptable distance (m) for an also-inlier
-  int mi = 20000;          ///< max iterations
+  double sim = 0.7;   ///< min cosine similarity of FPFH descriptors for a pair
+  double mad = 0.01;  ///< max acceptable distance (m) for an also-inlier
+  int mi = 20000;     ///< max iterations
   /// Acceptable number of also-inliers: stop once an iteration has more. 0 = automatic: 30% of
   /// the subset (kPaper) or of the correspondences (kFast).
   int an = 0;
@@ -65,7 +65,7 @@ struct RansacOptions {
   /// kFast: larger segments are thinned to this many RegistrationPoints for correspondences and
   /// ICP (their features are all it reads); the final score uses every point.
   int max_scene_points = 500;
-  int probe_points = 150;        ///< kFast: scene points a promising hypothesis is scored on
+  int probe_points = 150;  ///< kFast: scene points a promising hypothesis is scored on
   /// kFast: a hypothesis is scored on the probe points when it explains at least this share of
   /// the best pair count so far (cheap pairs filter, then the scene decides).
   double probe_ratio = 0.5;
@@ -141,7 +141,7 @@ struct RansacOptions {
   /// After ICP, a fitness below this means the model does not explain the segment: the result is
   /// kNeedsNewViewpoint (the paper's identity case), with the estimate kept for inspection.
   double min_fitness = 0.3;
-  std::uint64_t seed = 0;        ///< the caller's seed: the same seed gives the same result
+  std::uint64_t seed = 0;  ///< the caller's seed: the same seed gives the same result
 
   void Validate() const;
 };

@@ -15,7 +15,8 @@ class PointGrid {
  public:
   PointGrid(const std::vector<Eigen::Vector3d>& points, double cell_m)
       : points_(points), cell_m_(cell_m) {
-    for (size_t i = 0; i < points.size(); ++i) cells_[Key(Cell(points[i]))].push_back(static_cast<int>(i));
+    for (size_t i = 0; i < points.size(); ++i)
+      cells_[Key(Cell(points[i]))].push_back(static_cast<int>(i));
   }
 
   /// Squared distance to the nearest point in the 27 cells around `p` (infinity when none): exact
@@ -69,7 +70,8 @@ class PointGrid {
     return (p / cell_m_).array().floor().cast<int>();
   }
   static std::int64_t Key(const Eigen::Vector3i& c) {
-    return (static_cast<std::int64_t>(c.x()) * 73856093) ^ (static_cast<std::int64_t>(c.y()) * 19349663) ^
+    return (static_cast<std::int64_t>(c.x()) * 73856093) ^
+           (static_cast<std::int64_t>(c.y()) * 19349663) ^
            (static_cast<std::int64_t>(c.z()) * 83492791);
   }
 
@@ -119,7 +121,8 @@ PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, in
   int min_u = width, min_v = height, max_u = -1, max_v = -1;
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
-      if (mask[static_cast<size_t>(v) * width + u] == label) Include(u, v, &min_u, &min_v, &max_u, &max_v);
+      if (mask[static_cast<size_t>(v) * width + u] == label)
+        Include(u, v, &min_u, &min_v, &max_u, &max_v);
     }
   }
   return FromBounds(min_u, min_v, max_u, max_v);
@@ -152,7 +155,8 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
   for (size_t r = 0; r < model.grasp_regions.size(); ++r) {
     TriangleMesh part;
     part.vertices_O = model.mesh.vertices_O;
-    for (int t : model.grasp_regions[r].triangles) part.triangles.push_back(model.mesh.triangles[t]);
+    for (int t : model.grasp_regions[r].triangles)
+      part.triangles.push_back(model.mesh.triangles[t]);
     RegionSamples samples;
     samples.name = model.grasp_regions[r].name;
     for (const SurfaceSample& s : SampleSurfaceUniform(part, count, seed + r)) {
@@ -171,10 +175,10 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
     }
     if (!rest.triangles.empty()) {
       const double density = count / std::max(1e-12, ComputeSurfaceArea(part));
-      const int rest_count = static_cast<int>(std::min(
-          20.0 * count, std::ceil(density * ComputeSurfaceArea(rest))));
-      for (const SurfaceSample& s : SampleSurfaceUniform(rest, std::max(1, rest_count),
-                                                         seed + 1000 + r)) {
+      const int rest_count =
+          static_cast<int>(std::min(20.0 * count, std::ceil(density * ComputeSurfaceArea(rest))));
+      for (const SurfaceSample& s :
+           SampleSurfaceUniform(rest, std::max(1, rest_count), seed + 1000 + r)) {
         samples.rest_points_O.push_back(s.p_O);
         samples.rest_normals_O.push_back(s.n_O);
       }
@@ -209,7 +213,8 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
 
 void RegionTransferOptions::Validate() const {
   if (!(std::isfinite(d_m) && d_m > 0.0)) {
-    throw InputError("", "RegionTransferOptions.d_m", "must be positive, got " + std::to_string(d_m));
+    throw InputError("", "RegionTransferOptions.d_m",
+                     "must be positive, got " + std::to_string(d_m));
   }
   if (!(std::isfinite(occlusion_m) && occlusion_m > 0.0)) {
     throw InputError("", "RegionTransferOptions.occlusion_m",
@@ -239,8 +244,8 @@ namespace {
 // Bounding box of the projections of `facing_C` that the depth image does not show to be behind
 // something: a reading more than occlusion_m in front of a sample hides it; no reading (a thin
 // or grazing surface the sensor dropped) does not.
-PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C, const RgbdFrame& frame,
-                                const RegionTransferOptions& options) {
+PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C,
+                                const RgbdFrame& frame, const RegionTransferOptions& options) {
   const CameraIntrinsics& k = frame.intrinsics;
   int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
   int u = 0, v = 0;
@@ -340,8 +345,10 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
       const PointGrid grid(facing_C, options.d_m);
       const int margin = 10;
       int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
-      for (int v = std::max(0, window.y - margin); v < std::min(k.height_px, window.y + window.h + margin); ++v) {
-        for (int u = std::max(0, window.x - margin); u < std::min(k.width_px, window.x + window.w + margin); ++u) {
+      for (int v = std::max(0, window.y - margin);
+           v < std::min(k.height_px, window.y + window.h + margin); ++v) {
+        for (int u = std::max(0, window.x - margin);
+             u < std::min(k.width_px, window.x + window.w + margin); ++u) {
           const size_t i = static_cast<size_t>(v) * k.width_px + u;
           if (!segment_mask.empty() && segment_mask[i] == 0) continue;
           const float z = frame.depth_m[i];
@@ -359,7 +366,8 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
         // (a shadow band, a grazing or thin surface) and nothing contradicts the region there.
         int u = 0, v = 0;
         for (const Eigen::Vector3d& p : facing_C) {
-          if (PixelOf(k, p, &u, &v) && !(frame.depth_m[static_cast<size_t>(v) * k.width_px + u] > 0.0f)) {
+          if (PixelOf(k, p, &u, &v) &&
+              !(frame.depth_m[static_cast<size_t>(v) * k.width_px + u] > 0.0f)) {
             Include(u, v, &min_u, &min_v, &max_u, &max_v);
           }
         }
@@ -368,9 +376,10 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
     }
     if (transferred.supporting_pixels < options.min_scene_pixels) {
       transferred.hidden = true;
-      transferred.rect = options.visible_fallback ? VisibleProjectionRect(facing_C, frame, options)
-                                                  : PixelRect();
-      if (transferred.rect.Empty()) transferred.rect = ProjectedBoundingRect(transferred.points_C, k);
+      transferred.rect =
+          options.visible_fallback ? VisibleProjectionRect(facing_C, frame, options) : PixelRect();
+      if (transferred.rect.Empty())
+        transferred.rect = ProjectedBoundingRect(transferred.points_C, k);
     }
     out.push_back(std::move(transferred));
   }

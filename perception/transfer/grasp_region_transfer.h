@@ -87,7 +87,7 @@ struct RegionTransferOptions {
 struct TransferredRegion {
   std::string region;
   std::vector<Eigen::Vector3d> points_C;  ///< Eq. 3: the region's samples moved by X_CO
-  PixelRect rect;         ///< the predicted rectangle
+  PixelRect rect;                         ///< the predicted rectangle
   int supporting_pixels = 0;
   /// The region is hidden (fewer than min_scene_pixels scene points near it): `rect` is then the
   /// bounding box of the projections of its visible samples (RegionTransferOptions::

@@ -45,7 +45,8 @@ PoseError ComputePoseError(const ObjectModel& model, const std::vector<Eigen::Ve
       const Eigen::Vector3d axis_est = R_est * symmetry.axis_O;
       const Eigen::Vector3d axis_true = R_true * symmetry.axis_O;
       error.rotation_rad = std::acos(std::clamp(axis_est.dot(axis_true), -1.0, 1.0));
-      error.translation_m = (X_CO_estimate * symmetry.point_O - X_CO_true * symmetry.point_O).norm();
+      error.translation_m =
+          (X_CO_estimate * symmetry.point_O - X_CO_true * symmetry.point_O).norm();
       break;
     }
     case Symmetry::Type::kDiscrete: {

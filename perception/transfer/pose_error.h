@@ -16,8 +16,8 @@ struct PoseError {
                                ///< angle between the symmetry axis under both poses
   double translation_m = 0.0;  ///< of the symmetry's fixed point (the frame origin if none)
   double add_s_m = 0.0;
-  double add_s_relative = 0.0; ///< add_s_m / diameter
-  bool add_s_pass = false;     ///< add_s_m < 0.1 * diameter (the common threshold)
+  double add_s_relative = 0.0;  ///< add_s_m / diameter
+  bool add_s_pass = false;      ///< add_s_m < 0.1 * diameter (the common threshold)
 };
 
 /// Errors of X_CO_estimate against X_CO_true for `model`, ADD-S over `points_O` (surface

@@ -73,7 +73,8 @@ TEST_F(GraspExecutionTest, TruePoseGraspLiftsEveryObject) {
 TEST_F(GraspExecutionTest, PlannerTriesTheSymmetricTurnsOfEachFrame) {
   const ObjectModel& can = *library_->Find("can");
   double radius = 0.0;
-  for (const Eigen::Vector3d& v : can.mesh.vertices_O) radius = std::max(radius, v.head<2>().norm());
+  for (const Eigen::Vector3d& v : can.mesh.vertices_O)
+    radius = std::max(radius, v.head<2>().norm());
   GripperOptions gripper;
   GraspScene scene;
   scene.table_top_z_m = 0.0;
@@ -98,8 +99,10 @@ TEST_F(GraspExecutionTest, PlannerTriesTheSymmetricTurnsOfEachFrame) {
   };
   const double with_turns = worst_offset_deg(GraspPlannerOptions{}.symmetry_steps);
   const double without = worst_offset_deg(1);
-  std::printf("[ figures  ] lying can, worst approach off vertical: %.1f deg with the symmetric "
-              "turns, %.1f without\n", with_turns, without);
+  std::printf(
+      "[ figures  ] lying can, worst approach off vertical: %.1f deg with the symmetric "
+      "turns, %.1f without\n",
+      with_turns, without);
   EXPECT_LT(with_turns, 8.0);
   EXPECT_GT(without, 10.0);
 }

@@ -76,7 +76,8 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
       EXPECT_TRUE(fs::exists(folder / "rgb" / (std::string(stem) + ".png")));
       ASSERT_TRUE(gt.contains(image));
       ASSERT_EQ(gt[image].size(), info[image].size());
-      EXPECT_DOUBLE_EQ(entry.at("depth_scale").get<double>(), camera.at("depth_scale").get<double>());
+      EXPECT_DOUBLE_EQ(entry.at("depth_scale").get<double>(),
+                       camera.at("depth_scale").get<double>());
       CameraFile file;
       file.intrinsics.width_px = 640;
       file.intrinsics.height_px = 480;
@@ -85,8 +86,9 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
       file.intrinsics.fy_px = entry["cam_K"][4];
       file.intrinsics.cy_px = entry["cam_K"][5];
       file.depth_scale_mm = entry["depth_scale"];
-      const RgbdFrame frame = ReadRgbdFrame((folder / "rgb" / (std::string(stem) + ".png")).string(),
-                                            (folder / "depth" / (std::string(stem) + ".png")).string(), file);
+      const RgbdFrame frame =
+          ReadRgbdFrame((folder / "rgb" / (std::string(stem) + ".png")).string(),
+                        (folder / "depth" / (std::string(stem) + ".png")).string(), file);
       for (size_t g = 0; g < gt[image].size(); ++g) {
         const int obj_id = gt[image][g].at("obj_id");
         EXPECT_NE(library_->FindClass(obj_id), nullptr);
@@ -122,7 +124,8 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
       EXPECT_TRUE(fs::exists(folder / "crops" / (name + ".png"))) << name;
       // The segment's mask in its box: the box's size, and the box is the mask's bounding box.
       int w = 0, h = 0;
-      const auto box_mask = ReadLabelPng((folder / "crops_mask" / (name + ".png")).string(), &w, &h);
+      const auto box_mask =
+          ReadLabelPng((folder / "crops_mask" / (name + ".png")).string(), &w, &h);
       EXPECT_EQ(w, entry.at("bbox")[2].get<int>()) << name;
       EXPECT_EQ(h, entry.at("bbox")[3].get<int>()) << name;
       bool top = false, bottom = false, left = false, right = false;

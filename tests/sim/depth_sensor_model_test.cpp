@@ -36,7 +36,8 @@ TEST(DepthSensorModelTest, AxialSpreadAtOneMetreMatchesSigmaZ) {
   DepthSensorSpec spec;
   spec.max_range_m = 2.0;
   spec.depth_unit_m = 0.0001;
-  const std::vector<float> measured = ApplyDepthSensorModel(spec, k, clean, cos_incidence, {true, 3});
+  const std::vector<float> measured =
+      ApplyDepthSensorModel(spec, k, clean, cos_incidence, {true, 3});
   double sum = 0.0, sum_sq = 0.0;
   int count = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -59,9 +60,10 @@ TEST(DepthSensorModelTest, OutOfRangeReadsZeroAndValuesAreQuantised) {
   std::vector<float> clean(n, 0.5f);
   const std::vector<float> cos_incidence(n, 1.0f);
   for (size_t i = 0; i < n / 2; ++i) clean[i] = 1.5f;  // top half beyond the 1 m range
-  DepthSensorSpec spec;  // 0.2-1.0 m, 1 mm unit
+  DepthSensorSpec spec;                                // 0.2-1.0 m, 1 mm unit
   for (bool noise : {false, true}) {
-    const std::vector<float> measured = ApplyDepthSensorModel(spec, k, clean, cos_incidence, {noise, 5});
+    const std::vector<float> measured =
+        ApplyDepthSensorModel(spec, k, clean, cos_incidence, {noise, 5});
     for (size_t i = 0; i < n / 2; ++i) ASSERT_EQ(measured[i], 0.0f);
     for (size_t i = n / 2; i < n; i += 97) {
       if (measured[i] == 0.0f) continue;
@@ -97,7 +99,8 @@ TEST(DepthSensorModelTest, ProjectorShadowBesideDepthEdges) {
   DepthSensorSpec spec;
   spec.lateral_noise_scale = 0.0;
   spec.edge_dropout_probability = 0.0;
-  const std::vector<float> measured = ApplyDepthSensorModel(spec, k, clean, cos_incidence, {true, 2});
+  const std::vector<float> measured =
+      ApplyDepthSensorModel(spec, k, clean, cos_incidence, {true, 2});
   const int row = 240 * k.width_px;
   int shadowed = 0;
   for (int u = 170; u < 200; ++u) shadowed += measured[row + u] == 0.0f;

@@ -333,8 +333,7 @@ TEST(CollisionGeometryTest, CacheForgetsTheLeastRecentlyUsed) {
   for (int k = 0; k < 100; ++k) {
     boxes.push_back(GetCollisionGeometry(box(k), CollisionShapeOptions()));
     if (k % 10 == 0) {  // the library objects in use all along stay cached
-      EXPECT_EQ(GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions()).get(),
-                cup.get());
+      EXPECT_EQ(GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions()).get(), cup.get());
       for (const ObjectModel& object : Objects()) {
         GetCollisionGeometry(object.mesh, CollisionShapeOptions());
       }

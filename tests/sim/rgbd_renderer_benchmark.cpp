@@ -58,7 +58,6 @@ TriangleMesh SubdividedBox(const Eigen::Vector3d& size, int n) {
   return mesh;
 }
 
-
 // Torus around z: 2 * major * minor triangles.
 TriangleMesh Torus(double major_radius, double minor_radius, int major, int minor) {
   TriangleMesh mesh;

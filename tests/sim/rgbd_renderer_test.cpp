@@ -1,4 +1,3 @@
-#include "perception/model/mesh_primitives.h"
 #include "sim/rgbd_renderer.h"
 
 #include <gtest/gtest.h>
@@ -14,6 +13,7 @@
 #include <vector>
 
 #include "perception/core/error.h"
+#include "perception/model/mesh_primitives.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -19,7 +19,8 @@ class SceneSimulationTest : public ::testing::Test {
     delete renderer_;
     delete library_;
   }
-  static SceneDescription Scene(const std::string& object, std::uint64_t seed, int distractors = 0) {
+  static SceneDescription Scene(const std::string& object, std::uint64_t seed,
+                                int distractors = 0) {
     SceneRandomization options;
     options.objects = {object};
     options.distractors = distractors;
@@ -49,10 +50,14 @@ double DistanceToMesh(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
       const Eigen::Vector3d cp = p - c;
       const double d5 = ab.dot(cp), d6 = ac.dot(cp);
       const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
-      if (d3 >= 0 && d4 <= d3) q = b;
-      else if (d6 >= 0 && d5 <= d6) q = c;
-      else if (vc <= 0 && d1 >= 0 && d3 <= 0) q = a + d1 / (d1 - d3) * ab;
-      else if (vb <= 0 && d2 >= 0 && d6 <= 0) q = a + d2 / (d2 - d6) * ac;
+      if (d3 >= 0 && d4 <= d3)
+        q = b;
+      else if (d6 >= 0 && d5 <= d6)
+        q = c;
+      else if (vc <= 0 && d1 >= 0 && d3 <= 0)
+        q = a + d1 / (d1 - d3) * ab;
+      else if (vb <= 0 && d2 >= 0 && d6 <= 0)
+        q = a + d2 / (d2 - d6) * ac;
       else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
         q = b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
       else {
@@ -79,7 +84,8 @@ TEST_F(SceneSimulationTest, BackProjectedDepthLandsOnTheMeshUnderTheTruePose) {
       for (int u = 0; u < k.width_px; u += 3) {
         const size_t i = static_cast<size_t>(v) * k.width_px + u;
         if (frame.instance[i] != 1 || frame.clean_depth_m[i] <= 0.0f) continue;
-        distances.push_back(DistanceToMesh(model.mesh, X_OC * k.BackProject(u, v, frame.clean_depth_m[i])));
+        distances.push_back(
+            DistanceToMesh(model.mesh, X_OC * k.BackProject(u, v, frame.clean_depth_m[i])));
       }
     }
     ASSERT_GT(distances.size(), 50u) << name;
@@ -128,7 +134,8 @@ TEST_F(SceneSimulationTest, SettledObjectsRestOnTheTable) {
       for (size_t i = 0; i < scene.objects.size(); ++i) {
         const ObjectModel& model = ModelOf(scene.objects[i], *library_);
         double min_z = 1e9;
-        for (const auto& p_O : model.mesh.vertices_O) min_z = std::min(min_z, (settled.X_WO[i] * p_O).z());
+        for (const auto& p_O : model.mesh.vertices_O)
+          min_z = std::min(min_z, (settled.X_WO[i] * p_O).z());
         EXPECT_GT(min_z, -0.002) << name << " object " << i;  // no penetration over 2 mm
         EXPECT_LT(min_z, 0.002) << name << " object " << i;   // resting on it, not floating
         const Eigen::Vector3d p = settled.X_WO[i].translation();

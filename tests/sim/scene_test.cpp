@@ -53,8 +53,10 @@ TEST_F(SceneTest, RandomisedWithinTheDocumentedRanges) {
       }
       EXPECT_NEAR(min_z, 0.005, 1e-6);
       for (size_t j = 0; j < i; ++j) {
-        const double gap = (scene.objects[i].X_WO_drop.translation() -
-                            scene.objects[j].X_WO_drop.translation()).head<2>().norm();
+        const double gap =
+            (scene.objects[i].X_WO_drop.translation() - scene.objects[j].X_WO_drop.translation())
+                .head<2>()
+                .norm();
         EXPECT_GT(gap, 0.02) << "seed " << seed;
       }
     }

@@ -103,19 +103,20 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   EXPECT_EQ(whole["config"], ReadJson(dir.File("merged.json"))["config"]);
 
   // Overlapping shards are refused, naming the trial.
-  const auto twice = RunMeshgrasp("merge " + dir.File("shard0.jsonl") + " " +
-                                  dir.File("shard0.jsonl"));
+  const auto twice =
+      RunMeshgrasp("merge " + dir.File("shard0.jsonl") + " " + dir.File("shard0.jsonl"));
   EXPECT_EQ(twice.exit_code, 2);
   EXPECT_NE(twice.output.find("appears twice"), std::string::npos) << twice.output;
 
   // `trial` replays one trial of the bench and saves its frame, overlay and outcome.
   const json& first = trials.front();
-  const auto replay = RunMeshgrasp("trial --object " + first["object"].get<std::string>() +
-                                   " --seed " + std::to_string(first["seed"].get<unsigned long long>()) +
-                                   " --classifier " + dir.File("classifier.yml") + " --save " +
-                                   dir.File("replay"));
+  const auto replay =
+      RunMeshgrasp("trial --object " + first["object"].get<std::string>() + " --seed " +
+                   std::to_string(first["seed"].get<unsigned long long>()) + " --classifier " +
+                   dir.File("classifier.yml") + " --save " + dir.File("replay"));
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
-  for (const char* file : {"color.png", "depth.png", "overlay.png", "outcome.json", "camera.json"}) {
+  for (const char* file :
+       {"color.png", "depth.png", "overlay.png", "outcome.json", "camera.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.File(std::string("replay/") + file))) << file;
   }
   const json outcome = ReadJson(dir.File("replay/outcome.json"));
@@ -145,9 +146,8 @@ TEST(CliBenchTest, BadInputIsRefusedBeforeAnyWork) {
   EXPECT_EQ(trials.exit_code, 2);
   EXPECT_NE(trials.output.find("--trials-per-object"), std::string::npos) << trials.output;
 
-  const auto classifier =
-      RunMeshgrasp("bench --classifier " + dir.Write("bad.yml", "not a model") + " --json " +
-                   dir.File("t.json"));
+  const auto classifier = RunMeshgrasp("bench --classifier " + dir.Write("bad.yml", "not a model") +
+                                       " --json " + dir.File("t.json"));
   EXPECT_EQ(classifier.exit_code, 2);
   EXPECT_NE(classifier.output.find("bad.yml"), std::string::npos) << classifier.output;
   EXPECT_FALSE(std::filesystem::exists(dir.File("t.json")));

@@ -42,8 +42,8 @@ TEST(CliClassifierTest, DatagenTrainDetect) {
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }();
   result = RunMeshgrasp("detect --color " + frame + "/rgb/000000.png --depth " + frame +
-                        "/depth/000000.png --camera " + dir.File("camera.json") +
-                        " --classifier " + model + " --json " + dir.File("out.json"));
+                        "/depth/000000.png --camera " + dir.File("camera.json") + " --classifier " +
+                        model + " --json " + dir.File("out.json"));
   ASSERT_EQ(result.exit_code, 0) << result.output;
   std::ifstream out(dir.File("out.json"));
   EXPECT_TRUE(nlohmann::json::parse(out).contains("detections"));
@@ -51,8 +51,8 @@ TEST(CliClassifierTest, DatagenTrainDetect) {
   // A corrupt model file is refused, naming it.
   const std::string corrupt = dir.Write("corrupt.yml", "%YAML:1.0\n---\nformat: [1, 2\n");
   result = RunMeshgrasp("detect --color " + frame + "/rgb/000000.png --depth " + frame +
-                        "/depth/000000.png --camera " + dir.File("camera.json") +
-                        " --classifier " + corrupt + " --json " + dir.File("out2.json"));
+                        "/depth/000000.png --camera " + dir.File("camera.json") + " --classifier " +
+                        corrupt + " --json " + dir.File("out2.json"));
   EXPECT_NE(result.exit_code, 0);
   EXPECT_NE(result.output.find("corrupt.yml"), std::string::npos) << result.output;
   // Both or neither of --object and --classifier: refused.

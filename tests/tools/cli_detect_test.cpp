@@ -36,9 +36,9 @@ class CliDetectTest : public ::testing::Test {
 };
 
 TEST_F(CliDetectTest, DetectsTheRenderedBottleAndWritesTheContract) {
-  const auto result = RunMeshgrasp(Detect(frame_ + "/color.png", frame_ + "/depth.png",
-                                          frame_ + "/camera.json",
-                                          "--overlay " + dir_.File("overlay.png")));
+  const auto result =
+      RunMeshgrasp(Detect(frame_ + "/color.png", frame_ + "/depth.png", frame_ + "/camera.json",
+                          "--overlay " + dir_.File("overlay.png")));
   ASSERT_EQ(result.exit_code, 0) << result.output;
   const nlohmann::json out = ReadJson(dir_.File("out.json"));
   ASSERT_FALSE(out.at("detections").empty());
@@ -64,8 +64,10 @@ TEST_F(CliDetectTest, DetectsTheRenderedBottleAndWritesTheContract) {
 
 TEST_F(CliDetectTest, AllBlackDepthGivesAnEmptyList) {
   const CameraFile camera = ReadCameraFile(frame_ + "/camera.json");
-  WriteDepthPng(dir_.File("black.png"), 640, 480, std::vector<float>(640 * 480, 0.0f), camera.depth_scale_mm);
-  const auto result = RunMeshgrasp(Detect(frame_ + "/color.png", dir_.File("black.png"), frame_ + "/camera.json"));
+  WriteDepthPng(dir_.File("black.png"), 640, 480, std::vector<float>(640 * 480, 0.0f),
+                camera.depth_scale_mm);
+  const auto result =
+      RunMeshgrasp(Detect(frame_ + "/color.png", dir_.File("black.png"), frame_ + "/camera.json"));
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_TRUE(ReadJson(dir_.File("out.json")).at("detections").empty());
 }
@@ -104,8 +106,9 @@ TEST_F(CliDetectTest, BrokenInputsAreClearErrors) {
 
 TEST_F(CliDetectTest, EveryMethodRuns) {
   for (const char* method : {"prerejective", "icp-classic", "icp-withnormals", "icp-nonlinear"}) {
-    const auto result = RunMeshgrasp(Detect(frame_ + "/color.png", frame_ + "/depth.png",
-                                            frame_ + "/camera.json", std::string("--method ") + method));
+    const auto result =
+        RunMeshgrasp(Detect(frame_ + "/color.png", frame_ + "/depth.png", frame_ + "/camera.json",
+                            std::string("--method ") + method));
     ASSERT_EQ(result.exit_code, 0) << method << ": " << result.output;
     EXPECT_EQ(ReadJson(dir_.File("out.json")).at("method"), method);
   }

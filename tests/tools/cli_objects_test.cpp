@@ -1,5 +1,6 @@
 // `meshgrasp objects` end to end: the binary, its JSON contract, and its errors.
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -48,7 +49,8 @@ TEST(CliObjectsTest, MissingObjectsDirectoryIsAClearError) {
 TEST(CliObjectsTest, UserObjectsAreAdded) {
   testing::TempDir dir;
   // A user's object in millimetres: a tetrahedron as OBJ.
-  dir.Write("wedge.obj", "v 0 0 0\nv 50 0 0\nv 0 50 0\nv 0 0 50\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  dir.Write("wedge.obj",
+            "v 0 0 0\nv 50 0 0\nv 0 50 0\nv 0 0 50\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
   dir.Write("wedge.json", R"({"name": "wedge", "class_id": 6, "mesh": "wedge.obj", "units": "mm",
     "mass_kg": 0.05, "friction": 0.5,
     "grasp_regions": [{"name": "all", "face_ranges": [[0, 4]]}],

@@ -56,8 +56,12 @@ TEST(CliRenderTest, WritesTheBopFilesConsistently) {
 
 TEST(CliRenderTest, SameSeedSameBytes) {
   testing::TempDir dir;
-  ASSERT_EQ(RunMeshgrasp("render --object cup --seed 9 --distractors 2 --out " + dir.File("a")).exit_code, 0);
-  ASSERT_EQ(RunMeshgrasp("render --object cup --seed 9 --distractors 2 --out " + dir.File("b")).exit_code, 0);
+  ASSERT_EQ(
+      RunMeshgrasp("render --object cup --seed 9 --distractors 2 --out " + dir.File("a")).exit_code,
+      0);
+  ASSERT_EQ(
+      RunMeshgrasp("render --object cup --seed 9 --distractors 2 --out " + dir.File("b")).exit_code,
+      0);
   for (const char* file : {"color.png", "depth.png", "mask.png", "scene_gt.json"}) {
     EXPECT_EQ(ReadFile(dir.File("a") + "/" + file), ReadFile(dir.File("b") + "/" + file)) << file;
   }
@@ -70,7 +74,8 @@ TEST(CliRenderTest, BadInputIsAClearErrorWithNoOutput) {
   EXPECT_NE(result.output.find("spoon"), std::string::npos) << result.output;
   EXPECT_FALSE(std::filesystem::exists(dir.File("x")));
   const std::string camera = dir.Write("cam.json", R"({"fy": "tall"})");
-  result = RunMeshgrasp("render --object can --seed 1 --camera " + camera + " --out " + dir.File("y"));
+  result =
+      RunMeshgrasp("render --object can --seed 1 --camera " + camera + " --out " + dir.File("y"));
   EXPECT_NE(result.exit_code, 0);
   EXPECT_NE(result.output.find("cam.json"), std::string::npos) << result.output;
   EXPECT_NE(result.output.find("fy"), std::string::npos) << result.output;

@@ -85,10 +85,20 @@ AxisAlignedBox Box(const Eigen::Vector3d& min, const Eigen::Vector3d& max) { ret
 }  // namespace
 
 GeneratedObject MakeCup(const CupParams& p) {
-  enum Label { kBottom, kOuterWall, kOuterRim, kRimTop, kInnerRim, kInnerWall, kFloor, kHandle,
-               kHandleCap };
+  enum Label {
+    kBottom,
+    kOuterWall,
+    kOuterRim,
+    kRimTop,
+    kInnerRim,
+    kInnerWall,
+    kFloor,
+    kHandle,
+    kHandleCap
+  };
   const auto outer_radius = [&p](double z) {
-    return p.outer_radius_bottom_m + (p.outer_radius_top_m - p.outer_radius_bottom_m) * z / p.height_m;
+    return p.outer_radius_bottom_m +
+           (p.outer_radius_top_m - p.outer_radius_bottom_m) * z / p.height_m;
   };
   const double rim_band_z = p.height_m - 0.018;
   std::vector<ProfilePoint> profile{{0.0, 0.0},
@@ -132,8 +142,8 @@ GeneratedObject MakeCup(const CupParams& p) {
              -Eigen::Vector3d::UnitZ(), radial, 0.030, &model);
   }
   model.symmetry.type = Symmetry::Type::kNone;
-  const double handle_x = outer_radius(p.handle_center_z_m) - 0.0015 + p.handle_outreach_m +
-                          p.handle_tube_radius_m;
+  const double handle_x =
+      outer_radius(p.handle_center_z_m) - 0.0015 + p.handle_outreach_m + p.handle_tube_radius_m;
   return {model, Box({-p.outer_radius_top_m, -p.outer_radius_top_m, 0.0},
                      {handle_x, p.outer_radius_top_m, p.height_m})};
 }
@@ -141,10 +151,10 @@ GeneratedObject MakeCup(const CupParams& p) {
 GeneratedObject MakeCan(const CanParams& p) {
   enum Label { kBottom, kLowerChamfer, kLowerWall, kBand, kUpperWall, kUpperChamfer, kTop };
   const double r = p.radius_m, h = p.height_m, c = p.chamfer_m;
-  std::vector<ProfilePoint> profile{{0.0, 0.0},   {r - c, 0.0},     {r, c},     {r, 0.2 * h},
-                                    {r, 0.8 * h}, {r, h - c},       {r - c, h}, {0.0, h}};
-  std::vector<int> labels{kBottom, kLowerChamfer, kLowerWall, kBand, kUpperWall, kUpperChamfer,
-                          kTop};
+  std::vector<ProfilePoint> profile{{0.0, 0.0},   {r - c, 0.0}, {r, c},     {r, 0.2 * h},
+                                    {r, 0.8 * h}, {r, h - c},   {r - c, h}, {0.0, h}};
+  std::vector<int> labels{kBottom,    kLowerChamfer, kLowerWall, kBand,
+                          kUpperWall, kUpperChamfer, kTop};
   RefineProfile(kProfileStep, &profile, &labels);
   LabelledMesh mesh = RevolveProfile(profile, labels, p.angular_segments);
   ObjectModel model = StartModel("can", 2, &mesh, 0.35, 0.6);
@@ -152,8 +162,8 @@ GeneratedObject MakeCan(const CanParams& p) {
   // Both ends, not the top alone: the can is the same shape upside down (its profile is
   // symmetric), so no registration can tell its top from its bottom, and a region that names
   // one of them could not be found in the scene (Jaccard 0 on a flipped but correct estimate).
-  const int ends = AddRegion("ends", mesh, {kUpperWall, kUpperChamfer, kLowerWall, kLowerChamfer},
-                             &model);
+  const int ends =
+      AddRegion("ends", mesh, {kUpperWall, kUpperChamfer, kLowerWall, kLowerChamfer}, &model);
   const double opening = 2.0 * r + 0.012;
   AddSideGrasps("body", body, 8, 0.5 * h, 0.008, opening, &model);
   AddFrame("top_x", ends, {0, 0, h - 0.016}, -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(),
@@ -204,11 +214,22 @@ GeneratedObject MakeBox(const BoxParams& p) {
 }
 
 GeneratedObject MakeBottle(const BottleParams& p) {
-  enum Label { kBottom, kChamfer, kLowerBody, kBand, kUpperBody, kShoulder, kNeck, kCapUnder,
-               kCapWall, kCapChamfer, kCapTop };
+  enum Label {
+    kBottom,
+    kChamfer,
+    kLowerBody,
+    kBand,
+    kUpperBody,
+    kShoulder,
+    kNeck,
+    kCapUnder,
+    kCapWall,
+    kCapChamfer,
+    kCapTop
+  };
   const double rb = p.body_radius_m;
-  std::vector<ProfilePoint> profile{{0.0, 0.0}, {rb - 0.003, 0.0}, {rb, 0.003}, {rb, 0.03},
-                                    {rb, 0.13},  {rb, p.body_height_m}};
+  std::vector<ProfilePoint> profile{{0.0, 0.0}, {rb - 0.003, 0.0}, {rb, 0.003},
+                                    {rb, 0.03}, {rb, 0.13},        {rb, p.body_height_m}};
   std::vector<int> labels{kBottom, kChamfer, kLowerBody, kBand, kUpperBody};
   // Shoulder: a cosine blend from the body radius down to the neck radius.
   const int shoulder_steps = 10;

@@ -16,8 +16,8 @@ struct CupParams {
   double outer_radius_bottom_m = 0.036;
   double outer_radius_top_m = 0.040;
   double height_m = 0.095;
-  double wall_m = 0.004;              ///< wall thickness, horizontal
-  double bottom_m = 0.007;            ///< floor thickness
+  double wall_m = 0.004;    ///< wall thickness, horizontal
+  double bottom_m = 0.007;  ///< floor thickness
   double handle_tube_radius_m = 0.006;
   double handle_outreach_m = 0.032;   ///< furthest the handle's centreline gets from the wall
   double handle_half_span_m = 0.030;  ///< half the vertical distance between its attachments
@@ -42,12 +42,12 @@ struct BoxParams {
 
 struct BottleParams {
   double body_radius_m = 0.034;
-  double body_height_m = 0.150;    ///< top of the cylindrical body
-  double shoulder_top_m = 0.195;   ///< where the shoulder meets the neck
+  double body_height_m = 0.150;   ///< top of the cylindrical body
+  double shoulder_top_m = 0.195;  ///< where the shoulder meets the neck
   double neck_radius_m = 0.013;
   double neck_top_m = 0.222;
   double cap_radius_m = 0.0155;
-  double height_m = 0.245;         ///< top of the cap
+  double height_m = 0.245;  ///< top of the cap
   int angular_segments = 72;
 };
 

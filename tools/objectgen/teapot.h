@@ -17,8 +17,8 @@ struct TeapotParams {
 enum class TeapotPart : int { kBody = 0, kLid = 1, kHandle = 2, kSpout = 3, kClosure = 4 };
 
 struct TeapotMesh {
-  TriangleMesh mesh;               ///< metres, z up, base on z = 0, body axis along z
-  std::vector<TeapotPart> parts;   ///< one per triangle of `mesh`
+  TriangleMesh mesh;              ///< metres, z up, base on z = 0, body axis along z
+  std::vector<TeapotPart> parts;  ///< one per triangle of `mesh`
 };
 
 /// Throws InputError naming the field for invalid params.

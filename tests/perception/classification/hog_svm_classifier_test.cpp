@@ -28,7 +28,8 @@ LabelledCrop MakeCrop(int class_id, Random* random, int scene) {
     for (int u = 0; u < 64; ++u) {
       double value = 60 + 20 * random->Normal();
       if (class_id == 1 && std::hypot(u - cx, v - cy) < size) value += 120;
-      if (class_id == 2 && std::abs(u - cx) < size * 0.35 && std::abs(v - cy) < size * 1.4) value += 120;
+      if (class_id == 2 && std::abs(u - cx) < size * 0.35 && std::abs(v - cy) < size * 1.4)
+        value += 120;
       if (class_id == 0) value += 60 * std::sin(u * random->Uniform(0.2, 0.8)) * std::sin(v * 0.5);
       crop.gray[v * 64 + u] = static_cast<std::uint8_t>(std::clamp(value, 0.0, 255.0));
     }
@@ -64,7 +65,8 @@ std::vector<LabelledCrop> WithAllFeatures(std::vector<LabelledCrop> crops) {
     for (const auto* source : {&crop.gray, &crop.depth}) {
       std::vector<std::uint8_t> small(kContextSize * kContextSize);
       for (int v = 0; v < kContextSize; ++v) {
-        for (int u = 0; u < kContextSize; ++u) small[v * kContextSize + u] = (*source)[(2 * v) * 64 + 2 * u];
+        for (int u = 0; u < kContextSize; ++u)
+          small[v * kContextSize + u] = (*source)[(2 * v) * 64 + 2 * u];
       }
       (source == &crop.gray ? crop.context_gray : crop.context_depth) = small;
     }
@@ -78,20 +80,23 @@ std::vector<LabelledCrop> WithAllFeatures(std::vector<LabelledCrop> crops) {
 }
 
 TEST(HogSvmClassifierTest, SeparatesHandMadeClasses) {
-  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(60, 1), kIds, kNames, kGreyOnly);
+  const HogSvmClassifier classifier =
+      HogSvmClassifier::Train(MakeCrops(60, 1), kIds, kNames, kGreyOnly);
   const ClassifierEvaluation evaluation = classifier.Evaluate(MakeCrops(30, 2));
   for (const ClassAccuracy& c : evaluation.classes) {
     EXPECT_GE(c.Accuracy(), 0.95) << c.name;
     EXPECT_EQ(c.samples, 30);
   }
   int total = 0;
-  for (const auto& row : evaluation.confusion) for (int n : row) total += n;
+  for (const auto& row : evaluation.confusion)
+    for (int n : row) total += n;
   EXPECT_EQ(total, 90);
 }
 
 TEST(HogSvmClassifierTest, SaveLoadGivesTheSamePredictions) {
   testing::TempDir dir;
-  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(40, 3), kIds, kNames, kGreyOnly);
+  const HogSvmClassifier classifier =
+      HogSvmClassifier::Train(MakeCrops(40, 3), kIds, kNames, kGreyOnly);
   classifier.Save(dir.File("model.yml"));
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
   EXPECT_EQ(loaded.class_names(), kNames);
@@ -206,15 +211,15 @@ TEST(HogSvmClassifierTest, SegmentCropFromAFrame) {
     }
   }
   const LabelledCrop crop = MakeSegmentCrop(frame, 60, 40, 30, 40, 0.7);
-  EXPECT_FALSE(crop.extents_known);  // no mask: no extents
+  EXPECT_FALSE(crop.extents_known);                    // no mask: no extents
   EXPECT_NEAR(crop.width_m, 30 * 0.7 / 100.0, 1e-12);  // w * Distance / fx
   EXPECT_NEAR(crop.height_m, 40 * 0.7 / 120.0, 1e-12);
   EXPECT_EQ(crop.gray.size(), 64u * 64u);
   EXPECT_EQ(crop.context_gray.size(), static_cast<size_t>(kContextSize * kContextSize));
   EXPECT_EQ(crop.context_depth.size(), static_cast<size_t>(kContextSize * kContextSize));
-  EXPECT_EQ(crop.gray[32 * 64 + 32], 200);        // inside the box: the bright object
+  EXPECT_EQ(crop.gray[32 * 64 + 32], 200);                 // inside the box: the bright object
   EXPECT_EQ(crop.context_gray[1 * kContextSize + 1], 50);  // the margin: the background
-  EXPECT_EQ(crop.depth[32 * 64 + 32], 128);       // at the Distance: grey 128
+  EXPECT_EQ(crop.depth[32 * 64 + 32], 128);                // at the Distance: grey 128
 
   const HogSvmClassifier classifier =
       HogSvmClassifier::Train(WithAllFeatures(MakeCrops(20, 12)), kIds, kNames);
@@ -294,7 +299,8 @@ TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
   expect_refused(dir.Write("garbage.yml", "%YAML:1.0\n---\nformat: something-else\n"));
   expect_refused(dir.Write("binary.yml", std::string("\x00\x01\x02 not yaml", 14)));
   // A truncated real model.
-  const HogSvmClassifier classifier = HogSvmClassifier::Train(MakeCrops(20, 5), kIds, kNames, kGreyOnly);
+  const HogSvmClassifier classifier =
+      HogSvmClassifier::Train(MakeCrops(20, 5), kIds, kNames, kGreyOnly);
   classifier.Save(dir.File("model.yml"));
   std::ifstream in(dir.File("model.yml"));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -341,8 +347,9 @@ TEST(HogSvmClassifierTest, SplitBySceneKeepsScenesApart) {
 
 TEST(HogSvmClassifierTest, ClassWithoutSamplesIsRefused) {
   std::vector<LabelledCrop> crops = MakeCrops(10, 8);
-  crops.erase(std::remove_if(crops.begin(), crops.end(), [](const auto& c) { return c.class_id == 2; }),
-              crops.end());
+  crops.erase(
+      std::remove_if(crops.begin(), crops.end(), [](const auto& c) { return c.class_id == 2; }),
+      crops.end());
   EXPECT_THROW(HogSvmClassifier::Train(crops, kIds, kNames, kGreyOnly), InputError);
 }
 

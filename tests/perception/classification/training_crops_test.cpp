@@ -1,5 +1,7 @@
 // The paper's classifier trained on a small generated dataset: HOG + linear SVMs over the five
 // classes and background, held-out scenes.
+#include "perception/classification/training_crops.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -7,7 +9,6 @@
 #include <tuple>
 
 #include "perception/classification/hog_svm_classifier.h"
-#include "perception/classification/training_crops.h"
 #include "sim/dataset_generation.h"
 #include "tests/support/temp_dir.h"
 

@@ -11,7 +11,8 @@ namespace {
 // An octahedron: closed, 6 vertices, 8 faces, with distinct coordinates per vertex.
 TriangleMesh Octahedron() {
   TriangleMesh mesh;
-  mesh.vertices_O = {{0.1, 0, 0}, {-0.1, 0, 0}, {0, 0.2, 0}, {0, -0.2, 0}, {0, 0, 0.3}, {0, 0, -0.3}};
+  mesh.vertices_O = {{0.1, 0, 0},  {-0.1, 0, 0}, {0, 0.2, 0},
+                     {0, -0.2, 0}, {0, 0, 0.3},  {0, 0, -0.3}};
   mesh.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
                     {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
   return mesh;

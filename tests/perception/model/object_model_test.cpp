@@ -79,11 +79,13 @@ TEST_F(ObjectModelTest, LoadsAValidObject) {
 }
 
 TEST_F(ObjectModelTest, MillimetreAnnotationsScaleMeshAndFrames) {
-  SaveMesh([] {
-    TriangleMesh mm = Cube();
-    for (auto& v : mm.vertices_O) v *= 1000.0;
-    return mm;
-  }(), dir_.File("cube_mm.ply"));
+  SaveMesh(
+      [] {
+        TriangleMesh mm = Cube();
+        for (auto& v : mm.vertices_O) v *= 1000.0;
+        return mm;
+      }(),
+      dir_.File("cube_mm.ply"));
   json annotation = ValidAnnotation();
   annotation["mesh"] = "cube_mm.ply";
   annotation["units"] = "mm";

@@ -64,8 +64,8 @@ TEST(TriangleMeshTest, SamplesLieOnTheSurfaceAndRepeatWithTheSeed) {
     EXPECT_EQ(a[i].p_O, b[i].p_O);
     const Eigen::Vector3d& p = a[i].p_O;
     // Every sample is on one of the four planes, inside the tetrahedron's closure.
-    const double on_plane = std::min({std::abs(p.x()), std::abs(p.y()), std::abs(p.z()),
-                                      std::abs(p.sum() - 1.0)});
+    const double on_plane =
+        std::min({std::abs(p.x()), std::abs(p.y()), std::abs(p.z()), std::abs(p.sum() - 1.0)});
     EXPECT_LT(on_plane, 1e-12);
     EXPECT_GE(p.minCoeff(), -1e-12);
     if (a[i].triangle == 3) ++on_slanted_face;

@@ -85,9 +85,10 @@ TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews)
         passed[m] += error.add_s_pass;
       }
     }
-    std::printf("[ figures  ] %-7s ADD-S<0.1d in %d views: proposed %d, icp-classic %d, "
-                "icp-withnormals %d, icp-nonlinear %d\n",
-                object.name.c_str(), views, passed[0], passed[1], passed[2], passed[3]);
+    std::printf(
+        "[ figures  ] %-7s ADD-S<0.1d in %d views: proposed %d, icp-classic %d, "
+        "icp-withnormals %d, icp-nonlinear %d\n",
+        object.name.c_str(), views, passed[0], passed[1], passed[2], passed[3]);
     // The goal: 18 of 20 for every object. Measured: cup, can, teapot and bottle 20, box
     // 18 (it was 16 before turns were settled on the probe and held against the depth image).
     EXPECT_GE(passed[0], 18) << object.name;
@@ -121,8 +122,10 @@ TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry
         right[check] += error.rotation_rad < 30.0 * M_PI / 180.0;
       }
     }
-    std::printf("[ figures  ] %-7s rotation within 30 deg in %d views: %d without the free-space "
-                "check, %d with it\n", name, views, right[0], right[1]);
+    std::printf(
+        "[ figures  ] %-7s rotation within 30 deg in %d views: %d without the free-space "
+        "check, %d with it\n",
+        name, views, right[0], right[1]);
     EXPECT_GE(right[1], views - 2) << name;
     EXPECT_GE(right[1], right[0]) << name;
   }
@@ -175,10 +178,10 @@ TEST_F(DetectionPipelineTest, SegmentFeaturesSuitTheMethodThatReadsThem) {
   const SegmentCloud full = MakeSegmentCloud(view.frame.frame, largest, prerejective);
   EXPECT_TRUE(full.feature_points.empty());
   const PreparedModel& model = database_->Get(*library_->Find("box"));
-  const RegistrationResult a =
-      RegisterModel(model, thin, RegistrationMethod::kPrerejective, prerejective, &view.frame.frame);
-  const RegistrationResult b =
-      RegisterModel(model, full, RegistrationMethod::kPrerejective, prerejective, &view.frame.frame);
+  const RegistrationResult a = RegisterModel(model, thin, RegistrationMethod::kPrerejective,
+                                             prerejective, &view.frame.frame);
+  const RegistrationResult b = RegisterModel(model, full, RegistrationMethod::kPrerejective,
+                                             prerejective, &view.frame.frame);
   EXPECT_EQ(a.status, b.status);
   EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 1e-9));
 }
@@ -229,8 +232,9 @@ TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
       // Past the margin, behind background, or with verification off: no registration.
       DetectorOptions narrow = options;
       narrow.verify_margin = 0.5;
-      EXPECT_TRUE(DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_,
-                              database_, narrow).fits.empty());
+      EXPECT_TRUE(
+          DecideClass(ranking, view.frame.frame, segmentation, cloud, *library_, database_, narrow)
+              .fits.empty());
       // A rival needs a fit that explains the view: past any fit, the classifier's class stands.
       DetectorOptions strict = options;
       strict.verify_min_score = 1.0;
@@ -294,7 +298,7 @@ TEST(SegmentCompletionTest, SplitOffSegmentsTouchAndLieInTheSphere) {
     segment.x = u0, segment.y = v0, segment.w = u1 - u0 + 1, segment.h = v1 - v0 + 1;
     segmentation.segments.push_back(segment);
   };
-  add(20, 40, 20, 40, 0.5f);  // A, the target: 5 mm per pixel
+  add(20, 40, 20, 40, 0.5f);   // A, the target: 5 mm per pixel
   add(41, 45, 20, 40, 0.52f);  // B
   add(14, 17, 25, 35, 0.5f);   // C: columns 18 and 19 between
   add(20, 40, 41, 44, 0.9f);   // D

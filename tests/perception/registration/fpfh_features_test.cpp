@@ -199,8 +199,10 @@ TEST(FpfhFeaturesTest, CappedNeighboursResembleTheExactOnes) {
       std::sort(similarity.begin(), similarity.end());
       const double median = similarity[similarity.size() / 2];
       const double tenth = similarity[similarity.size() / 10];
-      std::printf("  SPFH at %d points (0 = all), at most %d neighbours: cosine median %.3f, "
-                  "10th pct %.3f\n", spfh_points, cap, median, tenth);
+      std::printf(
+          "  SPFH at %d points (0 = all), at most %d neighbours: cosine median %.3f, "
+          "10th pct %.3f\n",
+          spfh_points, cap, median, tenth);
       if (cap == 32) {
         EXPECT_GT(median, 0.98);
         EXPECT_GT(tenth, 0.95);

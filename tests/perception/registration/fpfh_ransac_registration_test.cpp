@@ -7,10 +7,10 @@
 #include <cstdio>
 
 #include "perception/core/error.h"
-#include "perception/model/object_library.h"
-#include "perception/transfer/pose_error.h"
 #include "perception/core/random.h"
+#include "perception/model/object_library.h"
 #include "perception/registration/registration.h"
+#include "perception/transfer/pose_error.h"
 
 namespace meshgrasp {
 namespace {
@@ -37,7 +37,8 @@ class RegistrationTest : public ::testing::Test {
       const Eigen::Vector3d p = X_CM * s.p_O;
       const Eigen::Vector3d n = X_CM.linear() * s.n_O;
       if (n.dot(-p) <= 0.0) continue;
-      view.points.push_back(p + 0.001 * Eigen::Vector3d(random.Normal(), random.Normal(), random.Normal()));
+      view.points.push_back(
+          p + 0.001 * Eigen::Vector3d(random.Normal(), random.Normal(), random.Normal()));
     }
     const CloudOptions options;
     return EstimateNormals(VoxelDownsample(view, options.voxel_size_m), options);
@@ -62,7 +63,8 @@ TEST_F(RegistrationTest, FastVariantRecoversKnownPoses) {
     const ObjectModel& object = *library_->Find(name);
     const ModelFeatures model = Model(object);
     std::vector<Eigen::Vector3d> points;
-    for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 1000, 5)) points.push_back(s.p_O);
+    for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 1000, 5))
+      points.push_back(s.p_O);
     int passed = 0;
     const int views = 6;
     for (int k = 0; k < views; ++k) {
@@ -107,8 +109,8 @@ TEST_F(RegistrationTest, DeeperCentroidStartsFindATopSeenAlone) {
     for (const SurfaceSample& s : SampleSurfaceUniform(object.mesh, 30000, 800 + k)) {
       const Eigen::Vector3d p = X_CM * s.p_O;
       if ((X_CM.linear() * s.n_O).dot(-p.normalized()) < std::cos(M_PI / 6)) continue;
-      top.points.push_back(p + 0.001 * Eigen::Vector3d(random.Normal(), random.Normal(),
-                                                       random.Normal()));
+      top.points.push_back(
+          p + 0.001 * Eigen::Vector3d(random.Normal(), random.Normal(), random.Normal()));
     }
     const CloudOptions cloud_options;
     const PointCloud scene =
@@ -260,7 +262,8 @@ TEST_F(RegistrationTest, PureNoiseNeedsANewViewpoint) {
     RansacOptions ransac;
     ransac.variant = variant;
     ransac.mi = 2000;
-    const RegistrationResult result = RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
+    const RegistrationResult result =
+        RegisterFpfhRansac(model, scene, features, ransac, IcpOptions{});
     EXPECT_EQ(result.status, RegistrationStatus::kNeedsNewViewpoint) << ToString(result.status);
   }
 }
@@ -277,7 +280,8 @@ TEST_F(RegistrationTest, PaperVariantAndPrerejectiveRunAndReport) {
   EXPECT_GT(a.ransac_iterations, 0);
   RansacOptions prerejective;
   prerejective.mi = 3000;
-  const RegistrationResult b = RegisterPrerejective(model, scene, features, prerejective, IcpOptions{});
+  const RegistrationResult b =
+      RegisterPrerejective(model, scene, features, prerejective, IcpOptions{});
   EXPECT_TRUE(b.X_CM.matrix().allFinite());
   for (const RegistrationResult* r : {&a, &b}) {
     if (r->status == RegistrationStatus::kOk) {
@@ -293,7 +297,8 @@ TEST_F(RegistrationTest, TooFewPointsIsAResult) {
   tiny.points = {{0, 0, 0.5}, {0.01, 0, 0.5}};
   tiny.normals = {{0, 0, -1}, {0, 0, -1}};
   const std::vector<FpfhDescriptor> features(2, FpfhDescriptor::Zero());
-  EXPECT_EQ(RegisterFpfhRansac(model, tiny, features, {}, {}).status, RegistrationStatus::kTooFewPoints);
+  EXPECT_EQ(RegisterFpfhRansac(model, tiny, features, {}, {}).status,
+            RegistrationStatus::kTooFewPoints);
 }
 
 }  // namespace

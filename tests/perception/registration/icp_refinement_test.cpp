@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "perception/core/error.h"
+#include "perception/core/random.h"
 #include "perception/model/mesh_primitives.h"
 #include "perception/registration/point_cloud.h"
-#include "perception/core/random.h"
 #include "perception/registration/registration.h"
 
 namespace meshgrasp {

@@ -32,7 +32,8 @@ struct Fixture {
         options.objects = {object.name};
         const sim::SceneDescription scene = sim::RandomScene(
             library, options, sim::LoadCameraPreset(sim::kDefaultCameraPreset), 5000 + k);
-        views[object.name].push_back({renderer.Render(scene, sim::SettleScene(scene, library), library)});
+        views[object.name].push_back(
+            {renderer.Render(scene, sim::SettleScene(scene, library), library)});
       }
     }
   }
@@ -55,7 +56,8 @@ const Segment* ObjectSegment(const SegmentationResult& segmentation, const sim::
   int best_count = 0;
   for (const Segment& segment : segmentation.segments) {
     int count = 0;
-    for (size_t i = 0; i < frame.instance.size(); ++i) count += segment.mask[i] && frame.instance[i] == 1;
+    for (size_t i = 0; i < frame.instance.size(); ++i)
+      count += segment.mask[i] && frame.instance[i] == 1;
     if (count > best_count) {
       best_count = count;
       best = &segment;
@@ -91,14 +93,16 @@ void BM_Registration(benchmark::State& state, const std::string& object_name,
     const auto start = std::chrono::steady_clock::now();
     SegmentCloud cloud = clouds[k];
     ComputeSegmentFeatures(&cloud, options);
-    fpfh_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                                start).count());
+    fpfh_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
     // With the frame, as the pipeline registers (the proposed method's free-space test).
-    const RegistrationResult result = RegisterModel(prepared, cloud, method, options,
-                                                    &fixture.views[object_name][k].frame.frame);
+    const RegistrationResult result =
+        RegisterModel(prepared, cloud, method, options, &fixture.views[object_name][k].frame.frame);
     state.PauseTiming();
     times_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
     ransac_ms.push_back(result.ransac_ms);
     icp_ms.push_back(result.icp_ms);
     ++runs;
@@ -127,10 +131,11 @@ void BM_WholeFrame(benchmark::State& state, const std::string& object_name) {
   std::vector<double> times_ms;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(DetectObject(fixture.views[object_name][k].frame.frame, object,
-                                          &database, options));
+    benchmark::DoNotOptimize(
+        DetectObject(fixture.views[object_name][k].frame.frame, object, &database, options));
     times_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
     k = (k + 1) % kViewsPerObject;
   }
   state.counters["median_ms"] = Median(times_ms);
@@ -142,49 +147,58 @@ void Register() {
     benchmark::RegisterBenchmark(("proposed_fast/" + object).c_str(), BM_Registration, object,
                                  RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
                                  nullptr)
-        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(2 * kViewsPerObject);
     // The fast form without each of its time savers, to show what each buys.
-    benchmark::RegisterBenchmark(
-        ("proposed_fast_exact_fpfh/" + object).c_str(), BM_Registration, object,
-        RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
-        +[](DetectorOptions* options) {
-          options->fpfh.spfh_points = 0;
-          options->fpfh.spfh_neighbours = 0;
-        })
-        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+    benchmark::RegisterBenchmark(("proposed_fast_exact_fpfh/" + object).c_str(), BM_Registration,
+                                 object, RegistrationMethod::kProposed,
+                                 RansacOptions::Variant::kFast,
+                                 +[](DetectorOptions* options) {
+                                   options->fpfh.spfh_points = 0;
+                                   options->fpfh.spfh_neighbours = 0;
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(
         ("proposed_fast_all_neighbours/" + object).c_str(), BM_Registration, object,
         RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
         +[](DetectorOptions* options) { options->fpfh.spfh_neighbours = 0; })
-        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(
         ("proposed_fast_converge50/" + object).c_str(), BM_Registration, object,
         RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
         +[](DetectorOptions* options) { options->ransac.converge_iterations = 0; })
-        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(
         ("proposed_fast_unscreened/" + object).c_str(), BM_Registration, object,
         RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
         +[](DetectorOptions* options) { options->ransac.screen_iterations = 0; })
-        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(("proposed_paper/" + object).c_str(), BM_Registration, object,
                                  RegistrationMethod::kProposed, RansacOptions::Variant::kPaper,
                                  nullptr)
-        ->Unit(benchmark::kMillisecond)->Iterations(kViewsPerObject);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(kViewsPerObject);
     benchmark::RegisterBenchmark(("prerejective/" + object).c_str(), BM_Registration, object,
                                  RegistrationMethod::kPrerejective, RansacOptions::Variant::kFast,
                                  nullptr)
-        ->Unit(benchmark::kMillisecond)->Iterations(kViewsPerObject);
-    for (RegistrationMethod method : {RegistrationMethod::kIcpClassic,
-                                      RegistrationMethod::kIcpWithNormals,
-                                      RegistrationMethod::kIcpNonLinear}) {
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(kViewsPerObject);
+    for (RegistrationMethod method :
+         {RegistrationMethod::kIcpClassic, RegistrationMethod::kIcpWithNormals,
+          RegistrationMethod::kIcpNonLinear}) {
       benchmark::RegisterBenchmark((std::string(ToString(method)) + "/" + object).c_str(),
                                    BM_Registration, object, method, RansacOptions::Variant::kFast,
                                    nullptr)
-          ->Unit(benchmark::kMillisecond)->Iterations(kViewsPerObject);
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(kViewsPerObject);
     }
     benchmark::RegisterBenchmark(("whole_frame/" + object).c_str(), BM_WholeFrame, object)
-        ->Unit(benchmark::kMillisecond)->Iterations(2 * kViewsPerObject);
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(2 * kViewsPerObject);
   }
 }
 

@@ -126,8 +126,10 @@ TEST(GraspRegionTransferTest, HiddenRegionKeepsItsVisibleProjection) {
   for (int v = 0; v < 480; ++v) {
     for (int u = 0; u < 640; ++u) {
       float& z = frame.depth_m[static_cast<size_t>(v) * 640 + u];
-      if (u >= 300 && u < 345 && v >= 230 && v < 300) z = 0.4f;        // in front: hides
-      else if (u >= 315 && u < 375 && v >= 235 && v < 295) z = 0.0f;  // no reading
+      if (u >= 300 && u < 345 && v >= 230 && v < 300)
+        z = 0.4f;  // in front: hides
+      else if (u >= 315 && u < 375 && v >= 235 && v < 295)
+        z = 0.0f;  // no reading
     }
   }
   const RegionSamples region = FacingSquare();
@@ -212,7 +214,7 @@ TEST(GraspRegionTransferTest, RegionHiddenByTheModelItselfClaimsNothing) {
 // edge (a cube's top face, whose samples near the edge lie behind the side faces' tangent planes)
 // keeps them all.
 TEST(GraspRegionTransferTest, SamplesBuriedInTheObjectAreDropped) {
-  LabelledMesh plate = GridBox({0.004, 0.06, 0.06}, {0.0, 0.0, 0.0}, 0.005);  // x in +-2 mm
+  LabelledMesh plate = GridBox({0.004, 0.06, 0.06}, {0.0, 0.0, 0.0}, 0.005);     // x in +-2 mm
   LabelledMesh stub = GridBox({0.021, 0.012, 0.012}, {0.011, 0.0, 0.0}, 0.002);  // x 0.5..21.5 mm
   for (int& label : stub.labels) label = 10;
   plate.Append(stub);

@@ -64,7 +64,8 @@ TEST(PoseErrorTest, DiscreteSymmetryAboutAPoint) {
   model.diameter_m = ComputeDiameter(model.mesh);
   model.symmetry.type = Symmetry::Type::kDiscrete;
   model.symmetry.point_O = {0, 0, 0.105};
-  model.symmetry.rotations.push_back(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix());
+  model.symmetry.rotations.push_back(
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix());
   const Eigen::Isometry3d truth = Pose(0.4, {1, 0, 1}, {0.0, 0.0, 0.7});
   // Half a turn about x through the box's centre: the same box.
   const Eigen::Isometry3d flipped = truth * Pose(0, Eigen::Vector3d::UnitX(), {0, 0, 0.105}) *
