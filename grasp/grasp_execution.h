@@ -10,7 +10,7 @@
 
 #include "grasp/grasp_planner.h"
 #include "grasp/parallel_jaw_gripper.h"
-#include "sim/physics_world.h"
+#include "sim/physics/physics_world.h"
 
 namespace meshgrasp::grasp {
 

@@ -24,7 +24,7 @@
 #include "grasp/parallel_jaw_gripper.h"
 #include "perception/pipeline/detection_pipeline.h"
 #include "perception/transfer/pose_error.h"
-#include "sim/scene_simulation.h"
+#include "sim/scene/scene_simulation.h"
 
 namespace meshgrasp::grasp {
 

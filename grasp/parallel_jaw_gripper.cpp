@@ -8,7 +8,7 @@
 #include <string>
 
 #include "perception/core/error.h"
-#include "sim/bullet_world_internal.h"
+#include "sim/physics/bullet_world_internal.h"
 
 namespace meshgrasp::grasp {
 namespace {

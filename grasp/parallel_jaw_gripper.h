@@ -23,7 +23,7 @@
 #include <memory>
 
 #include "perception/model/object_model.h"
-#include "sim/physics_world.h"
+#include "sim/physics/physics_world.h"
 
 namespace meshgrasp::grasp {
 

@@ -3,15 +3,15 @@
 # EGL/GL and OpenCV stay inside its .cpp files.
 meshgrasp_add_library(meshgrasp_sim
   SOURCES
-    bop_format.cpp
-    camera_presets.cpp
-    collision_shapes.cpp
-    dataset_generation.cpp
-    depth_sensor_model.cpp
-    physics_world.cpp
-    rgbd_renderer_egl.cpp
-    scene.cpp
-    scene_simulation.cpp
+    dataset/bop_format.cpp
+    dataset/dataset_generation.cpp
+    physics/collision_shapes.cpp
+    physics/physics_world.cpp
+    render/camera_presets.cpp
+    render/depth_sensor_model.cpp
+    render/rgbd_renderer_egl.cpp
+    scene/scene.cpp
+    scene/scene_simulation.cpp
   PUBLIC_LIBS meshgrasp_classification meshgrasp_model meshgrasp_frame
   PRIVATE_LIBS PkgConfig::BULLET OpenGL::EGL OpenGL::OpenGL
     nlohmann_json::nlohmann_json)

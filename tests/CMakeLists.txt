@@ -37,18 +37,18 @@ meshgrasp_add_test(dependency_stack_test SOURCES dependency_stack_test.cpp
 target_include_directories(dependency_stack_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 # sim
-meshgrasp_add_test(depth_sensor_model_test SOURCES sim/depth_sensor_model_test.cpp
+meshgrasp_add_test(depth_sensor_model_test SOURCES sim/render/depth_sensor_model_test.cpp
   LIBS meshgrasp_sim)
-meshgrasp_add_test(camera_presets_test SOURCES sim/camera_presets_test.cpp LIBS meshgrasp_sim)
-meshgrasp_add_test(scene_test SOURCES sim/scene_test.cpp LIBS meshgrasp_sim)
-meshgrasp_add_test(rgbd_renderer_test SOURCES sim/rgbd_renderer_test.cpp LIBS meshgrasp_sim)
-meshgrasp_add_test(physics_world_test SOURCES sim/physics_world_test.cpp
+meshgrasp_add_test(camera_presets_test SOURCES sim/render/camera_presets_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(scene_test SOURCES sim/scene/scene_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(rgbd_renderer_test SOURCES sim/render/rgbd_renderer_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(physics_world_test SOURCES sim/physics/physics_world_test.cpp
   LIBS meshgrasp_sim meshgrasp_objectgen)
-meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset_generation_test.cpp
+meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset/dataset_generation_test.cpp
   LIBS meshgrasp_sim nlohmann_json::nlohmann_json)
 meshgrasp_add_test(training_crops_test SOURCES perception/classification/training_crops_test.cpp
   LIBS meshgrasp_sim meshgrasp_perception TIMEOUT 900)
-meshgrasp_add_test(scene_simulation_test SOURCES sim/scene_simulation_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(scene_simulation_test SOURCES sim/scene/scene_simulation_test.cpp LIBS meshgrasp_sim)
 meshgrasp_add_test(detection_pipeline_test SOURCES perception/pipeline/detection_pipeline_test.cpp
   LIBS meshgrasp_perception meshgrasp_sim TIMEOUT 900)
 meshgrasp_add_test(cli_render_test SOURCES tools/cli_render_test.cpp
@@ -69,11 +69,11 @@ add_dependencies(cli_classifier_test meshgrasp)
 # Benchmarks (figures to report, never timed tests): build only.
 if(MESHGRASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  meshgrasp_add_benchmark(rgbd_renderer_benchmark SOURCES sim/rgbd_renderer_benchmark.cpp
+  meshgrasp_add_benchmark(rgbd_renderer_benchmark SOURCES sim/render/rgbd_renderer_benchmark.cpp
     LIBS meshgrasp_sim)
   meshgrasp_add_benchmark(registration_benchmark SOURCES perception/registration/registration_benchmark.cpp
     LIBS meshgrasp_perception meshgrasp_sim)
-  meshgrasp_add_benchmark(physics_world_benchmark SOURCES sim/physics_world_benchmark.cpp
+  meshgrasp_add_benchmark(physics_world_benchmark SOURCES sim/physics/physics_world_benchmark.cpp
     LIBS meshgrasp_sim)
 endif()
 

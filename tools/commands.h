@@ -10,7 +10,7 @@
 
 #include "perception/model/object_library.h"
 #include "perception/pipeline/detection_pipeline.h"
-#include "sim/scene_simulation.h"
+#include "sim/scene/scene_simulation.h"
 
 namespace meshgrasp::tools {
 

@@ -16,7 +16,7 @@
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "perception/pipeline/detection_overlay.h"
-#include "sim/dataset_generation.h"
+#include "sim/dataset/dataset_generation.h"
 #include "tools/bench_report.h"
 #include "tools/commands.h"
 

@@ -9,7 +9,7 @@
 #include "perception/classification/hog_svm_classifier.h"
 #include "perception/classification/training_crops.h"
 #include "perception/core/error.h"
-#include "sim/dataset_generation.h"
+#include "sim/dataset/dataset_generation.h"
 #include "tools/commands.h"
 
 namespace meshgrasp::tools {

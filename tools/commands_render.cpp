@@ -7,8 +7,8 @@
 
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
-#include "sim/bop_format.h"
-#include "sim/scene_simulation.h"
+#include "sim/dataset/bop_format.h"
+#include "sim/scene/scene_simulation.h"
 #include "tools/commands.h"
 
 namespace meshgrasp::tools {

@@ -9,7 +9,7 @@
 #include <cstdio>
 
 #include "perception/model/object_library.h"
-#include "sim/scene_simulation.h"
+#include "sim/scene/scene_simulation.h"
 
 namespace meshgrasp::grasp {
 namespace {

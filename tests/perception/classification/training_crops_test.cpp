@@ -9,7 +9,7 @@
 #include <tuple>
 
 #include "perception/classification/hog_svm_classifier.h"
-#include "sim/dataset_generation.h"
+#include "sim/dataset/dataset_generation.h"
 #include "tests/support/temp_dir.h"
 
 namespace meshgrasp {

@@ -10,7 +10,7 @@
 
 #include "perception/pipeline/detection_pipeline.h"
 #include "perception/transfer/pose_error.h"
-#include "sim/scene_simulation.h"
+#include "sim/scene/scene_simulation.h"
 
 namespace meshgrasp {
 namespace {

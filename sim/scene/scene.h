@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "perception/model/object_library.h"
-#include "sim/camera_presets.h"
-#include "sim/physics_world.h"
-#include "sim/rgbd_renderer.h"
+#include "sim/physics/physics_world.h"
+#include "sim/render/camera_presets.h"
+#include "sim/render/rgbd_renderer.h"
 
 namespace meshgrasp::sim {
 

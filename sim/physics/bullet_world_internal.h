@@ -24,8 +24,8 @@
 #include <memory>
 #include <vector>
 
-#include "sim/collision_shapes.h"
-#include "sim/physics_world.h"
+#include "sim/physics/collision_shapes.h"
+#include "sim/physics/physics_world.h"
 
 #ifndef BT_USE_DOUBLE_PRECISION
 #error "meshgrasp links Bullet's double-precision build: compile with bullet-float64's cflags"

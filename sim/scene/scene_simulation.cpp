@@ -1,10 +1,10 @@
-#include "sim/scene_simulation.h"
+#include "sim/scene/scene_simulation.h"
 
 #include <cmath>
 
 #include "perception/core/error.h"
 #include "perception/model/mesh_primitives.h"
-#include "sim/depth_sensor_model.h"
+#include "sim/render/depth_sensor_model.h"
 
 namespace meshgrasp::sim {
 namespace {

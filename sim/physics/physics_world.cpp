@@ -1,4 +1,4 @@
-#include "sim/physics_world.h"
+#include "sim/physics/physics_world.h"
 
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
@@ -9,8 +9,8 @@
 #include <string>
 
 #include "perception/core/error.h"
-#include "sim/bullet_world_internal.h"
-#include "sim/collision_shapes.h"
+#include "sim/physics/bullet_world_internal.h"
+#include "sim/physics/collision_shapes.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/bop_format.h"
+#include "sim/dataset/bop_format.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-#include "sim/collision_shapes.h"
+#include "sim/physics/collision_shapes.h"
 
 // Bullet's hull computer (exact and robust, in double precision) and the polyhedral features
 // of hull shapes; the dynamics world lives in physics_world.cpp.

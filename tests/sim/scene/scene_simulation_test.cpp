@@ -1,5 +1,5 @@
 // The whole simulated camera: drop, settle, render, sensor model, ground truth.
-#include "sim/scene_simulation.h"
+#include "sim/scene/scene_simulation.h"
 
 #include <gtest/gtest.h>
 

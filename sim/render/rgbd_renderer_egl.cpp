@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "perception/core/error.h"
-#include "sim/rgbd_renderer.h"
+#include "sim/render/rgbd_renderer.h"
 
 namespace meshgrasp::sim {
 namespace {

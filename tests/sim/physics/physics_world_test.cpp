@@ -1,7 +1,7 @@
 // The Bullet world on the five built-in objects: collision geometry fit for grasping (boxes as
 // boxes, convex objects as hulls, the cup and the teapot as convex decompositions with the cup's
 // cavity and handle hole left open), drops that settle on the table, determinism.
-#include "sim/physics_world.h"
+#include "sim/physics/physics_world.h"
 
 #include <gtest/gtest.h>
 
@@ -17,7 +17,7 @@
 
 #include "perception/core/error.h"
 #include "perception/model/object_library.h"
-#include "sim/collision_shapes.h"
+#include "sim/physics/collision_shapes.h"
 #include "tools/objectgen/objects.h"
 
 namespace meshgrasp::sim {

@@ -17,7 +17,7 @@
 #endif
 
 #include "perception/model/mesh_primitives.h"
-#include "sim/rgbd_renderer.h"
+#include "sim/render/rgbd_renderer.h"
 
 namespace meshgrasp::sim {
 namespace {

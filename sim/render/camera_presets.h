@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "perception/frame/camera.h"
-#include "sim/depth_sensor_model.h"
+#include "sim/render/depth_sensor_model.h"
 
 namespace meshgrasp::sim {
 

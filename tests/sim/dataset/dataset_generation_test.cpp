@@ -1,5 +1,5 @@
 // `GenerateDataset`: the BOP layout, its consistency, determinism and resumption.
-#include "sim/dataset_generation.h"
+#include "sim/dataset/dataset_generation.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sim/depth_sensor_model.h"
+#include "sim/render/depth_sensor_model.h"
 
 #include <gtest/gtest.h>
 

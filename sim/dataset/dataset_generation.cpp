@@ -1,4 +1,4 @@
-#include "sim/dataset_generation.h"
+#include "sim/dataset/dataset_generation.h"
 
 #include <chrono>
 #include <cmath>
@@ -12,8 +12,8 @@
 #include "perception/core/random.h"
 #include "perception/frame/frame_io.h"
 #include "perception/model/mesh_io.h"
-#include "sim/bop_format.h"
-#include "sim/scene_simulation.h"
+#include "sim/dataset/bop_format.h"
+#include "sim/scene/scene_simulation.h"
 
 namespace meshgrasp::sim {
 namespace {

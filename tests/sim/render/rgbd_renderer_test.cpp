@@ -1,4 +1,4 @@
-#include "sim/rgbd_renderer.h"
+#include "sim/render/rgbd_renderer.h"
 
 #include <gtest/gtest.h>
 

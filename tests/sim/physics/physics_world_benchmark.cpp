@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "perception/model/object_library.h"
-#include "sim/collision_shapes.h"
-#include "sim/physics_world.h"
+#include "sim/physics/collision_shapes.h"
+#include "sim/physics/physics_world.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "perception/model/triangle_mesh.h"
-#include "sim/physics_world.h"
+#include "sim/physics/physics_world.h"
 
 // Bullet's contact polyhedron, made here once per part; only the .cpp files see its definition.
 class btConvexPolyhedron;

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "sim/scene_simulation.h"
+#include "sim/scene/scene_simulation.h"
 
 namespace meshgrasp::sim {
 

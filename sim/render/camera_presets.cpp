@@ -1,4 +1,4 @@
-#include "sim/camera_presets.h"
+#include "sim/render/camera_presets.h"
 
 #include <filesystem>
 #include <fstream>
