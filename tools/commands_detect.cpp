@@ -7,6 +7,7 @@
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "perception/pipeline/detection_overlay.h"
+#include "perception/pipeline/detection_pipeline.h"
 #include "tools/commands.h"
 
 namespace meshgrasp::tools {
