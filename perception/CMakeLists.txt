@@ -30,7 +30,8 @@ meshgrasp_add_library(meshgrasp_frame
 # segmentation: Algorithm 1 with the support-plane extension.
 meshgrasp_add_library(meshgrasp_segmentation
   SOURCES segmentation/depth_segmentation.cpp
-  PUBLIC_LIBS meshgrasp_frame)
+  PUBLIC_LIBS meshgrasp_frame
+  PRIVATE_LIBS ${MESHGRASP_OPENCV})
 
 # classification: Classifier_obj (HOG + linear SVM) and its training crops.
 meshgrasp_add_library(meshgrasp_classification
