@@ -22,7 +22,7 @@ PACKAGES=(
   libbullet-dev libbullet-extras-dev
   libpcl-dev libopencv-dev
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-  libgtest-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev clang-format
 )
 
 missing=()

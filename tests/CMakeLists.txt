@@ -86,3 +86,9 @@ meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600)
 target_compile_definitions(cli_bench_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_test meshgrasp)
+
+# Every C++ file is formatted as .clang-format says (Debian's clang-format, installed by setup.sh).
+find_program(MESHGRASP_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)
+add_test(NAME format_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DCLANG_FORMAT=${MESHGRASP_CLANG_FORMAT} -P ${PROJECT_SOURCE_DIR}/cmake/CheckFormat.cmake)
+set_tests_properties(format_test PROPERTIES LABELS "unit;format" TIMEOUT 120)

@@ -1,0 +1,22 @@
+# Run as `cmake -DSOURCE_DIR=... -DCLANG_FORMAT=... -P CheckFormat.cmake`: fails, naming the files,
+# when any C++ file of the project differs from what clang-format makes of it (.clang-format).
+file(GLOB_RECURSE files RELATIVE "${SOURCE_DIR}"
+  "${SOURCE_DIR}/perception/*.h" "${SOURCE_DIR}/perception/*.cpp"
+  "${SOURCE_DIR}/sim/*.h" "${SOURCE_DIR}/sim/*.cpp"
+  "${SOURCE_DIR}/grasp/*.h" "${SOURCE_DIR}/grasp/*.cpp"
+  "${SOURCE_DIR}/tools/*.h" "${SOURCE_DIR}/tools/*.cpp" "${SOURCE_DIR}/tools/*.inc"
+  "${SOURCE_DIR}/tests/*.h" "${SOURCE_DIR}/tests/*.cpp")
+set(unformatted "")
+foreach(file IN LISTS files)
+  execute_process(COMMAND "${CLANG_FORMAT}" --dry-run --Werror "${file}"
+    WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE result OUTPUT_QUIET ERROR_QUIET)
+  if(NOT result EQUAL 0)
+    list(APPEND unformatted "${file}")
+  endif()
+endforeach()
+list(LENGTH files checked)
+if(unformatted)
+  list(JOIN unformatted "\n  " listing)
+  message(FATAL_ERROR "not formatted as .clang-format says (run clang-format -i on them):\n  ${listing}")
+endif()
+message(STATUS "${checked} files formatted as .clang-format says")
