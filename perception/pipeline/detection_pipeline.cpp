@@ -6,7 +6,6 @@
 
 #include "perception/core/error.h"
 #include "perception/core/stopwatch.h"
-#include "perception/registration/registration_internal.h"
 
 namespace meshgrasp {
 
@@ -325,8 +324,8 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
   // The first pose judged on the joined cloud: its agreement with the view (score / fitness)
   // times its fitness there.
   double fitness_joined = 0.0, rmse = 0.0;
-  internal::ScoreAlignment(model.features.cloud, joined_cloud.cloud, first.X_CM,
-                           options.icp.inlier_distance_m, &fitness_joined, &rmse);
+  ScoreAlignment(model.features.cloud, joined_cloud.cloud, first.X_CM,
+                 options.icp.inlier_distance_m, &fitness_joined, &rmse);
   const double first_joined =
       first.fitness > 0.0 ? first.score / first.fitness * fitness_joined : 0.0;
   if (second.score <= first_joined) return first;

@@ -77,15 +77,6 @@ AlignmentScore ScoreAlignment(const CloudKdTree& model_tree_M, const PointCloud&
   return score;
 }
 
-void ScoreAlignment(const PointCloud& model_M, const PointCloud& scene_C,
-                    const Eigen::Isometry3d& X_CM, double inlier_distance_m, double* fitness,
-                    double* rmse) {
-  const AlignmentScore score =
-      ScoreAlignment(CloudKdTree(model_M), scene_C, X_CM, inlier_distance_m);
-  *fitness = score.fitness;
-  *rmse = score.inlier_rmse_m;
-}
-
 namespace {
 
 using Estimation = pcl::registration::TransformationEstimation<PclPoint, PclPoint, float>;
@@ -276,6 +267,15 @@ RegistrationResult RefineIcpWithTree(const CloudKdTree& model_tree_M, const Poin
 }
 
 }  // namespace internal
+
+void ScoreAlignment(const PointCloud& model_M, const PointCloud& scene_C,
+                    const Eigen::Isometry3d& X_CM, double inlier_distance_m, double* fitness,
+                    double* rmse) {
+  const internal::AlignmentScore score =
+      internal::ScoreAlignment(internal::CloudKdTree(model_M), scene_C, X_CM, inlier_distance_m);
+  *fitness = score.fitness;
+  *rmse = score.inlier_rmse_m;
+}
 
 const char* ToString(RegistrationStatus status) {
   switch (status) {

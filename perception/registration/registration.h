@@ -195,6 +195,12 @@ RegistrationResult RefineIcp(const PointCloud& model, const PointCloud& scene,
 /// The baselines' initial guess: identity rotation, model centroid on the segment centroid.
 Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud& scene);
 
+/// Fitness and inlier RMSE of the model posed at X_CM against a scene cloud, as RegistrationResult
+/// defines them (the share of finite scene points with a model point within inlier_distance_m).
+void ScoreAlignment(const PointCloud& model_M, const PointCloud& scene_C,
+                    const Eigen::Isometry3d& X_CM, double inlier_distance_m, double* fitness,
+                    double* rmse);
+
 /// Least-squares rigid transform (Umeyama 1991 without scale) taking `from` onto `to`.
 Eigen::Isometry3d EstimateRigidTransform(const std::vector<Eigen::Vector3d>& from,
                                          const std::vector<Eigen::Vector3d>& to);

@@ -178,11 +178,6 @@ struct AlignmentScore {
 AlignmentScore ScoreAlignment(const CloudKdTree& model_tree_M, const PointCloud& scene_C,
                               const Eigen::Isometry3d& X_CM, double inlier_distance_m);
 
-/// Convenience form that builds the model tree (use the tree form inside loops).
-void ScoreAlignment(const PointCloud& model_M, const PointCloud& scene_C,
-                    const Eigen::Isometry3d& X_CM, double inlier_distance_m, double* fitness,
-                    double* rmse);
-
 /// RefineIcp from a prepared model tree (see RefineIcp in registration.h for the semantics); the
 /// tree needs normals for IcpOptions::Variant::kWithNormals. Correspondences go from each scene
 /// point to its nearest model point (the scene is the partial one). Fills status, X_CM, fitness,

@@ -89,19 +89,6 @@ bool PixelOf(const CameraIntrinsics& k, const Eigen::Vector3d& p_C, int* u, int*
   return *u >= 0 && *v >= 0 && *u < k.width_px && *v < k.height_px;
 }
 
-// Grows a rectangle to include pixel (u, v).
-void Include(int u, int v, int* min_u, int* min_v, int* max_u, int* max_v) {
-  *min_u = std::min(*min_u, u);
-  *min_v = std::min(*min_v, v);
-  *max_u = std::max(*max_u, u);
-  *max_v = std::max(*max_v, v);
-}
-
-PixelRect FromBounds(int min_u, int min_v, int max_u, int max_v) {
-  if (max_u < min_u || max_v < min_v) return {};
-  return {min_u, min_v, max_u - min_u + 1, max_v - min_v + 1};
-}
-
 }  // namespace
 
 double Jaccard(const PixelRect& predicted, const PixelRect& truth) {
@@ -113,19 +100,6 @@ double Jaccard(const PixelRect& predicted, const PixelRect& truth) {
   const long intersection = (x1 > x0 && y1 > y0) ? static_cast<long>(x1 - x0) * (y1 - y0) : 0;
   const long union_area = predicted.Area() + truth.Area() - intersection;
   return static_cast<double>(intersection) / static_cast<double>(union_area);
-}
-
-PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, int height,
-                           std::uint16_t label) {
-  MESHGRASP_DEMAND(mask.size() == static_cast<size_t>(width) * height);
-  int min_u = width, min_v = height, max_u = -1, max_v = -1;
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < width; ++u) {
-      if (mask[static_cast<size_t>(v) * width + u] == label)
-        Include(u, v, &min_u, &min_v, &max_u, &max_v);
-    }
-  }
-  return FromBounds(min_u, min_v, max_u, max_v);
 }
 
 // A region sample behind its nearest rest sample's tangent plane by more than kBuriedDepthM is
@@ -231,12 +205,12 @@ void RegionTransferOptions::Validate() const {
 
 PixelRect ProjectedBoundingRect(const std::vector<Eigen::Vector3d>& points_C,
                                 const CameraIntrinsics& intrinsics) {
-  int min_u = intrinsics.width_px, min_v = intrinsics.height_px, max_u = -1, max_v = -1;
+  PixelBounds bounds;
   int u = 0, v = 0;
   for (const Eigen::Vector3d& p : points_C) {
-    if (PixelOf(intrinsics, p, &u, &v)) Include(u, v, &min_u, &min_v, &max_u, &max_v);
+    if (PixelOf(intrinsics, p, &u, &v)) bounds.Include(u, v);
   }
-  return FromBounds(min_u, min_v, max_u, max_v);
+  return bounds.Rect();
 }
 
 namespace {
@@ -247,15 +221,15 @@ namespace {
 PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C,
                                 const RgbdFrame& frame, const RegionTransferOptions& options) {
   const CameraIntrinsics& k = frame.intrinsics;
-  int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
+  PixelBounds bounds;
   int u = 0, v = 0;
   for (const Eigen::Vector3d& p : facing_C) {
     if (!PixelOf(k, p, &u, &v)) continue;
     const float z = frame.depth_m[static_cast<size_t>(v) * k.width_px + u];
     if (z > 0.0f && z < p.z() - options.occlusion_m) continue;  // behind something
-    Include(u, v, &min_u, &min_v, &max_u, &max_v);
+    bounds.Include(u, v);
   }
-  return FromBounds(min_u, min_v, max_u, max_v);
+  return bounds.Rect();
 }
 
 // The samples of `region_C` that the rest of the posed model does not hide: a z-buffer of the
@@ -344,7 +318,7 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
     if (!window.Empty()) {
       const PointGrid grid(facing_C, options.d_m);
       const int margin = 10;
-      int min_u = k.width_px, min_v = k.height_px, max_u = -1, max_v = -1;
+      PixelBounds bounds;
       for (int v = std::max(0, window.y - margin);
            v < std::min(k.height_px, window.y + window.h + margin); ++v) {
         for (int u = std::max(0, window.x - margin);
@@ -357,7 +331,7 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
           const double squared = grid.NearestSquared(p_C);
           if (squared > options.d_m * options.d_m) continue;
           if (!rest_facing_C.empty() && rest_grid.NearestSquared(p_C) < squared) continue;
-          Include(u, v, &min_u, &min_v, &max_u, &max_v);
+          bounds.Include(u, v);
           ++transferred.supporting_pixels;
         }
       }
@@ -368,11 +342,11 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
         for (const Eigen::Vector3d& p : facing_C) {
           if (PixelOf(k, p, &u, &v) &&
               !(frame.depth_m[static_cast<size_t>(v) * k.width_px + u] > 0.0f)) {
-            Include(u, v, &min_u, &min_v, &max_u, &max_v);
+            bounds.Include(u, v);
           }
         }
       }
-      transferred.rect = FromBounds(min_u, min_v, max_u, max_v);
+      transferred.rect = bounds.Rect();
     }
     if (transferred.supporting_pixels < options.min_scene_pixels) {
       transferred.hidden = true;
@@ -395,18 +369,19 @@ PixelRect GroundTruthRegionRect(const std::vector<std::uint16_t>& region_mask,
   const int width = intrinsics.width_px, height = intrinsics.height_px;
   MESHGRASP_DEMAND(region_mask.size() == static_cast<size_t>(width) * height &&
                    instance_mask.size() == region_mask.size());
-  int min_u = width, min_v = height, max_u = -1, max_v = -1, visible = 0;
+  PixelBounds bounds;
+  int visible = 0;
   const std::uint16_t label = static_cast<std::uint16_t>(region_index + 1);
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       const size_t i = static_cast<size_t>(v) * width + u;
       if (instance_mask[i] != instance || region_mask[i] != label) continue;
-      Include(u, v, &min_u, &min_v, &max_u, &max_v);
+      bounds.Include(u, v);
       ++visible;
     }
   }
   *hidden = visible < min_visible_pixels;
-  if (!*hidden) return FromBounds(min_u, min_v, max_u, max_v);
+  if (!*hidden) return bounds.Rect();
   std::vector<Eigen::Vector3d> points_C;
   points_C.reserve(samples.points_O.size());
   for (const Eigen::Vector3d& p_O : samples.points_O) points_C.push_back(X_CO_true * p_O);

@@ -9,25 +9,15 @@
 #include <vector>
 
 #include "perception/frame/camera.h"
+#include "perception/frame/pixel_rect.h"
 #include "perception/model/object_model.h"
 
 namespace meshgrasp {
-
-/// An axis-aligned pixel rectangle: columns [x, x + w), rows [y, y + h).
-struct PixelRect {
-  int x = 0, y = 0, w = 0, h = 0;
-  bool Empty() const { return w <= 0 || h <= 0; }
-  long Area() const { return Empty() ? 0 : static_cast<long>(w) * h; }
-};
 
 /// Eq. 4: J = |P ∩ G| / |P ∪ G| of the rectangles' areas; 0 when either is empty.
 double Jaccard(const PixelRect& predicted, const PixelRect& truth);
 /// The common threshold for a correct grasp-region detection.
 inline constexpr double kJaccardPassThreshold = 0.25;
-
-/// Bounding rectangle of the pixels (u, v) with mask[v * width + u] == label.
-PixelRect MaskBoundingRect(const std::vector<std::uint16_t>& mask, int width, int height,
-                           std::uint16_t label);
 
 /// Surface samples of one grasp region, in the object frame.
 struct RegionSamples {

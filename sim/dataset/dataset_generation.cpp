@@ -11,6 +11,7 @@
 #include "perception/core/error.h"
 #include "perception/core/random.h"
 #include "perception/frame/frame_io.h"
+#include "perception/frame/pixel_rect.h"
 #include "perception/model/mesh_io.h"
 #include "sim/dataset/bop_format.h"
 #include "sim/scene/scene_simulation.h"
