@@ -92,3 +92,9 @@ find_program(MESHGRASP_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)
 add_test(NAME format_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
   -DCLANG_FORMAT=${MESHGRASP_CLANG_FORMAT} -P ${PROJECT_SOURCE_DIR}/cmake/CheckFormat.cmake)
 set_tests_properties(format_test PROPERTIES LABELS "unit;format" TIMEOUT 120)
+
+# Each room includes only the rooms its arrows allow, and public headers no third-party library
+# but Eigen (the table in DEVELOPERS.md).
+add_test(NAME layering_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
+set_tests_properties(layering_test PROPERTIES LABELS "unit;layering" TIMEOUT 60)
