@@ -64,6 +64,7 @@ struct SegmentationWorkspace::Buffers {
   std::vector<int> row_min, row_max, span_lo, span_hi;
   std::vector<cv::Point> extremes, hull;
   std::vector<std::pair<double, int>> ranked;
+  std::vector<double> heights;  // FinishSegments' heights above the plane
 };
 
 SegmentationWorkspace::SegmentationWorkspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -346,6 +347,193 @@ void CheckFrame(const RgbdFrame& frame, const SegmentationOptions& options) {
   if (expected > 0 && options.remove_support_plane) intrinsics.Validate("RgbdFrame.intrinsics");
 }
 
+// Empties `result` for a new frame but keeps its buffers (the segment masks, the plane mask) for
+// reuse.
+void ResetKeepingBuffers(SegmentationResult* result) {
+  std::vector<Segment> segments = std::move(result->segments);
+  std::vector<std::uint8_t> plane_mask = std::move(result->plane_mask);
+  *result = SegmentationResult();
+  result->segments = std::move(segments);
+  result->plane_mask = std::move(plane_mask);
+  result->plane_mask.clear();
+}
+
+// Every pixel unvisited, and a region-growing queue of at least `pixels` entries.
+void PrepareWorkspace(int pixels, Buffers* buffers) {
+  buffers->state.assign(static_cast<size_t>(pixels), kUnvisited);
+  if (buffers->order_capacity < static_cast<size_t>(pixels)) {
+    buffers->order.reset(new int[static_cast<size_t>(pixels)]);
+    buffers->order_capacity = static_cast<size_t>(pixels);
+  }
+}
+
+// The extension, before Algorithm 1: fits the support plane and, when it holds enough of the
+// image, takes it and the pixels below it out of region growing.
+void FitAndRemoveSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
+                              Buffers* buffers, SegmentationResult* result) {
+  Eigen::Vector4d plane;
+  if (FitSupportPlane(frame, options, buffers, &plane)) {
+    RemoveSupportPlane(frame, options, plane, buffers, result);
+  }
+}
+
+// Algorithm 1, "sort DCR according to the number of points, select topk segmentations as MS":
+// the topk largest DCR of at least min_region_pixels, into buffers->main_regions (indices into
+// buffers->regions, largest first). Ties go to the region met first in raster order, so the
+// choice never depends on the sort implementation. Returns |MS|.
+int SelectMainSegments(const SegmentationOptions& options, Buffers* buffers) {
+  const std::vector<Region>& regions = buffers->regions;
+  std::vector<int>& main_regions = buffers->main_regions;
+  main_regions.clear();
+  for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
+    if (!regions[r].black && regions[r].count >= options.min_region_pixels) {
+      main_regions.push_back(r);
+    }
+  }
+  const int main_count = std::min<int>(options.topk, static_cast<int>(main_regions.size()));
+  std::partial_sort(
+      main_regions.begin(), main_regions.begin() + main_count, main_regions.end(),
+      [&regions](int a, int b) {
+        return regions[a].count != regions[b].count ? regions[a].count > regions[b].count : a < b;
+      });
+  main_regions.resize(static_cast<size_t>(main_count));
+  return main_count;
+}
+
+// Each main segment ms of MS from its DCR: its mask, box and Distance(ms) (mean depth), and
+// ConvexHull(ms) in image coordinates, rasterised into row spans (buffers->span_lo / span_hi,
+// `height` rows per segment) for merging's point-in-hull test. The leftmost and rightmost pixel
+// of each row span the same hull as all pixels, at a fraction of cv::convexHull's input.
+void BuildMainSegmentHulls(int width, int height, Buffers* buffers, SegmentationResult* result) {
+  const std::vector<Region>& regions = buffers->regions;
+  const std::vector<int>& main_regions = buffers->main_regions;
+  const int main_count = static_cast<int>(main_regions.size());
+  const int pixels = width * height;
+  const int* order = buffers->order.get();
+  buffers->row_min.resize(static_cast<size_t>(height));
+  buffers->row_max.resize(static_cast<size_t>(height));
+  buffers->span_lo.resize(static_cast<size_t>(main_count) * height);
+  buffers->span_hi.resize(static_cast<size_t>(main_count) * height);
+  buffers->main_index.assign(regions.size(), -1);
+  std::vector<int>& row_min = buffers->row_min;
+  std::vector<int>& row_max = buffers->row_max;
+  std::vector<cv::Point>& extremes = buffers->extremes;
+  std::vector<cv::Point>& hull = buffers->hull;
+  for (int k = 0; k < main_count; ++k) {
+    const Region& region = regions[main_regions[k]];
+    buffers->main_index[main_regions[k]] = k;
+    std::fill(row_min.begin() + region.min_v, row_min.begin() + region.max_v + 1, INT_MAX);
+    std::fill(row_max.begin() + region.min_v, row_max.begin() + region.max_v + 1, INT_MIN);
+    Segment& segment = result->segments[k];
+    segment.mask.assign(static_cast<size_t>(pixels), 0);
+    for (int q = region.begin; q < region.begin + region.count; ++q) {
+      const int i = order[q];
+      const int v = i / width;
+      const int u = i - v * width;
+      row_min[v] = std::min(row_min[v], u);
+      row_max[v] = std::max(row_max[v], u);
+      segment.mask[i] = 1;
+    }
+    extremes.clear();
+    for (int v = region.min_v; v <= region.max_v; ++v) {
+      if (row_min[v] > row_max[v]) continue;
+      extremes.emplace_back(row_min[v], v);
+      if (row_max[v] != row_min[v]) extremes.emplace_back(row_max[v], v);
+    }
+    cv::convexHull(extremes, hull, /*clockwise=*/false, /*returnPoints=*/true);
+    MESHGRASP_DEMAND(!hull.empty());
+    segment.hull.clear();
+    for (const cv::Point& p : hull) segment.hull.emplace_back(p.x, p.y);
+    RasterizeConvexPolygon(hull, height, &buffers->span_lo[static_cast<size_t>(k) * height],
+                           &buffers->span_hi[static_cast<size_t>(k) * height]);
+    segment.region_pixel_count = region.count;
+    segment.pixel_count = region.count;
+    segment.distance_m = region.Distance();
+    segment.x = region.min_u;
+    segment.y = region.min_v;
+    segment.w = region.max_u;  // the max corner until FinishSegments converts it to a size
+    segment.h = region.max_v;
+  }
+}
+
+// Algorithm 1's loops: each point p of (DCR - MS) u BCR joins, among the main segments whose
+// ConvexHull holds p (CS), the one of closest Distance (0 for a black region, so the nearest
+// segment). The segments whose box meets the region's box are ranked by that key once per region
+// (ties to the larger segment); the first one whose hull holds a point is then its argmin.
+// Returns the pixels in some segment, the main segments' own included.
+int MergeIntoMainSegments(int width, int height, Buffers* buffers, SegmentationResult* result) {
+  const std::vector<Region>& regions = buffers->regions;
+  const std::vector<int>& main_regions = buffers->main_regions;
+  const int main_count = static_cast<int>(main_regions.size());
+  const int* order = buffers->order.get();
+  std::vector<std::pair<double, int>>& ranked = buffers->ranked;
+  int assigned = 0;
+  for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
+    const Region& region = regions[r];
+    if (buffers->main_index[r] >= 0) {
+      assigned += region.count;
+      continue;
+    }
+    ranked.clear();
+    for (int k = 0; k < main_count; ++k) {
+      const Region& main = regions[main_regions[k]];
+      if (region.max_u < main.min_u || region.min_u > main.max_u || region.max_v < main.min_v ||
+          region.min_v > main.max_v) {
+        continue;  // a hull lies inside its segment's bounding box
+      }
+      ranked.emplace_back(std::abs(region.Distance() - main.Distance()), k);
+    }
+    if (ranked.empty()) continue;
+    std::sort(ranked.begin(), ranked.end());
+    for (int q = region.begin; q < region.begin + region.count; ++q) {
+      const int i = order[q];
+      const int v = i / width;
+      const int u = i - v * width;
+      for (const auto& [key, k] : ranked) {
+        const size_t row = static_cast<size_t>(k) * height + v;
+        if (u < buffers->span_lo[row] || u > buffers->span_hi[row]) continue;
+        Segment& segment = result->segments[k];
+        segment.mask[i] = 1;
+        ++segment.pixel_count;
+        segment.x = std::min(segment.x, u);
+        segment.y = std::min(segment.y, v);
+        segment.w = std::max(segment.w, u);
+        segment.h = std::max(segment.h, v);
+        ++assigned;
+        break;
+      }
+    }
+  }
+  return assigned;
+}
+
+// Per merged segment: its box as a size, and its top height above the support plane (the 98th
+// percentile of its points' heights n.p + d, n towards the camera) when a plane was found.
+void FinishSegments(const RgbdFrame& frame, Buffers* buffers, SegmentationResult* result) {
+  const int width = frame.width();
+  std::vector<double>& heights = buffers->heights;
+  for (Segment& segment : result->segments) {
+    segment.w = segment.w - segment.x + 1;
+    segment.h = segment.h - segment.y + 1;
+    segment.top_height_m = std::numeric_limits<double>::quiet_NaN();
+    if (!result->plane_found) continue;
+    heights.clear();
+    const Eigen::Vector4d& plane = result->plane;
+    for (int v = segment.y; v < segment.y + segment.h; ++v) {
+      for (int u = segment.x; u < segment.x + segment.w; ++u) {
+        const size_t i = static_cast<size_t>(v) * width + u;
+        const float z = CleanDepth(frame.depth_m[i]);
+        if (!segment.mask[i] || !(z > 0.0f)) continue;
+        heights.push_back(plane.head<3>().dot(frame.intrinsics.BackProject(u, v, z)) + plane[3]);
+      }
+    }
+    if (heights.empty()) continue;
+    const size_t at = static_cast<size_t>(0.98 * (heights.size() - 1));
+    std::nth_element(heights.begin(), heights.begin() + at, heights.end());
+    segment.top_height_m = heights[at];
+  }
+}
+
 }  // namespace
 
 void SegmentationOptions::Validate() const {
@@ -380,13 +568,7 @@ void SegmentDepthInto(const RgbdFrame& frame, const SegmentationOptions& options
   options.Validate();
   CheckFrame(frame, options);
   Buffers& buffers = *workspace->buffers_;
-  // Reset every field but keep the buffers (segment masks, plane mask) for reuse.
-  std::vector<Segment> segments = std::move(result->segments);
-  std::vector<std::uint8_t> plane_mask = std::move(result->plane_mask);
-  *result = SegmentationResult();
-  result->segments = std::move(segments);
-  result->plane_mask = std::move(plane_mask);
-  result->plane_mask.clear();
+  ResetKeepingBuffers(result);
 
   const int width = frame.width();
   const int height = frame.height();
@@ -399,159 +581,25 @@ void SegmentDepthInto(const RgbdFrame& frame, const SegmentationOptions& options
     return;
   }
 
-  buffers.state.assign(static_cast<size_t>(pixels), kUnvisited);
-  if (buffers.order_capacity < static_cast<size_t>(pixels)) {
-    buffers.order.reset(new int[static_cast<size_t>(pixels)]);
-    buffers.order_capacity = static_cast<size_t>(pixels);
-  }
-  if (options.remove_support_plane) {
-    Eigen::Vector4d plane;
-    if (FitSupportPlane(frame, options, &buffers, &plane)) {
-      RemoveSupportPlane(frame, options, plane, &buffers, result);
-    }
-  }
+  PrepareWorkspace(pixels, &buffers);
+  if (options.remove_support_plane) FitAndRemoveSupportPlane(frame, options, &buffers, result);
 
+  // <BCR, DCR> <- Region-Growing(Depth).
   GrowRegions(frame, options, &buffers);
-  const std::vector<Region>& regions = buffers.regions;
-  const int* order = buffers.order.get();
-  for (const Region& region : regions) {
+  for (const Region& region : buffers.regions) {
     ++(region.black ? result->black_regions : result->depth_regions);
   }
 
-  // Main segments: the topk largest DCR; ties go to the region met first in raster order, so the
-  // choice never depends on the sort implementation.
-  std::vector<int>& main_regions = buffers.main_regions;
-  main_regions.clear();
-  for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
-    if (!regions[r].black && regions[r].count >= options.min_region_pixels) {
-      main_regions.push_back(r);
-    }
-  }
-  const int main_count = std::min<int>(options.topk, static_cast<int>(main_regions.size()));
-  std::partial_sort(
-      main_regions.begin(), main_regions.begin() + main_count, main_regions.end(),
-      [&regions](int a, int b) {
-        return regions[a].count != regions[b].count ? regions[a].count > regions[b].count : a < b;
-      });
-  main_regions.resize(static_cast<size_t>(main_count));
+  const int main_count = SelectMainSegments(options, &buffers);  // MS, the topk largest DCR
   result->segments.resize(static_cast<size_t>(main_count));
   const int removed = result->plane_pixels + result->below_plane_pixels;
   if (main_count == 0) {
     result->unassigned_pixels = pixels - removed;
     return;
   }
-
-  // Convex hull of each main segment (image coordinates). The leftmost and rightmost pixel of
-  // each row span the same hull as all pixels, at a fraction of cv::convexHull's input.
-  buffers.row_min.resize(static_cast<size_t>(height));
-  buffers.row_max.resize(static_cast<size_t>(height));
-  buffers.span_lo.resize(static_cast<size_t>(main_count) * height);
-  buffers.span_hi.resize(static_cast<size_t>(main_count) * height);
-  buffers.main_index.assign(regions.size(), -1);
-  std::vector<int>& row_min = buffers.row_min;
-  std::vector<int>& row_max = buffers.row_max;
-  std::vector<cv::Point>& extremes = buffers.extremes;
-  std::vector<cv::Point>& hull = buffers.hull;
-  for (int k = 0; k < main_count; ++k) {
-    const Region& region = regions[main_regions[k]];
-    buffers.main_index[main_regions[k]] = k;
-    std::fill(row_min.begin() + region.min_v, row_min.begin() + region.max_v + 1, INT_MAX);
-    std::fill(row_max.begin() + region.min_v, row_max.begin() + region.max_v + 1, INT_MIN);
-    Segment& segment = result->segments[k];
-    segment.mask.assign(static_cast<size_t>(pixels), 0);
-    for (int q = region.begin; q < region.begin + region.count; ++q) {
-      const int i = order[q];
-      const int v = i / width;
-      const int u = i - v * width;
-      row_min[v] = std::min(row_min[v], u);
-      row_max[v] = std::max(row_max[v], u);
-      segment.mask[i] = 1;
-    }
-    extremes.clear();
-    for (int v = region.min_v; v <= region.max_v; ++v) {
-      if (row_min[v] > row_max[v]) continue;
-      extremes.emplace_back(row_min[v], v);
-      if (row_max[v] != row_min[v]) extremes.emplace_back(row_max[v], v);
-    }
-    cv::convexHull(extremes, hull, /*clockwise=*/false, /*returnPoints=*/true);
-    MESHGRASP_DEMAND(!hull.empty());
-    segment.hull.clear();
-    for (const cv::Point& p : hull) segment.hull.emplace_back(p.x, p.y);
-    RasterizeConvexPolygon(hull, height, &buffers.span_lo[static_cast<size_t>(k) * height],
-                           &buffers.span_hi[static_cast<size_t>(k) * height]);
-    segment.region_pixel_count = region.count;
-    segment.pixel_count = region.count;
-    segment.distance_m = region.Distance();
-    segment.x = region.min_u;
-    segment.y = region.min_v;
-    segment.w = region.max_u;  // the max corner until the end, then converted to a size
-    segment.h = region.max_v;
-  }
-
-  // Merging: each point of (DCR - MS) u BCR joins, among the main segments whose hull contains
-  // it, the one with the closest Distance (0 for a black region, so the nearest segment). The
-  // segments whose box meets the region's box are ranked by that key once per region (ties to
-  // the larger segment); the first one whose hull holds a point is then its argmin.
-  std::vector<std::pair<double, int>>& ranked = buffers.ranked;
-  int assigned = 0;
-  for (int r = 0; r < static_cast<int>(regions.size()); ++r) {
-    const Region& region = regions[r];
-    if (buffers.main_index[r] >= 0) {
-      assigned += region.count;
-      continue;
-    }
-    ranked.clear();
-    for (int k = 0; k < main_count; ++k) {
-      const Region& main = regions[main_regions[k]];
-      if (region.max_u < main.min_u || region.min_u > main.max_u || region.max_v < main.min_v ||
-          region.min_v > main.max_v) {
-        continue;  // a hull lies inside its segment's bounding box
-      }
-      ranked.emplace_back(std::abs(region.Distance() - main.Distance()), k);
-    }
-    if (ranked.empty()) continue;
-    std::sort(ranked.begin(), ranked.end());
-    for (int q = region.begin; q < region.begin + region.count; ++q) {
-      const int i = order[q];
-      const int v = i / width;
-      const int u = i - v * width;
-      for (const auto& [key, k] : ranked) {
-        const size_t row = static_cast<size_t>(k) * height + v;
-        if (u < buffers.span_lo[row] || u > buffers.span_hi[row]) continue;
-        Segment& segment = result->segments[k];
-        segment.mask[i] = 1;
-        ++segment.pixel_count;
-        segment.x = std::min(segment.x, u);
-        segment.y = std::min(segment.y, v);
-        segment.w = std::max(segment.w, u);
-        segment.h = std::max(segment.h, v);
-        ++assigned;
-        break;
-      }
-    }
-  }
-  std::vector<double> heights;
-  for (Segment& segment : result->segments) {
-    segment.w = segment.w - segment.x + 1;
-    segment.h = segment.h - segment.y + 1;
-    segment.top_height_m = std::numeric_limits<double>::quiet_NaN();
-    if (!result->plane_found) continue;
-    // Heights above the plane n.p + d (n towards the camera) of the points with depth.
-    heights.clear();
-    const Eigen::Vector4d& plane = result->plane;
-    for (int v = segment.y; v < segment.y + segment.h; ++v) {
-      for (int u = segment.x; u < segment.x + segment.w; ++u) {
-        const size_t i = static_cast<size_t>(v) * width + u;
-        const float z = CleanDepth(frame.depth_m[i]);
-        if (!segment.mask[i] || !(z > 0.0f)) continue;
-        heights.push_back(plane.head<3>().dot(frame.intrinsics.BackProject(u, v, z)) + plane[3]);
-      }
-    }
-    if (heights.empty()) continue;
-    const size_t at = static_cast<size_t>(0.98 * (heights.size() - 1));
-    std::nth_element(heights.begin(), heights.begin() + at, heights.end());
-    segment.top_height_m = heights[at];
-  }
+  BuildMainSegmentHulls(width, height, &buffers, result);  // ConvexHull(ms), Distance(ms)
+  const int assigned = MergeIntoMainSegments(width, height, &buffers, result);
+  FinishSegments(frame, &buffers, result);
   result->unassigned_pixels = pixels - removed - assigned;
 }
 
