@@ -88,7 +88,7 @@ class SegmentationWorkspace {
 
 /// Same as SegmentDepth, into `result`, reusing its masks and `workspace`'s scratch: segmenting
 /// frame after frame this way allocates nothing once the sizes settle, which saves the first-touch
-/// page faults of ~2-4 MB per 640x480 frame (most of a cold call's time on some machines).
+/// page faults of fresh buffers.
 void SegmentDepthInto(const RgbdFrame& frame, const SegmentationOptions& options,
                       SegmentationWorkspace* workspace, SegmentationResult* result);
 
