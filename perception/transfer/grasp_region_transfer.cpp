@@ -157,8 +157,8 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
         samples.rest_normals_O.push_back(s.n_O);
       }
       // Samples buried in the rest of the object are never seen: the capped ends of a cup's
-      // handle sit 1.5 mm inside its 4 mm wall, 2.5 mm from the inner wall, and claimed the
-      // inner wall's points beside the roots. Candidates lie behind the outward normal of their
+      // handle sit inside its wall, close to the inner wall, and would claim the inner wall's
+      // points beside the roots. Candidates lie behind the outward normal of their
       // nearest rest sample (within kBuriedSearchM) by more than kBuriedDepthM; that also holds
       // beside a convex edge (a can's side just below its lid), so a candidate is buried only
       // when the rest of the surface winds round it (generalised winding number > 0.75: about 1
@@ -235,11 +235,11 @@ PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C,
 // The samples of `region_C` that the rest of the posed model does not hide: a z-buffer of the
 // rest's facing samples (`rest_C`), each splatted over 3 x 3 pixels, and a sample more than
 // `tolerance_m` behind it is hidden. Facing the camera is not enough: a cup's handle behind the
-// cup faces the camera through its opening, and its lower root, behind the back wall, claimed
-// the inner wall's points a few mm of pose error away from it. Neither the region nor the rest
+// cup faces the camera through its opening, and its lower root, behind the back wall, would
+// claim the inner wall's points under a small pose error. Neither the region nor the rest
 // within kSeamM of it hides: on a surface seen at a grazing angle (a can's side from above,
 // where its body band meets the walls above it) the depth changes by more than the tolerance
-// from one pixel to the next, and the splats hid a band of the region along the seam.
+// from one pixel to the next, and the splats would hide a band of the region along the seam.
 constexpr double kSeamM = 0.004;
 
 std::vector<Eigen::Vector3d> UnoccludedByModel(const std::vector<Eigen::Vector3d>& region_C,
@@ -273,6 +273,79 @@ std::vector<Eigen::Vector3d> UnoccludedByModel(const std::vector<Eigen::Vector3d
   return out;
 }
 
+// Eq. 3 for one region: its samples moved by X_CO into transferred->points_C, and those of them
+// (and, for nearest_surface, of the rest of the surface) that face the camera.
+void PoseRegionSamples(const RegionSamples& region, const Eigen::Isometry3d& X_CO,
+                       const RegionTransferOptions& options, TransferredRegion* transferred,
+                       std::vector<Eigen::Vector3d>* facing_C,
+                       std::vector<Eigen::Vector3d>* rest_facing_C) {
+  transferred->points_C.reserve(region.points_O.size());
+  MESHGRASP_DEMAND(region.normals_O.empty() || region.normals_O.size() == region.points_O.size());
+  for (size_t s = 0; s < region.points_O.size(); ++s) {
+    const Eigen::Vector3d p_C = X_CO * region.points_O[s];
+    transferred->points_C.push_back(p_C);
+    if (region.normals_O.empty() || (X_CO.linear() * region.normals_O[s]).dot(p_C) < 0.0) {
+      facing_C->push_back(p_C);
+    }
+  }
+  if (!options.nearest_surface) return;
+  MESHGRASP_DEMAND(region.rest_normals_O.empty() ||
+                   region.rest_normals_O.size() == region.rest_points_O.size());
+  for (size_t s = 0; s < region.rest_points_O.size(); ++s) {
+    const Eigen::Vector3d p_C = X_CO * region.rest_points_O[s];
+    if (region.rest_normals_O.empty() ||
+        (X_CO.linear() * region.rest_normals_O[s]).dot(p_C) < 0.0) {
+      rest_facing_C->push_back(p_C);
+    }
+  }
+}
+
+// Fig. 4d: the rectangle of the segment's pixels whose back-projected point lies within d of the
+// region's facing samples (and nearer to them than to the rest's), counted in
+// transferred->supporting_pixels; with unread_pixels_join, the unread pixels under the facing
+// samples join it. Leaves `transferred` untouched when no facing sample projects into the image.
+void ClaimScenePixels(const std::vector<Eigen::Vector3d>& facing_C,
+                      const std::vector<Eigen::Vector3d>& rest_facing_C, const RgbdFrame& frame,
+                      const std::vector<std::uint8_t>& segment_mask,
+                      const RegionTransferOptions& options, TransferredRegion* transferred) {
+  const CameraIntrinsics& k = frame.intrinsics;
+  // Only pixels near the region's projection can be within d of it: search that window.
+  const PixelRect window = ProjectedBoundingRect(facing_C, k);
+  if (window.Empty()) return;
+  const PointGrid rest_grid(rest_facing_C, options.d_m);
+  const PointGrid grid(facing_C, options.d_m);
+  const int margin = 10;
+  PixelBounds bounds;
+  for (int v = std::max(0, window.y - margin);
+       v < std::min(k.height_px, window.y + window.h + margin); ++v) {
+    for (int u = std::max(0, window.x - margin);
+         u < std::min(k.width_px, window.x + window.w + margin); ++u) {
+      const size_t i = static_cast<size_t>(v) * k.width_px + u;
+      if (!segment_mask.empty() && segment_mask[i] == 0) continue;
+      const float z = frame.depth_m[i];
+      if (z <= 0.0f) continue;
+      const Eigen::Vector3d p_C = k.BackProject(u, v, z);
+      const double squared = grid.NearestSquared(p_C);
+      if (squared > options.d_m * options.d_m) continue;
+      if (!rest_facing_C.empty() && rest_grid.NearestSquared(p_C) < squared) continue;
+      bounds.Include(u, v);
+      ++transferred->supporting_pixels;
+    }
+  }
+  if (options.unread_pixels_join && transferred->supporting_pixels >= options.min_scene_pixels) {
+    // Pixels without a reading under the region's facing samples: the sensor dropped them
+    // (a shadow band, a grazing or thin surface) and nothing contradicts the region there.
+    int u = 0, v = 0;
+    for (const Eigen::Vector3d& p : facing_C) {
+      if (PixelOf(k, p, &u, &v) &&
+          !(frame.depth_m[static_cast<size_t>(v) * k.width_px + u] > 0.0f)) {
+        bounds.Include(u, v);
+      }
+    }
+  }
+  transferred->rect = bounds.Rect();
+}
+
 }  // namespace
 
 std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamples>& regions,
@@ -288,66 +361,12 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
   for (const RegionSamples& region : regions) {
     TransferredRegion transferred;
     transferred.region = region.name;
-    transferred.points_C.reserve(region.points_O.size());
-    MESHGRASP_DEMAND(region.normals_O.empty() || region.normals_O.size() == region.points_O.size());
     std::vector<Eigen::Vector3d> facing_C, rest_facing_C;
-    for (size_t s = 0; s < region.points_O.size(); ++s) {
-      const Eigen::Vector3d p_C = X_CO * region.points_O[s];
-      transferred.points_C.push_back(p_C);
-      if (region.normals_O.empty() || (X_CO.linear() * region.normals_O[s]).dot(p_C) < 0.0) {
-        facing_C.push_back(p_C);
-      }
-    }
-    if (options.nearest_surface) {
-      MESHGRASP_DEMAND(region.rest_normals_O.empty() ||
-                       region.rest_normals_O.size() == region.rest_points_O.size());
-      for (size_t s = 0; s < region.rest_points_O.size(); ++s) {
-        const Eigen::Vector3d p_C = X_CO * region.rest_points_O[s];
-        if (region.rest_normals_O.empty() ||
-            (X_CO.linear() * region.rest_normals_O[s]).dot(p_C) < 0.0) {
-          rest_facing_C.push_back(p_C);
-        }
-      }
-    }
+    PoseRegionSamples(region, X_CO, options, &transferred, &facing_C, &rest_facing_C);
     if (options.self_occlusion && !rest_facing_C.empty() && !facing_C.empty()) {
       facing_C = UnoccludedByModel(facing_C, rest_facing_C, k, options.self_occlusion_m);
     }
-    const PointGrid rest_grid(rest_facing_C, options.d_m);
-    // Only pixels near the region's projection can be within d of it: search that window.
-    const PixelRect window = ProjectedBoundingRect(facing_C, k);
-    if (!window.Empty()) {
-      const PointGrid grid(facing_C, options.d_m);
-      const int margin = 10;
-      PixelBounds bounds;
-      for (int v = std::max(0, window.y - margin);
-           v < std::min(k.height_px, window.y + window.h + margin); ++v) {
-        for (int u = std::max(0, window.x - margin);
-             u < std::min(k.width_px, window.x + window.w + margin); ++u) {
-          const size_t i = static_cast<size_t>(v) * k.width_px + u;
-          if (!segment_mask.empty() && segment_mask[i] == 0) continue;
-          const float z = frame.depth_m[i];
-          if (z <= 0.0f) continue;
-          const Eigen::Vector3d p_C = k.BackProject(u, v, z);
-          const double squared = grid.NearestSquared(p_C);
-          if (squared > options.d_m * options.d_m) continue;
-          if (!rest_facing_C.empty() && rest_grid.NearestSquared(p_C) < squared) continue;
-          bounds.Include(u, v);
-          ++transferred.supporting_pixels;
-        }
-      }
-      if (options.unread_pixels_join && transferred.supporting_pixels >= options.min_scene_pixels) {
-        // Pixels without a reading under the region's facing samples: the sensor dropped them
-        // (a shadow band, a grazing or thin surface) and nothing contradicts the region there.
-        int u = 0, v = 0;
-        for (const Eigen::Vector3d& p : facing_C) {
-          if (PixelOf(k, p, &u, &v) &&
-              !(frame.depth_m[static_cast<size_t>(v) * k.width_px + u] > 0.0f)) {
-            bounds.Include(u, v);
-          }
-        }
-      }
-      transferred.rect = bounds.Rect();
-    }
+    ClaimScenePixels(facing_C, rest_facing_C, frame, segment_mask, options, &transferred);
     if (transferred.supporting_pixels < options.min_scene_pixels) {
       transferred.hidden = true;
       transferred.rect =

@@ -16,8 +16,6 @@ namespace meshgrasp {
 
 /// Eq. 4: J = |P ∩ G| / |P ∪ G| of the rectangles' areas; 0 when either is empty.
 double Jaccard(const PixelRect& predicted, const PixelRect& truth);
-/// The common threshold for a correct grasp-region detection.
-inline constexpr double kJaccardPassThreshold = 0.25;
 
 /// Surface samples of one grasp region, in the object frame.
 struct RegionSamples {
@@ -38,38 +36,34 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
                                               std::uint64_t seed);
 
 struct RegionTransferOptions {
-  /// A scene point within d of the transferred region belongs to it. Measured on the bench's 40
-  /// trials (8 per object), proposed Jaccard with d = 10 / 6 / 4 mm: cup 0.43 / 0.45 / 0.47,
-  /// can 0.88 / 0.88 / 0.90, teapot 0.44 / 0.50 / 0.53, box 0.65 / 0.67 / 0.67, bottle
-  /// 0.59 / 0.64 / 0.68: every centimetre of d grows a rectangle by the surface beside it,
-  /// which matters most for small regions (a bottle's 27 mm neck).
+  /// A scene point within d of the transferred region belongs to it (m, > 0). Kept small: a
+  /// larger d grows a rectangle by the surface beside the region, most for small regions.
   double d_m = 0.004;
   int min_scene_pixels = 10;  ///< fewer supporting pixels: the region is hidden from the camera
   /// A scene point within d of the region is claimed only when no camera-facing sample of the
   /// rest of the surface is nearer (the renderer's truth labels each pixel by its triangle the
   /// same way). Without it (the paper's rule), a cup's body beside the roots of its handle joins
-  /// the handle, and a handle mostly hidden behind the body got a rectangle from root to root.
+  /// the handle.
   bool nearest_surface = true;
   /// For a region with too few supporting scene points (`hidden`): its rectangle bounds the
   /// projections of its camera-facing samples that the depth image does not put behind
   /// something (a reading more than occlusion_m in front; a pixel without a reading does not
-  /// hide). Without it, the projection of all its samples. A bottle's body seen from 80 degrees
-  /// is a thin arc the sensor drops at that grazing angle (truth 69 x 29 px, all samples 86 x 91).
+  /// hide). Without it, the projection of all its samples, which is far larger than the truth
+  /// for a thin arc the sensor drops at a grazing angle (a bottle's body seen from the side).
   bool visible_fallback = true;
   /// For a region with scene support: pixels without a depth reading onto which its
   /// camera-facing samples project join its rectangle. The sensor drops what the image still
-  /// shows (the projector's shadow band beside an object, grazing and thin surfaces): a teapot's
-  /// handle at 1 m beside a box had readings only along its top (22 x 4 px, truth 27 x 28). Off,
-  /// with nearest_surface and visible_fallback off: the paper's rule.
+  /// shows (the projector's shadow band beside an object, grazing and thin surfaces). Off, with
+  /// nearest_surface and visible_fallback off: the paper's rule.
   bool unread_pixels_join = true;
-  double occlusion_m = 0.01;
+  double occlusion_m = 0.01;  ///< m, > 0: a depth reading this far in front hides a sample
   /// Only the region's samples the rest of the posed model leaves in view take part (a z-buffer
-  /// of its facing samples; a sample more than self_occlusion_m behind it is hidden). A
-  /// cup's handle behind the cup faces the camera through the opening; its lower root, behind
-  /// the back wall, claimed the inner wall's points a few mm of pose error away from it. Needs
+  /// of its facing samples; a sample more than self_occlusion_m behind it is hidden). Facing the
+  /// camera is not enough: a cup's handle behind the cup faces it through the opening, and its
+  /// lower root behind the back wall would claim the inner wall's points. Needs
   /// nearest_surface's rest samples.
   bool self_occlusion = true;
-  double self_occlusion_m = 0.003;
+  double self_occlusion_m = 0.003;  ///< m, > 0: see self_occlusion
 
   void Validate() const;
 };
@@ -91,7 +85,7 @@ struct TransferredRegion {
 /// Only samples that face the camera under X_CO count (when the samples carry normals): a region
 /// that wraps round the object, like a box's top and bottom, otherwise claims the scene points
 /// beside its hidden part (the box's sides next to the bottom face on the table), and its
-/// rectangle grew to the whole box.
+/// rectangle covers the whole box.
 /// `segment_mask` (width * height, non-zero = in the segment) limits the pixels; empty = all.
 std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamples>& regions,
                                                     const Eigen::Isometry3d& X_CO,
