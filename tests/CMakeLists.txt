@@ -12,6 +12,8 @@ meshgrasp_add_test(grasp_region_transfer_test SOURCES perception/transfer/grasp_
   LIBS meshgrasp_perception)
 meshgrasp_add_test(depth_segmentation_test SOURCES perception/segmentation/depth_segmentation_test.cpp
   LIBS meshgrasp_perception)
+meshgrasp_add_test(depth_segmentation_scene_test
+  SOURCES perception/segmentation/depth_segmentation_scene_test.cpp LIBS meshgrasp_perception)
 meshgrasp_add_test(point_cloud_test SOURCES perception/registration/point_cloud_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(fpfh_features_test SOURCES perception/registration/fpfh_features_test.cpp

@@ -107,14 +107,18 @@ TEST_F(ObjectModelTest, SaveThenLoadRoundTrips) {
   EXPECT_EQ(again.symmetry.rotations.size(), 1u);
 }
 
-TEST_F(ObjectModelTest, MissingFileAndBadJson) {
+TEST_F(ObjectModelTest, MissingFileSaysItDoesNotExist) {
   try {
     LoadObjectModel(dir_.File("nope.json"));
     FAIL();
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("does not exist"), std::string::npos);
   }
-  const std::string broken = dir_.Write("broken.json", "{\"name\": \"cube\",");
+}
+
+TEST_F(ObjectModelTest, TruncatedJsonNamesTheFile) {
+  // An object cut off after its first member.
+  const std::string broken = dir_.Write("broken.json", R"({"name": "cube",)");
   try {
     LoadObjectModel(broken);
     FAIL();
