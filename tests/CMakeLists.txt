@@ -14,6 +14,8 @@ meshgrasp_add_test(depth_segmentation_test SOURCES perception/segmentation/depth
   LIBS meshgrasp_perception)
 meshgrasp_add_test(depth_segmentation_scene_test
   SOURCES perception/segmentation/depth_segmentation_scene_test.cpp LIBS meshgrasp_perception)
+meshgrasp_add_test(support_plane_test SOURCES perception/segmentation/support_plane_test.cpp
+  LIBS meshgrasp_perception)
 meshgrasp_add_test(point_cloud_test SOURCES perception/registration/point_cloud_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(fpfh_features_test SOURCES perception/registration/fpfh_features_test.cpp

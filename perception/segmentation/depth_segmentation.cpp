@@ -1,6 +1,5 @@
 #include "perception/segmentation/depth_segmentation.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -11,10 +10,12 @@
 #include <utility>
 
 #include "perception/core/error.h"
-#include "perception/core/random.h"
+#include "perception/segmentation/support_plane.h"
 
 namespace meshgrasp {
 namespace {
+
+using internal::CleanDepth;
 
 // Per-pixel state of region growing.
 constexpr std::uint8_t kUnvisited = 0;
@@ -24,17 +25,6 @@ constexpr std::uint8_t kRemoved = 2;  // support plane or below it: in no region
 // Values of SegmentationResult::plane_mask.
 constexpr std::uint8_t kOnPlane = 1;
 constexpr std::uint8_t kBelowPlane = 2;
-
-// The RANSAC fit sees every kPlaneFitStride-th pixel in u and v (1/16 of the image): the table
-// covers thousands of those, and every pixel is still classified against the refined plane.
-constexpr int kPlaneFitStride = 4;
-// Least-squares refinements of the RANSAC plane (refit on the inliers, re-select the inliers).
-constexpr int kPlaneRefinements = 2;
-
-// NaN, infinite and negative readings are no readings: the paper's black points (depth 0).
-inline float CleanDepth(float z) {
-  return z > 0.0f && z <= std::numeric_limits<float>::max() ? z : 0.0f;
-}
 
 // One connected region of Algorithm 1; its pixels are order[begin, begin + count) of the
 // region-growing queue, which is never rewound and so doubles as the per-region pixel list.
@@ -75,118 +65,6 @@ SegmentationWorkspace& SegmentationWorkspace::operator=(SegmentationWorkspace&&)
 namespace {
 
 using Buffers = SegmentationWorkspace::Buffers;
-
-// Plane n.p + d = 0 through three points; false for (nearly) collinear ones.
-bool PlaneThrough(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c,
-                  Eigen::Vector4d* plane) {
-  const Eigen::Vector3d a_d = a.cast<double>();
-  const Eigen::Vector3d ab = b.cast<double>() - a_d;
-  const Eigen::Vector3d ac = c.cast<double>() - a_d;
-  const Eigen::Vector3d normal = ab.cross(ac);
-  const double norm = normal.norm();
-  if (!(norm > 1e-9 * (ab.squaredNorm() + ac.squaredNorm()))) return false;
-  const Eigen::Vector3d n = normal / norm;
-  *plane << n, -n.dot(a_d);
-  return true;
-}
-
-int CountInliers(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector4d& plane,
-                 double threshold) {
-  const float nx = static_cast<float>(plane[0]), ny = static_cast<float>(plane[1]);
-  const float nz = static_cast<float>(plane[2]), d = static_cast<float>(plane[3]);
-  const float t = static_cast<float>(threshold);
-  int inliers = 0;
-  for (const Eigen::Vector3f& p : points) {
-    inliers += std::abs(nx * p.x() + ny * p.y() + nz * p.z() + d) < t;
-  }
-  return inliers;
-}
-
-// Total least squares (the smallest principal axis) of the points within `threshold` of
-// `plane`; false (plane unchanged) with fewer than three of them. Accumulates about the first
-// inlier so that the covariance does not lose digits to the camera-to-table offset.
-bool RefinePlane(const std::vector<Eigen::Vector3f>& points, double threshold,
-                 Eigen::Vector4d* plane) {
-  const Eigen::Vector3d n0 = plane->head<3>();
-  const double d0 = (*plane)[3];
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-  int count = 0;
-  for (const Eigen::Vector3f& p_f : points) {
-    const Eigen::Vector3d p = p_f.cast<double>();
-    if (!(std::abs(n0.dot(p) + d0) < threshold)) continue;
-    if (count == 0) origin = p;
-    const Eigen::Vector3d q = p - origin;
-    sum += q;
-    outer.noalias() += q * q.transpose();
-    ++count;
-  }
-  if (count < 3) return false;
-  const Eigen::Vector3d mean = sum / count;
-  const Eigen::Matrix3d covariance = outer / count - mean * mean.transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-  if (solver.info() != Eigen::Success) return false;
-  const Eigen::Vector3d n = solver.eigenvectors().col(0);  // eigenvalues ascend
-  *plane << n, -n.dot(origin + mean);
-  return true;
-}
-
-// RANSAC (Fischler and Bolles 1981) on the subsampled back-projected pixels, with the usual
-// adaptive stop: k = log(1 - confidence) / log(1 - w^3) for the best inlier ratio w so far,
-// then least squares on the inliers. Deterministic for a seed: all draws come from
-// meshgrasp::Random. Returns false when no plane could be fitted.
-bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options, Buffers* buffers,
-                     Eigen::Vector4d* plane) {
-  const CameraIntrinsics& intrinsics = frame.intrinsics;
-  const int width = intrinsics.width_px;
-  const int height = intrinsics.height_px;
-  std::vector<Eigen::Vector3f>& points = buffers->plane_points;
-  points.clear();
-  points.reserve(static_cast<size_t>((width + kPlaneFitStride - 1) / kPlaneFitStride) *
-                 ((height + kPlaneFitStride - 1) / kPlaneFitStride));
-  for (int v = 0; v < height; v += kPlaneFitStride) {
-    for (int u = 0; u < width; u += kPlaneFitStride) {
-      const float z = CleanDepth(frame.depth_m[static_cast<size_t>(v) * width + u]);
-      if (z > 0.0f) points.push_back(intrinsics.BackProject(u, v, z).cast<float>());
-    }
-  }
-  const int count = static_cast<int>(points.size());
-  if (count < 3) return false;
-
-  const double threshold = options.plane_distance_m;
-  Random random(options.seed);
-  Eigen::Vector4d best = Eigen::Vector4d::Zero();
-  int best_inliers = 0;
-  long needed = options.plane_iterations;
-  for (long iteration = 0; iteration < needed; ++iteration) {
-    const int i0 = random.Index(count);
-    const int i1 = random.Index(count);
-    const int i2 = random.Index(count);
-    Eigen::Vector4d candidate;
-    if (i0 == i1 || i1 == i2 || i0 == i2) continue;
-    if (!PlaneThrough(points[i0], points[i1], points[i2], &candidate)) continue;
-    const int inliers = CountInliers(points, candidate, threshold);
-    if (inliers <= best_inliers) continue;
-    best = candidate;
-    best_inliers = inliers;
-    const double ratio = static_cast<double>(inliers) / count;
-    const double miss = 1.0 - ratio * ratio * ratio;
-    if (miss <= 0.0) break;
-    const double k = std::ceil(std::log(1.0 - options.plane_confidence) / std::log(miss));
-    needed = std::clamp<long>(static_cast<long>(std::min(k, 1e9)), iteration + 1,
-                              options.plane_iterations);
-  }
-  if (best_inliers < 3) return false;
-  for (int round = 0; round < kPlaneRefinements; ++round) {
-    if (!RefinePlane(points, threshold, &best)) break;
-  }
-  // Orient n towards the camera (the origin of C), so that the signed distance is positive on
-  // the side objects stand on and negative below the table.
-  if (best[3] < 0.0) best = -best;
-  *plane = best;
-  return true;
-}
 
 // Classifies every pixel against `plane` into result->plane_mask. When the plane holds at least
 // plane_min_fraction of the valid pixels, marks the plane and the pixels below it kRemoved in
@@ -372,7 +250,7 @@ void PrepareWorkspace(int pixels, Buffers* buffers) {
 void FitAndRemoveSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
                               Buffers* buffers, SegmentationResult* result) {
   Eigen::Vector4d plane;
-  if (FitSupportPlane(frame, options, buffers, &plane)) {
+  if (internal::FitSupportPlane(frame, options, &buffers->plane_points, &plane)) {
     RemoveSupportPlane(frame, options, plane, buffers, result);
   }
 }
