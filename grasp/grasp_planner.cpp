@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "perception/core/error.h"
-#include "sim/physics/collision_shapes.h"
+#include "sim/physics/mass_properties.h"
 
 namespace meshgrasp::grasp {
 namespace {

@@ -69,6 +69,7 @@ TrialRunner::TrialRunner(const ObjectLibrary& library, const SegmentClassifier* 
   options_.Validate();
   camera_ = sim::LoadCameraPreset(options_.camera);
   renderer_ = std::make_unique<sim::SceneRenderer>();
+  collision_geometry_ = std::make_unique<sim::CollisionGeometryCache>();
   database_ = std::make_unique<ModelDatabase>(options_.detector);
 }
 
@@ -111,7 +112,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
 
   // Settle and render. The world of the proposed grasp is this one, kept settled.
   Clock::time_point start = Clock::now();
-  sim::PhysicsWorld world(scene.table, options_.physics);
+  sim::PhysicsWorld world(scene.table, options_.physics, collision_geometry_.get());
   const sim::SettledScene settled = sim::SettleSceneInto(scene, library_, &world);
   sim::SceneFrame frame = renderer_->Render(scene, settled, library_);
   result.timing.render_ms = MillisecondsSince(start);
@@ -288,7 +289,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   result.timing.grasp_ms = result.proposed.wall_ms;
 
   // The oracle: the same choice and execution on the true pose, in a fresh settled world.
-  sim::PhysicsWorld oracle_world(scene.table, options_.physics);
+  sim::PhysicsWorld oracle_world(scene.table, options_.physics, collision_geometry_.get());
   sim::SettleSceneInto(scene, library_, &oracle_world);
   attempt(X_WO_true, &oracle_world, &result.oracle);
 

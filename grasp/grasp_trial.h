@@ -133,7 +133,8 @@ struct TrialArtifacts {
   FrameDetections detections;  ///< the segmentation and the target's proposed detection
 };
 
-/// Runs trials one after another, keeping the renderer, the prepared models and the classifier.
+/// Runs trials one after another, keeping the renderer, the objects' collision geometry, the
+/// prepared models and the classifier.
 class TrialRunner {
  public:
   /// `classifier` may be null: the target's class is then taken as known (no classification).
@@ -154,6 +155,7 @@ class TrialRunner {
   TrialOptions options_;
   sim::CameraPreset camera_;
   std::unique_ptr<sim::SceneRenderer> renderer_;
+  std::unique_ptr<sim::CollisionGeometryCache> collision_geometry_;  // every trial's worlds'
   std::unique_ptr<ModelDatabase> database_;
 };
 

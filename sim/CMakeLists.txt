@@ -5,8 +5,14 @@ meshgrasp_add_library(meshgrasp_sim
   SOURCES
     dataset/bop_format.cpp
     dataset/dataset_generation.cpp
+    physics/collision_geometry_cache.cpp
     physics/collision_shapes.cpp
+    physics/convex_decomposition.cpp
+    physics/convex_hull.cpp
+    physics/mass_properties.cpp
     physics/physics_world.cpp
+    physics/solid_voxels.cpp
+    physics/surface_clipping.cpp
     render/camera_presets.cpp
     render/depth_sensor_model.cpp
     render/rgbd_renderer_egl.cpp

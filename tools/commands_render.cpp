@@ -102,7 +102,8 @@ void RegisterRenderCommand(CLI::App& app) {
     randomization.distractors = flags->distractors;
     sim::SceneDescription scene = sim::RandomScene(library, randomization, camera, flags->seed);
     scene.sensor_noise = !flags->no_noise;
-    const sim::SettledScene settled = sim::SettleScene(scene, library);
+    sim::CollisionGeometryCache geometry;
+    const sim::SettledScene settled = sim::SettleScene(scene, library, &geometry);
     sim::SceneRenderer renderer;
     const sim::SceneFrame frame = renderer.Render(scene, settled, library);
     WriteRenderedFrame(scene, settled, frame, library, renderer.Description(), flags->out);

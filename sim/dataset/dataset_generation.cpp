@@ -91,7 +91,7 @@ struct SceneCounts {
 
 SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& options,
                        const CameraPreset& camera, int index, SceneRenderer* renderer,
-                       const fs::path& folder) {
+                       CollisionGeometryCache* geometry, const fs::path& folder) {
   Random random(SceneSeed(options.seed, index));
   // Which objects: 1..max_objects distinct library objects, and 0..max_distractors primitives.
   std::vector<std::string> names;
@@ -103,7 +103,7 @@ SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& optio
   randomization.objects.assign(names.begin(), names.begin() + object_count);
   randomization.distractors = random.Index(options.max_distractors + 1);
   SceneDescription scene = RandomScene(library, randomization, camera, random.Fork());
-  SettledScene settled = SettleScene(scene, library);
+  SettledScene settled = SettleScene(scene, library, geometry);
 
   for (const char* sub :
        {"rgb", "depth", "mask", "mask_visib", "crops", "crops_depth", "crops_mask"}) {
@@ -290,6 +290,7 @@ DatasetReport GenerateDataset(const ObjectLibrary& library, const DatasetOptions
 
   DatasetReport report;
   SceneRenderer renderer;
+  CollisionGeometryCache geometry;
   for (int index = 0; index < options.scenes; ++index) {
     const fs::path folder = out / "train" / BopIndex(index);
     if (fs::exists(folder)) {
@@ -299,7 +300,8 @@ DatasetReport GenerateDataset(const ObjectLibrary& library, const DatasetOptions
       const fs::path staging = out / "train" / ("." + BopIndex(index) + ".partial");
       fs::remove_all(staging);
       fs::create_directories(staging);
-      const SceneCounts counts = WriteScene(library, options, camera, index, &renderer, staging);
+      const SceneCounts counts =
+          WriteScene(library, options, camera, index, &renderer, &geometry, staging);
       fs::rename(staging, folder);
       ++report.scenes_written;
       report.images += counts.images;

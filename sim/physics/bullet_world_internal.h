@@ -82,6 +82,7 @@ struct PhysicsWorld::Impl {
 
   PhysicsOptions options;
   TableDescription table;
+  CollisionGeometryCache* geometry_cache = nullptr;  // not owned; gives each object's geometry
 
   // Declared in construction order; destroyed in reverse, the world before its parts.
   std::unique_ptr<btDefaultCollisionConfiguration> collision_configuration;

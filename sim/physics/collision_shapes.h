@@ -1,16 +1,16 @@
 #pragma once
-// Private to sim/ (and grasp/, tests): the collision geometry of an object mesh as plain Eigen
-// data, made once per mesh and cached, from which each PhysicsWorld builds its Bullet shapes.
+// Internal to sim/physics (and its tests): the collision geometry of an object mesh, made once per
+// mesh (see collision_geometry_cache.h), from which each PhysicsWorld builds its Bullet shapes:
+// a box, one convex hull, or the parts of a convex decomposition, chosen by the mesh's shape.
 //
-// Frames: O is the mesh's object frame; B is the rigid body's frame, whose origin is the mesh's
-// centre of mass and whose axes are principal axes of inertia (Bullet wants a diagonal inertia
-// tensor in the body frame). All part vertices are stored in B so that the Bullet shapes need no
-// child transforms.
+// Frames: O is the mesh's object frame; B is the rigid body's frame (mass_properties.h): the
+// mesh's centre of mass and principal axes of inertia. All part vertices are stored in B so that
+// the Bullet shapes need no child transforms.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <cstdint>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include "perception/model/triangle_mesh.h"
@@ -30,9 +30,8 @@ struct CollisionShapeOptions {
   /// rather than one GJK point per step. See physics_world.cpp for why.
   bool polyhedral_contacts = true;
   /// A mesh whose volume is at least this fraction of its convex hull's volume is simulated as
-  /// its hull. The can is convex; the bottle (at 0.899) is not: its hull fills the space between
-  /// shoulder and cap, where a neck grasp closes the fingers, so it is decomposed too (a neck
-  /// grasp on the hull measured 0 of 4 lifts); the teapot is at 0.80 and the cup at 0.25.
+  /// its hull. The can is convex; the bottle is not: its hull fills the space between shoulder
+  /// and cap, where a neck grasp closes the fingers, so it is decomposed too.
   double convex_volume_ratio = 0.95;
   /// An axis-aligned box: hull volume and mesh volume within this fraction of the bbox volume.
   double box_volume_tolerance = 0.01;
@@ -49,17 +48,18 @@ struct CollisionShapeOptions {
   /// the grid has at most max_voxels cells.
   double voxel_size_m = 0.001;
   int max_voxels = 3000000;
-};
 
-/// Mass properties of a closed mesh of uniform density, by the divergence theorem.
-struct MeshMassProperties {
-  double volume_m3 = 0.0;
-  Eigen::Vector3d p_OC = Eigen::Vector3d::Zero();  ///< centre of mass in O
-  /// Inertia about the centre of mass, axes of O, per kg of mass (m^2).
-  Eigen::Matrix3d unit_inertia_O = Eigen::Matrix3d::Zero();
+  /// Every field, in one list that equality and the geometry cache's hash both read, so that
+  /// options differing in any field never share a geometry. A field added above must be added
+  /// here too; collision_shapes.cpp checks at compile time that the counts agree.
+  auto Fields() const {
+    return std::tie(collision_margin_m, polyhedral_contacts, convex_volume_ratio,
+                    box_volume_tolerance, hull_tolerance_m, max_hull_vertices, max_part_vertices,
+                    max_concavity_m, max_parts, voxel_size_m, max_voxels);
+  }
+  bool operator==(const CollisionShapeOptions& other) const { return Fields() == other.Fields(); }
+  bool operator!=(const CollisionShapeOptions& other) const { return !(*this == other); }
 };
-/// Requires a closed, outward-oriented mesh (positive volume).
-MeshMassProperties ComputeMeshMassProperties(const TriangleMesh& mesh);
 
 struct ConvexPart {
   std::vector<Eigen::Vector3d> vertices_B;  ///< hull vertices (shrunk by `surface_offset_m`)
@@ -78,9 +78,8 @@ struct CollisionGeometry {
   Eigen::Vector3d box_half_extents_m = Eigen::Vector3d::Zero();  ///< kBox only, centred on B
   double box_margin_m = 0.0;                                     ///< kBox only
   std::vector<ConvexPart> parts;  ///< kConvexHull: one; kConvexDecomposition: several
-  /// With polyhedral contacts: Bullet's face/edge features of each part, which every world
-  /// copies into its shapes (computing them per world cost ~30 ms for the five objects).
-  /// Never modified after the geometry is built.
+  /// With polyhedral contacts: Bullet's face/edge features of each part, computed once here and
+  /// copied by every world into its shapes. Never modified after the geometry is built.
   std::vector<std::shared_ptr<btConvexPolyhedron>> polyhedra;
   double mesh_volume_m3 = 0.0;
   double hull_volume_m3 = 0.0;   ///< convex hull of the whole mesh
@@ -93,18 +92,5 @@ struct CollisionGeometry {
 /// give bit-identical geometry. Throws InputError for a mesh with no volume.
 CollisionGeometry BuildCollisionGeometry(const TriangleMesh& mesh,
                                          const CollisionShapeOptions& options);
-
-/// BuildCollisionGeometry through a process-wide cache keyed by the mesh's content and the
-/// options. Thread-safe; concurrent requests for the same mesh build it once. The cache keeps
-/// the 64 most recently used meshes (scenes make fresh distractor meshes every trial).
-std::shared_ptr<const CollisionGeometry> GetCollisionGeometry(const TriangleMesh& mesh,
-                                                              const CollisionShapeOptions& options);
-
-/// Empties the cache (for benchmarks of the uncached path, and tests).
-void ClearCollisionGeometryCache();
-
-/// Outward face planes (n, d) with n·x <= d inside, of the convex hull of `points`; empty when
-/// the points span no volume. For tests and diagnostics.
-std::vector<Eigen::Vector4d> ConvexHullPlanes(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace meshgrasp::sim

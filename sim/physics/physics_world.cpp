@@ -10,6 +10,7 @@
 
 #include "perception/core/error.h"
 #include "sim/physics/bullet_world_internal.h"
+#include "sim/physics/collision_geometry_cache.h"
 #include "sim/physics/collision_shapes.h"
 
 namespace meshgrasp::sim {
@@ -114,12 +115,11 @@ PhysicsWorld::Impl::Impl(const TableDescription& table_in, const PhysicsOptions&
     : options(options_in), table(table_in) {
   // Contacts: every hull, box and the table carry polyhedral features, so that Bullet clips
   // face against face and a flat contact gets all its corner points in one step (the hulls are
-  // the exact, unshrunk surface; the margin only steadies GJK). Measured on the can dropped on
-  // its side: with Bullet's default one GJK point per step (on margin-shrunk hulls) the impact
-  // spun it up to 11 rad/s and it rolled off the table; multipoint perturbation
-  // (setConvexConvexMultipointIterations) rolled it away too; polyhedral clipping alone left it
-  // rocking from facet to facet for 1-3 s, up to 4 cm away; with PhysicsOptions'
-  // rolling_friction_m it settles in 0.2-0.7 s within 3 mm.
+  // the exact, unshrunk surface; the margin only steadies GJK). A can dropped on its side spun up
+  // and rolled off the table with Bullet's default one GJK point per step (on margin-shrunk
+  // hulls), and with multipoint perturbation (setConvexConvexMultipointIterations); polyhedral
+  // clipping alone left it rocking from facet to facet, which PhysicsOptions'
+  // rolling_friction_m damps.
   collision_configuration = std::make_unique<btDefaultCollisionConfiguration>();
   dispatcher = std::make_unique<btCollisionDispatcher>(collision_configuration.get());
   broadphase = std::make_unique<btDbvtBroadphase>();
@@ -190,10 +190,13 @@ int PhysicsWorld::Impl::BodyIndex(const btCollisionObject* object) const {
   return -2;
 }
 
-PhysicsWorld::PhysicsWorld(const TableDescription& table, const PhysicsOptions& options) {
+PhysicsWorld::PhysicsWorld(const TableDescription& table, const PhysicsOptions& options,
+                           CollisionGeometryCache* geometry_cache) {
+  MESHGRASP_DEMAND(geometry_cache != nullptr);
   options.Validate();
   ValidateTable(table);
   impl_ = std::make_unique<Impl>(table, options);
+  impl_->geometry_cache = geometry_cache;
 }
 
 PhysicsWorld::~PhysicsWorld() = default;
@@ -220,7 +223,7 @@ int PhysicsWorld::AddObject(const ObjectModel& model, const Eigen::Isometry3d& X
   Impl::Object object;
   object.model = &model;
   try {
-    object.geometry = GetCollisionGeometry(model.mesh, shape_options);
+    object.geometry = impl_->geometry_cache->Get(model.mesh, shape_options);
   } catch (const InputError& error) {
     throw InputError(model.mesh_path.empty() ? model.annotation_path : model.mesh_path, "mesh",
                      "object '" + model.name + "': " + error.what());

@@ -12,6 +12,8 @@
 
 namespace meshgrasp::sim {
 
+class CollisionGeometryCache;  // collision_geometry_cache.h
+
 struct PhysicsOptions {
   double time_step_s = 1.0 / 240.0;   ///< fixed step
   double gravity_mps2 = 9.81;         ///< along -z of the world
@@ -46,7 +48,11 @@ enum class CollisionShapeKind { kBox, kConvexHull, kConvexDecomposition };
 
 class PhysicsWorld {
  public:
-  PhysicsWorld(const TableDescription& table, const PhysicsOptions& options);
+  /// An empty world: the table alone. Each object's collision geometry comes from
+  /// `geometry_cache` (built there once per mesh and shared between worlds), which must outlive
+  /// the world.
+  PhysicsWorld(const TableDescription& table, const PhysicsOptions& options,
+               CollisionGeometryCache* geometry_cache);
   ~PhysicsWorld();
   PhysicsWorld(const PhysicsWorld&) = delete;
   PhysicsWorld& operator=(const PhysicsWorld&) = delete;

@@ -42,8 +42,8 @@ Eigen::Isometry3d CameraPoseLookingAt(const CameraPlacement& placement,
 }
 
 SettledScene SettleScene(const SceneDescription& scene, const ObjectLibrary& library,
-                         const PhysicsOptions& options) {
-  PhysicsWorld world(scene.table, options);
+                         CollisionGeometryCache* geometry_cache, const PhysicsOptions& options) {
+  PhysicsWorld world(scene.table, options, geometry_cache);
   return SettleSceneInto(scene, library, &world);
 }
 

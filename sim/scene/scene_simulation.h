@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/physics/collision_geometry_cache.h"
 #include "sim/scene/scene.h"
 
 namespace meshgrasp::sim {
@@ -23,8 +24,10 @@ Eigen::Isometry3d CameraPoseLookingAt(const CameraPlacement& placement,
                                       const Eigen::Vector3d& look_at_W);
 
 /// Builds a physics world from the scene, drops and settles the objects, then places the camera
-/// at the scene's placement around the target's (the first object's) settled centre.
+/// at the scene's placement around the target's (the first object's) settled centre. The
+/// objects' collision geometry comes from `geometry_cache`: keep one across scenes.
 SettledScene SettleScene(const SceneDescription& scene, const ObjectLibrary& library,
+                         CollisionGeometryCache* geometry_cache,
                          const PhysicsOptions& options = {});
 
 /// The same, in a world the caller keeps (an empty one built from scene.table): grasp trials go

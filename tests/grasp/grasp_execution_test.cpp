@@ -31,7 +31,8 @@ class GraspExecutionTest : public ::testing::Test {
     Settled s;
     s.scene = sim::RandomScene(*library_, randomization,
                                sim::LoadCameraPreset(sim::kDefaultCameraPreset), seed);
-    s.world = std::make_unique<sim::PhysicsWorld>(s.scene.table, sim::PhysicsOptions{});
+    static sim::CollisionGeometryCache geometry;  // every scenario's objects, built once
+    s.world = std::make_unique<sim::PhysicsWorld>(s.scene.table, sim::PhysicsOptions{}, &geometry);
     s.settled = sim::SettleSceneInto(s.scene, *library_, s.world.get());
     return s;
   }

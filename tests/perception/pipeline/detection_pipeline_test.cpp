@@ -38,7 +38,9 @@ class DetectionPipelineTest : public ::testing::Test {
     RenderedView view;
     view.scene = sim::RandomScene(*library_, options,
                                   sim::LoadCameraPreset(sim::kDefaultCameraPreset), seed);
-    view.frame = renderer_->Render(view.scene, sim::SettleScene(view.scene, *library_), *library_);
+    static sim::CollisionGeometryCache geometry;  // every view's objects, built once
+    view.frame = renderer_->Render(view.scene, sim::SettleScene(view.scene, *library_, &geometry),
+                                   *library_);
     return view;
   }
 

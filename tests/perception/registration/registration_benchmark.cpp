@@ -26,6 +26,7 @@ struct Fixture {
   std::map<std::string, std::vector<View>> views;
   Fixture() {
     sim::SceneRenderer renderer;
+    sim::CollisionGeometryCache geometry;
     for (const ObjectModel& object : library.objects()) {
       for (int k = 0; k < kViewsPerObject; ++k) {
         sim::SceneRandomization options;
@@ -33,7 +34,7 @@ struct Fixture {
         const sim::SceneDescription scene = sim::RandomScene(
             library, options, sim::LoadCameraPreset(sim::kDefaultCameraPreset), 5000 + k);
         views[object.name].push_back(
-            {renderer.Render(scene, sim::SettleScene(scene, library), library)});
+            {renderer.Render(scene, sim::SettleScene(scene, library, &geometry), library)});
       }
     }
   }

@@ -9,11 +9,18 @@
 #include <vector>
 
 #include "perception/model/object_library.h"
+#include "sim/physics/collision_geometry_cache.h"
 #include "sim/physics/collision_shapes.h"
 #include "sim/physics/physics_world.h"
 
 namespace meshgrasp::sim {
 namespace {
+
+// The geometry of every benchmark but the uncached one, as a run of many trials keeps it.
+CollisionGeometryCache* Geometry() {
+  static CollisionGeometryCache* cache = new CollisionGeometryCache();
+  return cache;
+}
 
 const std::vector<ObjectModel>& Objects() {
   // The committed library (objects_test checks it equals the generator's output).
@@ -43,11 +50,11 @@ void AddAll(PhysicsWorld* world) {
 
 void BM_BuildWorld_CachedGeometry(benchmark::State& state) {
   {
-    PhysicsWorld warm_up{TableDescription(), PhysicsOptions()};
+    PhysicsWorld warm_up{TableDescription(), PhysicsOptions(), Geometry()};
     AddAll(&warm_up);
   }
   for (auto _ : state) {
-    PhysicsWorld world{TableDescription(), PhysicsOptions()};
+    PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
     AddAll(&world);
     benchmark::DoNotOptimize(world.object_count());
   }
@@ -55,9 +62,10 @@ void BM_BuildWorld_CachedGeometry(benchmark::State& state) {
 BENCHMARK(BM_BuildWorld_CachedGeometry)->Unit(benchmark::kMillisecond);
 
 void BM_BuildWorld_UncachedGeometry(benchmark::State& state) {
+  CollisionGeometryCache cache;
   for (auto _ : state) {
-    ClearCollisionGeometryCache();
-    PhysicsWorld world{TableDescription(), PhysicsOptions()};
+    cache.Clear();
+    PhysicsWorld world{TableDescription(), PhysicsOptions(), &cache};
     AddAll(&world);
     benchmark::DoNotOptimize(world.object_count());
   }
@@ -79,13 +87,13 @@ BENCHMARK(BM_CollisionGeometry)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)
 
 void BM_SettleFiveObjects(benchmark::State& state) {
   {
-    PhysicsWorld warm_up{TableDescription(), PhysicsOptions()};
+    PhysicsWorld warm_up{TableDescription(), PhysicsOptions(), Geometry()};
     AddAll(&warm_up);
   }
   SettleReport report;
   for (auto _ : state) {
     state.PauseTiming();
-    PhysicsWorld world{TableDescription(), PhysicsOptions()};
+    PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
     AddAll(&world);
     state.ResumeTiming();
     report = SettleObjects(&world);
@@ -97,7 +105,7 @@ void BM_SettleFiveObjects(benchmark::State& state) {
 BENCHMARK(BM_SettleFiveObjects)->Unit(benchmark::kMillisecond);
 
 void BM_StepFiveObjectsAtRest(benchmark::State& state) {
-  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
   AddAll(&world);
   SettleObjects(&world);
   for (auto _ : state) world.Step(1);

@@ -1,6 +1,6 @@
-// The Bullet world on the five built-in objects: collision geometry fit for grasping (boxes as
-// boxes, convex objects as hulls, the cup and the teapot as convex decompositions with the cup's
-// cavity and handle hole left open), drops that settle on the table, determinism.
+// The Bullet world on the five built-in objects: options and table validated, objects without
+// mass or volume refused, drops that settle on the table, determinism. Their collision geometry
+// is collision_shapes_test's.
 #include "sim/physics/physics_world.h"
 
 #include <gtest/gtest.h>
@@ -9,15 +9,13 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
-#include <map>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "perception/core/error.h"
 #include "perception/model/object_library.h"
-#include "sim/physics/collision_shapes.h"
+#include "sim/physics/collision_geometry_cache.h"
 #include "tools/objectgen/objects.h"
 
 namespace meshgrasp::sim {
@@ -40,6 +38,12 @@ const ObjectModel& Object(const std::string& name) {
   return Objects().front();
 }
 
+// One cache for the file, so that each library object's decomposition is built once.
+CollisionGeometryCache* Geometry() {
+  static CollisionGeometryCache* cache = new CollisionGeometryCache();
+  return cache;
+}
+
 double MinZ(const ObjectModel& model, const Eigen::Isometry3d& X_WO) {
   double z = std::numeric_limits<double>::infinity();
   for (const Eigen::Vector3d& p_O : model.mesh.vertices_O) z = std::min(z, (X_WO * p_O).z());
@@ -58,17 +62,6 @@ Eigen::Isometry3d Above(const ObjectModel& model, const Eigen::Matrix3d& R_WO,
 
 double AngleDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-}
-
-// Whether p_O lies inside part `part` (its margin-inflated hull), by the hull's face planes.
-double OutsideDistance(const CollisionGeometry& geometry, int part, const Eigen::Vector3d& p_O,
-                       const std::vector<Eigen::Vector4d>& planes) {
-  const Eigen::Vector3d p_B = geometry.X_OB.inverse() * p_O;
-  double outside = -std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector4d& plane : planes) {
-    outside = std::max(outside, plane.head<3>().dot(p_B) - plane[3]);
-  }
-  return outside - geometry.parts[part].surface_offset_m;
 }
 
 // A UV sphere, closed and outward-oriented, base on z = 0 (its centre at z = radius).
@@ -158,11 +151,11 @@ TEST(PhysicsOptionsTest, BadValuesNameTheirField) {
 TEST(PhysicsWorldTest, ConstructorValidatesOptionsAndTable) {
   PhysicsOptions options;
   options.time_step_s = -1.0;
-  EXPECT_THROW(PhysicsWorld(TableDescription(), options), InputError);
+  EXPECT_THROW(PhysicsWorld(TableDescription(), options, Geometry()), InputError);
   TableDescription table;
   table.thickness_m = 0.0;
   try {
-    PhysicsWorld world{table, PhysicsOptions()};
+    PhysicsWorld world{table, PhysicsOptions(), Geometry()};
     ADD_FAILURE() << "a table without thickness was accepted";
   } catch (const InputError& error) {
     EXPECT_EQ(error.field(), "TableDescription.thickness_m");
@@ -172,7 +165,7 @@ TEST(PhysicsWorldTest, ConstructorValidatesOptionsAndTable) {
 TEST(PhysicsWorldTest, ObjectWithoutMassIsRefused) {
   ObjectModel model = Object("can");
   model.mass_kg = 0.0;
-  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
   try {
     world.AddObject(model, Eigen::Isometry3d::Identity());
     ADD_FAILURE() << "a massless object was accepted";
@@ -182,178 +175,16 @@ TEST(PhysicsWorldTest, ObjectWithoutMassIsRefused) {
   EXPECT_EQ(world.object_count(), 0);
 }
 
-// ------------------------------------------------------------------------------------------
-// Collision geometry.
-
-TEST(CollisionGeometryTest, ShapeKindsFitTheObjects) {
-  PhysicsWorld world{TableDescription(), PhysicsOptions()};
-  std::map<std::string, int> body;
-  for (const ObjectModel& object : Objects()) {
-    body[object.name] =
-        world.AddObject(object, Above(object, Eigen::Matrix3d::Identity(), {0, 0}, 0.5));
-  }
-  EXPECT_EQ(world.ShapeKind(body["box"]), CollisionShapeKind::kBox);
-  EXPECT_EQ(world.ConvexPartCount(body["box"]), 1);
-  EXPECT_EQ(world.ShapeKind(body["can"]), CollisionShapeKind::kConvexHull);
-  EXPECT_EQ(world.ConvexPartCount(body["can"]), 1);
-  // The bottle's neck is narrower than its hull there, and grasps close on it.
-  for (const char* name : {"cup", "teapot", "bottle"}) {
-    EXPECT_EQ(world.ShapeKind(body[name]), CollisionShapeKind::kConvexDecomposition) << name;
-    EXPECT_GT(world.ConvexPartCount(body[name]), 1) << name;
-    EXPECT_LE(world.ConvexPartCount(body[name]), CollisionShapeOptions().max_parts) << name;
-  }
-  for (const ObjectModel& object : Objects()) {
-    const auto geometry = GetCollisionGeometry(object.mesh, CollisionShapeOptions());
-    std::cout << object.name << ": kind " << static_cast<int>(geometry->kind) << ", "
-              << geometry->parts.size() << " parts, built in " << geometry->build_time_s
-              << " s, worst gap " << 1e3 * geometry->max_concavity_m << " mm\n";
-  }
-}
-
-// Every convex part inside the real surface plus its margin, and the surface covered: the
-// collision shape is the object, to within a millimetre, for the gripper's pads.
-TEST(CollisionGeometryTest, PartsCoverTheSurfaceWithinAMillimetre) {
-  for (const ObjectModel& object : Objects()) {
-    const auto geometry = GetCollisionGeometry(object.mesh, CollisionShapeOptions());
-    if (geometry->kind == CollisionShapeKind::kBox) continue;  // exact by construction
-    std::vector<std::vector<Eigen::Vector4d>> planes;
-    for (const ConvexPart& part : geometry->parts)
-      planes.push_back(ConvexHullPlanes(part.vertices_B));
-    double worst = 0.0;
-    for (const SurfaceSample& sample : SampleSurfaceUniform(object.mesh, 5000, 7)) {
-      double nearest = std::numeric_limits<double>::infinity();
-      for (size_t part = 0; part < planes.size(); ++part) {
-        nearest = std::min(
-            nearest, OutsideDistance(*geometry, static_cast<int>(part), sample.p_O, planes[part]));
-      }
-      worst = std::max(worst, nearest);
-    }
-    EXPECT_LT(worst, 0.001) << object.name;
-  }
-}
-
-TEST(CollisionGeometryTest, CupCavityAndHandleHoleStayOpen) {
-  const objectgen::CupParams cup;
-  const auto geometry = GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions());
-  std::vector<Eigen::Vector3d> empty_O;
-  // The cavity, from just above the floor to the rim, on the axis and halfway to the wall.
-  for (double z = cup.bottom_m + 0.003; z < cup.height_m; z += 0.005) {
-    empty_O.emplace_back(0.0, 0.0, z);
-    empty_O.emplace_back(-0.5 * cup.outer_radius_bottom_m, 0.0, z);
-    empty_O.emplace_back(0.0, 0.5 * cup.outer_radius_bottom_m, z);
-  }
-  // The handle's hole: midway between the wall and the handle's inner side.
-  const double wall_x =
-      cup.outer_radius_bottom_m +
-      (cup.outer_radius_top_m - cup.outer_radius_bottom_m) * cup.handle_center_z_m / cup.height_m;
-  const double handle_inner_x = wall_x + cup.handle_outreach_m - cup.handle_tube_radius_m;
-  empty_O.emplace_back(0.5 * (wall_x + handle_inner_x), 0.0, cup.handle_center_z_m);
-  for (size_t part = 0; part < geometry->parts.size(); ++part) {
-    const auto planes = ConvexHullPlanes(geometry->parts[part].vertices_B);
-    for (const Eigen::Vector3d& p_O : empty_O) {
-      EXPECT_GT(OutsideDistance(*geometry, static_cast<int>(part), p_O, planes), 0.001)
-          << "part " << part << " fills (" << p_O.transpose() << ")";
-    }
-  }
-}
-
-TEST(CollisionGeometryTest, BodyFrameIsAtTheMeshCentreOfMass) {
-  for (const ObjectModel& object : Objects()) {
-    const auto geometry = GetCollisionGeometry(object.mesh, CollisionShapeOptions());
-    const MeshMassProperties mass = ComputeMeshMassProperties(object.mesh);
-    EXPECT_LT((geometry->X_OB.translation() - mass.p_OC).norm(), 1e-6) << object.name;
-    // Principal moments per kg: positive, and obeying the triangle inequality.
-    const Eigen::Vector3d& I = geometry->unit_inertia_B;
-    EXPECT_GT(I.minCoeff(), 0.0) << object.name;
-    EXPECT_LE(I.maxCoeff(), I.sum() - I.maxCoeff() + 1e-12) << object.name;
-    // Rotation of the inertia tensor into B diagonalises it.
-    const Eigen::Matrix3d R_OB = geometry->X_OB.linear();
-    const Eigen::Matrix3d I_B = R_OB.transpose() * mass.unit_inertia_O * R_OB;
-    if (geometry->kind != CollisionShapeKind::kBox) {
-      EXPECT_LT((I_B - Eigen::Matrix3d(I.asDiagonal())).norm(), 1e-9 * I.norm()) << object.name;
-    }
-  }
-}
-
-TEST(CollisionGeometryTest, MassPropertiesOfABoxAreAnalytic) {
-  const TriangleMesh& box = Object("box").mesh;
-  const MeshMassProperties mass = ComputeMeshMassProperties(box);
-  const AxisAlignedBox bounds = ComputeBoundingBox(box);
-  const Eigen::Vector3d size = bounds.Size();
-  EXPECT_NEAR(mass.volume_m3, size.prod(), 1e-9);
-  EXPECT_LT((mass.p_OC - bounds.Center()).norm(), 1e-9);
-  EXPECT_NEAR(mass.unit_inertia_O(0, 0), (size.y() * size.y() + size.z() * size.z()) / 12, 1e-9);
-  EXPECT_NEAR(mass.unit_inertia_O(2, 2), (size.x() * size.x() + size.y() * size.y()) / 12, 1e-9);
-  EXPECT_NEAR(mass.unit_inertia_O(0, 1), 0.0, 1e-9);
-}
-
 TEST(PhysicsWorldTest, ObjectWithoutVolumeIsRefused) {
   ObjectModel flat = Object("box");
   for (Eigen::Vector3d& p_O : flat.mesh.vertices_O) p_O.z() = 0.0;
-  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
   try {
     world.AddObject(flat, Eigen::Isometry3d::Identity());
     ADD_FAILURE() << "a flat object was accepted";
   } catch (const InputError& error) {
     EXPECT_EQ(error.field(), "mesh");
   }
-}
-
-TEST(CollisionGeometryTest, CacheSharesOneGeometryPerMeshAcrossThreads) {
-  // A cup moved by a millimetre: not in the cache yet, so the threads race to build it.
-  TriangleMesh mesh = Object("cup").mesh;
-  for (Eigen::Vector3d& p_O : mesh.vertices_O) p_O.x() += 0.001;
-  std::vector<std::shared_ptr<const CollisionGeometry>> results(4);
-  std::vector<std::thread> threads;
-  for (size_t t = 0; t < results.size(); ++t) {
-    threads.emplace_back(
-        [&, t] { results[t] = GetCollisionGeometry(mesh, CollisionShapeOptions()); });
-  }
-  for (std::thread& thread : threads) thread.join();
-  for (const auto& result : results) EXPECT_EQ(result.get(), results.front().get());
-  // A different margin is a different geometry; a copy of the mesh is the same one.
-  CollisionShapeOptions other;
-  other.collision_margin_m = 0.002;
-  EXPECT_NE(GetCollisionGeometry(Object("can").mesh, other).get(),
-            GetCollisionGeometry(Object("can").mesh, CollisionShapeOptions()).get());
-  const TriangleMesh copy = mesh;
-  EXPECT_EQ(GetCollisionGeometry(copy, CollisionShapeOptions()).get(), results.front().get());
-  EXPECT_NE(GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions()).get(),
-            results.front().get());
-}
-
-TEST(CollisionGeometryTest, CacheForgetsTheLeastRecentlyUsed) {
-  const auto cup = GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions());
-  const auto box = [](int k) {
-    TriangleMesh mesh = Object("box").mesh;
-    for (Eigen::Vector3d& p_O : mesh.vertices_O) p_O.x() *= 1.0 + 0.001 * (k + 1);
-    return mesh;
-  };
-  std::vector<std::shared_ptr<const CollisionGeometry>> boxes;
-  for (int k = 0; k < 100; ++k) {
-    boxes.push_back(GetCollisionGeometry(box(k), CollisionShapeOptions()));
-    if (k % 10 == 0) {  // the library objects in use all along stay cached
-      EXPECT_EQ(GetCollisionGeometry(Object("cup").mesh, CollisionShapeOptions()).get(), cup.get());
-      for (const ObjectModel& object : Objects()) {
-        GetCollisionGeometry(object.mesh, CollisionShapeOptions());
-      }
-    }
-  }
-  EXPECT_EQ(GetCollisionGeometry(box(99), CollisionShapeOptions()).get(), boxes[99].get());
-  EXPECT_NE(GetCollisionGeometry(box(0), CollisionShapeOptions()).get(), boxes[0].get());
-  EXPECT_EQ(boxes[0]->kind, CollisionShapeKind::kBox);  // still alive for its holder
-}
-
-TEST(CollisionGeometryTest, RebuildingGivesBitIdenticalGeometry) {
-  const TriangleMesh& mesh = Object("cup").mesh;
-  const auto cached = GetCollisionGeometry(mesh, CollisionShapeOptions());
-  const CollisionGeometry rebuilt = BuildCollisionGeometry(mesh, CollisionShapeOptions());
-  ASSERT_EQ(rebuilt.parts.size(), cached->parts.size());
-  for (size_t part = 0; part < rebuilt.parts.size(); ++part) {
-    EXPECT_EQ(rebuilt.parts[part].vertices_B, cached->parts[part].vertices_B) << "part " << part;
-    EXPECT_EQ(rebuilt.parts[part].margin_m, cached->parts[part].margin_m);
-  }
-  EXPECT_TRUE(rebuilt.X_OB.isApprox(cached->X_OB, 0.0));
 }
 
 // ------------------------------------------------------------------------------------------
@@ -366,7 +197,7 @@ struct Rest {
 
 Rest Drop(const ObjectModel& model, const Eigen::Matrix3d& R_WO) {
   const TableDescription table;
-  PhysicsWorld world{table, PhysicsOptions()};
+  PhysicsWorld world{table, PhysicsOptions(), Geometry()};
   world.AddObject(model, Above(model, R_WO, {0.0, 0.0}, 0.05, table.top_z_m));
   Rest rest;
   rest.report = SettleObjects(&world);
@@ -446,7 +277,7 @@ std::vector<Eigen::Isometry3d> CrowdedScene() {
 }
 
 TEST(PhysicsWorldTest, FiveObjectsTogetherSettleWithoutOverlapping) {
-  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
   const std::vector<Eigen::Isometry3d> poses = CrowdedScene();
   for (size_t i = 0; i < Objects().size(); ++i) world.AddObject(Objects()[i], poses[i]);
   const SettleReport report = SettleObjects(&world);
@@ -469,7 +300,7 @@ TEST(PhysicsWorldTest, SphereDroppedIntoTheCupStaysInsideBelowTheRim) {
   const objectgen::CupParams cup;
   const ObjectModel& cup_model = Object("cup");
   const ObjectModel sphere = Sphere(0.012, 0.02);
-  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
   const Eigen::Isometry3d X_WC = Above(cup_model, Eigen::Matrix3d::Identity(), {0.1, 0.05}, 0.0);
   const int cup_body = world.AddObject(cup_model, X_WC);
   // From 3 cm above the rim, a little off the axis so it hits the floor and rolls.
@@ -490,7 +321,7 @@ TEST(PhysicsWorldTest, SphereDroppedIntoTheCupStaysInsideBelowTheRim) {
 
 TEST(PhysicsWorldTest, SameDropTwiceGivesBitIdenticalPoses) {
   const auto run = [] {
-    PhysicsWorld world{TableDescription(), PhysicsOptions()};
+    PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
     const std::vector<Eigen::Isometry3d> poses = CrowdedScene();
     for (size_t i = 0; i < Objects().size(); ++i) world.AddObject(Objects()[i], poses[i]);
     world.Step(240);
@@ -511,7 +342,7 @@ TEST(PhysicsWorldTest, SameDropTwiceGivesBitIdenticalPoses) {
 TEST(PhysicsWorldTest, PoseRoundTripsThroughTheBodyFrame) {
   // Placing at X_WO and reading back before any step returns X_WO (the centre-of-mass offset
   // and principal axes are undone exactly, up to rounding).
-  PhysicsWorld world{TableDescription(), PhysicsOptions()};
+  PhysicsWorld world{TableDescription(), PhysicsOptions(), Geometry()};
   for (const ObjectModel& object : Objects()) {
     const Eigen::Isometry3d X_WO = Eigen::Translation3d(0.1, -0.2, 0.3) *
                                    Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized());
@@ -526,7 +357,7 @@ TEST(PhysicsWorldTest, PoseRoundTripsThroughTheBodyFrame) {
 TEST(PhysicsWorldTest, SettleGivesUpAtTheTimeLimit) {
   PhysicsOptions options;
   options.max_settle_time_s = 0.05;  // not enough to fall 5 cm
-  PhysicsWorld world(TableDescription(), options);
+  PhysicsWorld world(TableDescription(), options, Geometry());
   world.AddObject(Object("can"), Above(Object("can"), Eigen::Matrix3d::Identity(), {0, 0}, 0.05));
   const SettleReport report = SettleObjects(&world);
   EXPECT_FALSE(report.settled);

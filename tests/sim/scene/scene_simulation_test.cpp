@@ -14,8 +14,10 @@ class SceneSimulationTest : public ::testing::Test {
   static void SetUpTestSuite() {
     library_ = new ObjectLibrary(LoadDefaultObjectLibrary());
     renderer_ = new SceneRenderer();
+    geometry_ = new CollisionGeometryCache();
   }
   static void TearDownTestSuite() {
+    delete geometry_;
     delete renderer_;
     delete library_;
   }
@@ -28,9 +30,11 @@ class SceneSimulationTest : public ::testing::Test {
   }
   static ObjectLibrary* library_;
   static SceneRenderer* renderer_;
+  static CollisionGeometryCache* geometry_;
 };
 ObjectLibrary* SceneSimulationTest::library_ = nullptr;
 SceneRenderer* SceneSimulationTest::renderer_ = nullptr;
+CollisionGeometryCache* SceneSimulationTest::geometry_ = nullptr;
 
 // Distance from a point to the nearest of the mesh's triangles (brute force; test sizes only).
 double DistanceToMesh(const TriangleMesh& mesh, const Eigen::Vector3d& p) {
@@ -74,7 +78,7 @@ TEST_F(SceneSimulationTest, BackProjectedDepthLandsOnTheMeshUnderTheTruePose) {
   for (const char* name : {"can", "cup", "box"}) {
     SceneDescription scene = Scene(name, 7);
     scene.sensor_noise = false;
-    const SettledScene settled = SettleScene(scene, *library_);
+    const SettledScene settled = SettleScene(scene, *library_, geometry_);
     const SceneFrame frame = renderer_->Render(scene, settled, *library_);
     const ObjectModel& model = *library_->Find(name);
     const Eigen::Isometry3d X_OC = frame.X_CO[0].inverse();
@@ -96,7 +100,7 @@ TEST_F(SceneSimulationTest, BackProjectedDepthLandsOnTheMeshUnderTheTruePose) {
 
 TEST_F(SceneSimulationTest, MasksLabelTheObjectAndItsGraspRegions) {
   const SceneDescription scene = Scene("bottle", 3);
-  const SettledScene settled = SettleScene(scene, *library_);
+  const SettledScene settled = SettleScene(scene, *library_, geometry_);
   const SceneFrame frame = renderer_->Render(scene, settled, *library_);
   const CameraIntrinsics& k = frame.frame.intrinsics;
   int object_pixels = 0, region_pixels = 0;
@@ -129,7 +133,7 @@ TEST_F(SceneSimulationTest, SettledObjectsRestOnTheTable) {
   for (const char* name : {"cup", "can", "teapot", "box", "bottle"}) {
     for (std::uint64_t seed : {1u, 2u}) {
       const SceneDescription scene = Scene(name, seed, 2);
-      const SettledScene settled = SettleScene(scene, *library_);
+      const SettledScene settled = SettleScene(scene, *library_, geometry_);
       EXPECT_TRUE(settled.settle.settled) << name << " seed " << seed;
       for (size_t i = 0; i < scene.objects.size(); ++i) {
         const ObjectModel& model = ModelOf(scene.objects[i], *library_);
@@ -148,13 +152,13 @@ TEST_F(SceneSimulationTest, SettledObjectsRestOnTheTable) {
 
 TEST_F(SceneSimulationTest, SameSeedIdenticalImagesOtherSeedOther) {
   const SceneDescription a = Scene("teapot", 11, 2);
-  const SceneFrame first = renderer_->Render(a, SettleScene(a, *library_), *library_);
-  const SceneFrame second = renderer_->Render(a, SettleScene(a, *library_), *library_);
+  const SceneFrame first = renderer_->Render(a, SettleScene(a, *library_, geometry_), *library_);
+  const SceneFrame second = renderer_->Render(a, SettleScene(a, *library_, geometry_), *library_);
   EXPECT_EQ(first.frame.color_rgb, second.frame.color_rgb);
   EXPECT_EQ(first.frame.depth_m, second.frame.depth_m);
   EXPECT_EQ(first.instance, second.instance);
   const SceneDescription b = Scene("teapot", 12, 2);
-  const SceneFrame other = renderer_->Render(b, SettleScene(b, *library_), *library_);
+  const SceneFrame other = renderer_->Render(b, SettleScene(b, *library_, geometry_), *library_);
   EXPECT_NE(first.frame.depth_m, other.frame.depth_m);
 }
 
