@@ -15,6 +15,8 @@ meshgrasp_add_library(meshgrasp_sim
     physics/surface_clipping.cpp
     render/camera_presets.cpp
     render/depth_sensor_model.cpp
+    render/egl_context.cpp
+    render/gl_program.cpp
     render/rgbd_renderer_egl.cpp
     scene/scene.cpp
     scene/scene_simulation.cpp

@@ -78,7 +78,7 @@ class RgbdRenderer {
 
   /// Same as Render, into `output`, reusing its buffers when the size is unchanged: rendering frame
   /// after frame this way avoids allocating (and page-faulting) ~4.6 MB per 640x480 frame. On
-  /// llvmpipe also see KeepHeapPages() in tests/sim/rgbd_renderer_benchmark.cpp.
+  /// llvmpipe also see KeepHeapPages() in tests/sim/render/rgbd_renderer_benchmark.cpp.
   virtual void RenderInto(const RenderScene& scene, RenderOutput* output) {
     *output = Render(scene);
   }

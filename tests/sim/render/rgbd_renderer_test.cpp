@@ -5,61 +5,22 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <map>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "perception/core/error.h"
 #include "perception/model/mesh_primitives.h"
+#include "tests/sim/render/test_scenes.h"
 
 namespace meshgrasp::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Off-centre, non-square intrinsics so that a swapped axis or a half-pixel shift shows up.
-CameraIntrinsics TestIntrinsics() {
-  CameraIntrinsics k;
-  k.width_px = 640;
-  k.height_px = 480;
-  k.fx_px = 500.0;
-  k.fy_px = 520.0;
-  k.cx_px = 310.25;
-  k.cy_px = 250.75;
-  return k;
-}
-
-// Rectangle in the plane z = 0 of its frame, centred, normal +z, two triangles (0: lower-right
-// half below the diagonal from (-x,-y) to (+x,+y), 1: the upper-left half).
-TriangleMesh Rectangle(double size_x, double size_y) {
-  const double hx = size_x / 2.0;
-  const double hy = size_y / 2.0;
-  TriangleMesh mesh;
-  mesh.vertices_O = {{-hx, -hy, 0}, {hx, -hy, 0}, {hx, hy, 0}, {-hx, hy, 0}};
-  mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  return mesh;
-}
-
-// Axis-aligned box centred on its frame, outward counter-clockwise faces in the order
-// -x, +x, -y, +y, -z, +z (two triangles each).
-TriangleMesh Box(const Eigen::Vector3d& size) {
-  const Eigen::Vector3d h = size / 2.0;
-  TriangleMesh mesh;
-  for (int i = 0; i < 8; ++i) {
-    mesh.vertices_O.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
-                                 (i & 4) ? h.z() : -h.z());
-  }
-  const int quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-  for (const auto& q : quads) {
-    mesh.triangles.emplace_back(q[0], q[1], q[2]);
-    mesh.triangles.emplace_back(q[0], q[2], q[3]);
-  }
-  return mesh;
-}
+using render_test::Box;
+using render_test::Rectangle;
+using render_test::TestIntrinsics;
 
 TriangleMesh Icosphere(double radius, int levels) {
   return meshgrasp::Icosphere(Eigen::Vector3d::Constant(radius), levels);
@@ -550,77 +511,6 @@ TEST_F(RgbdRendererTest, RejectsBadInput) {
   EXPECT_THROW(renderer_->Render(scene), InputError);
   // Still usable after the errors.
   EXPECT_EQ(renderer_->Render(SceneWith({instance})).width_px, 640);
-}
-
-// Restores an environment variable on scope exit.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old, had_ = true;
-    setenv(name, value, 1);
-  }
-  ~ScopedEnv() {
-    if (had_) {
-      setenv(name_, old_.c_str(), 1);
-    } else {
-      unsetenv(name_);
-    }
-  }
-
- private:
-  const char* name_;
-  std::string old_;
-  bool had_ = false;
-};
-
-TEST(RgbdRendererPlatformTest, EnvironmentOverridesAndIsValidated) {
-  {
-    ScopedEnv env("MESHGRASP_EGL_PLATFORM", "bogus");
-    EXPECT_THROW(RgbdRenderer::Create(), InputError);
-  }
-  {
-    ScopedEnv env("MESHGRASP_EGL_PLATFORM", "");  // empty: the option decides
-    RendererOptions options;
-    options.egl_platform = "nonsense";
-    EXPECT_THROW(RgbdRenderer::Create(options), InputError);
-  }
-}
-
-TEST(RgbdRendererPlatformTest, ForcedPlatformsWorkOrExplainWhy) {
-  ScopedEnv env("MESHGRASP_EGL_PLATFORM", "");
-  for (const std::string platform : {"surfaceless", "device"}) {
-    RendererOptions options;
-    options.egl_platform = platform;
-    try {
-      const auto renderer = RgbdRenderer::Create(options);
-      EXPECT_EQ(renderer->Description().rfind(platform, 0), 0u) << renderer->Description();
-    } catch (const std::runtime_error& error) {
-      // Machines differ (no Mesa, no GPU); the failure must say what was tried.
-      const std::string message = error.what();
-      EXPECT_NE(message.find("tried"), std::string::npos) << message;
-      EXPECT_NE(message.find(platform), std::string::npos) << message;
-    }
-  }
-}
-
-TEST(RgbdRendererPlatformTest, TwoRenderersShareADisplaySafely) {
-  auto first = RgbdRenderer::Create();
-  auto second = RgbdRenderer::Create();
-  RenderScene scene;
-  scene.intrinsics = TestIntrinsics();
-  RenderInstance instance;
-  instance.mesh = first->AddMesh(Rectangle(0.2, 0.2), {});
-  instance.instance_id = 1;
-  instance.X_WO.translation() = Eigen::Vector3d(0, 0, 1);
-  scene.instances = {instance};
-  EXPECT_EQ(second->AddMesh(Box({0.1, 0.1, 0.1}), {}), 0);
-  const RenderOutput from_first = first->Render(scene);
-  const RenderOutput from_second = second->Render(scene);  // mesh 0 is its box
-  EXPECT_NE(from_first.depth_m, from_second.depth_m);
-  // Destroying one renderer (and with it a display user) leaves the other working.
-  first.reset();
-  const RenderOutput again = second->Render(scene);
-  EXPECT_EQ(again.depth_m, from_second.depth_m);
 }
 
 }  // namespace
