@@ -1,5 +1,3 @@
-#include "sim/render/egl_context.h"
-
 #include <EGL/eglext.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -15,6 +13,7 @@
 #include <vector>
 
 #include "perception/core/error.h"
+#include "sim/render/egl_context_internal.h"
 
 namespace meshgrasp::sim {
 namespace {

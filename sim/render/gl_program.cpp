@@ -1,10 +1,10 @@
-#include "sim/render/gl_program.h"
-
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "sim/render/gl_program_internal.h"
 
 namespace meshgrasp::sim {
 namespace {

@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "perception/core/error.h"
-#include "sim/render/egl_context.h"
-#include "sim/render/gl_program.h"
+#include "sim/render/egl_context_internal.h"
+#include "sim/render/gl_program_internal.h"
 #include "sim/render/rgbd_renderer.h"
 
 namespace meshgrasp::sim {
