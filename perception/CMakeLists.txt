@@ -7,10 +7,10 @@
 #                 frame, model <- registration, transfer <- pipeline
 set(MESHGRASP_OPENCV opencv_core opencv_imgproc opencv_imgcodecs)
 
-# core: errors, random streams, stopwatch.
+# core: errors, random streams, stopwatch, JSON input files, atomic file writes.
 meshgrasp_add_library(meshgrasp_core
-  SOURCES core/error.cpp
-  PUBLIC_LIBS Eigen3::Eigen)
+  SOURCES core/error.cpp core/json_file.cpp core/atomic_file.cpp
+  PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 # model: meshes, mesh files, object models and the library (the paper's Models, Eq. 1).
 meshgrasp_add_library(meshgrasp_model

@@ -1,5 +1,9 @@
 # Tests mirror the source tree: tests/<module>/<stage>_test.cpp for <module>/<stage>.cpp.
 
+meshgrasp_add_test(json_file_test SOURCES perception/core/json_file_test.cpp
+  LIBS meshgrasp_core)
+meshgrasp_add_test(atomic_file_test SOURCES perception/core/atomic_file_test.cpp
+  LIBS meshgrasp_core)
 meshgrasp_add_test(triangle_mesh_test SOURCES perception/model/triangle_mesh_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(mesh_io_test SOURCES perception/model/mesh_io_test.cpp
