@@ -13,6 +13,7 @@
 #include "grasp/grasp_trial.h"
 #include "perception/classification/hog_svm_classifier.h"
 #include "perception/classification/training_crops.h"
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "perception/pipeline/detection_overlay.h"

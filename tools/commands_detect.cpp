@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "perception/classification/hog_svm_classifier.h"
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "perception/pipeline/detection_overlay.h"

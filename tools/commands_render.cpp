@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "sim/dataset/bop_format.h"

@@ -3,40 +3,34 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
+#include "perception/core/json_file.h"
 
 namespace meshgrasp {
 namespace {
 
 namespace fs = std::filesystem;
 
-// OpenCV picks the encoder by extension, so the temporary keeps it: "depth.png" -> "depth.tmp.png".
-std::string TemporaryFor(const std::string& path) {
-  const fs::path target(path);
-  return (target.parent_path() / (target.stem().string() + ".tmp" + target.extension().string()))
-      .string();
-}
-
+// OpenCV picks the encoder by the name's extension, so the temporary keeps it.
 void WriteImageAtomically(const std::string& path, const cv::Mat& image) {
-  const std::string temporary = TemporaryFor(path);
-  bool written = false;
-  try {
-    written = cv::imwrite(temporary, image);
-  } catch (const cv::Exception& error) {
-    fs::remove(temporary);
-    throw InputError(path, "", std::string("cannot write image: ") + error.what());
-  }
-  if (!written) {
-    fs::remove(temporary);
-    throw InputError(path, "", "cannot write image");
-  }
-  fs::rename(temporary, path);
+  WriteFileAtomically(
+      path,
+      [&](const std::string& temporary) {
+        bool written = false;
+        try {
+          written = cv::imwrite(temporary, image);
+        } catch (const cv::Exception& error) {
+          throw InputError(path, "", std::string("cannot write image: ") + error.what());
+        }
+        if (!written) throw InputError(path, "", "cannot write image");
+      },
+      fs::path(path).extension().string());
 }
 
 cv::Mat ReadImage(const std::string& path, int flags) {
@@ -54,27 +48,11 @@ cv::Mat ReadImage(const std::string& path, int flags) {
 }  // namespace
 
 CameraFile ReadCameraFile(const std::string& path) {
-  if (!fs::exists(path)) throw InputError(path, "", "camera file does not exist");
-  nlohmann::json json;
-  try {
-    std::ifstream stream(path);
-    json = nlohmann::json::parse(stream);
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(path, "", std::string("not valid JSON: ") + error.what());
-  }
-  if (!json.is_object()) throw InputError(path, "", "expected a JSON object");
-  const auto number = [&](const char* key) {
-    if (!json.contains(key)) throw InputError(path, key, "missing");
-    if (!json[key].is_number()) {
-      throw InputError(path, key, "expected a number, got " + json[key].dump());
-    }
-    const double value = json[key].get<double>();
-    if (!std::isfinite(value)) throw InputError(path, key, "not finite");
-    return value;
-  };
+  const nlohmann::json json = ReadJsonFile(path);
+  const JsonObjectReader reader(path, json);
   CameraFile camera;
-  const double width = number("width");
-  const double height = number("height");
+  const double width = reader.Number("width");
+  const double height = reader.Number("height");
   if (width != std::floor(width) || height != std::floor(height) || width < 1 || height < 1 ||
       width > 16384 || height > 16384) {
     throw InputError(path,
@@ -83,11 +61,11 @@ CameraFile ReadCameraFile(const std::string& path) {
   }
   camera.intrinsics.width_px = static_cast<int>(width);
   camera.intrinsics.height_px = static_cast<int>(height);
-  camera.intrinsics.fx_px = number("fx");
-  camera.intrinsics.fy_px = number("fy");
-  camera.intrinsics.cx_px = number("cx");
-  camera.intrinsics.cy_px = number("cy");
-  camera.depth_scale_mm = json.contains("depth_scale") ? number("depth_scale") : 1.0;
+  camera.intrinsics.fx_px = reader.Number("fx");
+  camera.intrinsics.fy_px = reader.Number("fy");
+  camera.intrinsics.cx_px = reader.Number("cx");
+  camera.intrinsics.cy_px = reader.Number("cy");
+  camera.depth_scale_mm = reader.Has("depth_scale") ? reader.Number("depth_scale") : 1.0;
   if (camera.depth_scale_mm <= 0.0) throw InputError(path, "depth_scale", "must be positive");
   camera.intrinsics.Validate(path);
   return camera;
@@ -219,20 +197,6 @@ std::string BopIndex(int index) {
   char text[16];
   std::snprintf(text, sizeof(text), "%06d", index);
   return text;
-}
-
-void WriteTextFileAtomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream stream(temporary);
-    if (!stream) throw InputError(path, "", "cannot be opened for writing");
-    stream << text;
-    if (!stream) {
-      fs::remove(temporary);
-      throw InputError(path, "", "write failed");
-    }
-  }
-  fs::rename(temporary, path);
 }
 
 }  // namespace meshgrasp

@@ -45,7 +45,4 @@ std::vector<std::uint16_t> ReadLabelPng(const std::string& path, int* width, int
 /// BOP's file and folder numbering: six digits, zero-padded ("000042").
 std::string BopIndex(int index);
 
-/// Writes `text` to `path` through a temporary file and a rename.
-void WriteTextFileAtomically(const std::string& path, const std::string& text);
-
 }  // namespace meshgrasp

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
 
 namespace meshgrasp {
@@ -119,13 +120,17 @@ void SaveMesh(const TriangleMesh& mesh, const std::string& path) {
     for (int k = 0; k < 3; ++k) out.mFaces[f].mIndices[k] = mesh.triangles[f][k];
   }
 
-  const std::string temporary = path + ".tmp" + extension;
-  Assimp::Exporter exporter;
-  if (exporter.Export(&scene, format, temporary) != AI_SUCCESS) {
-    fs::remove(temporary);
-    throw InputError(path, "", std::string("cannot write mesh: ") + exporter.GetErrorString());
-  }
-  fs::rename(temporary, path);
+  // The temporary keeps the target's extension ("mesh.ply.tmp.ply").
+  WriteFileAtomically(
+      path,
+      [&](const std::string& temporary) {
+        Assimp::Exporter exporter;
+        if (exporter.Export(&scene, format, temporary) != AI_SUCCESS) {
+          throw InputError(path, "",
+                           std::string("cannot write mesh: ") + exporter.GetErrorString());
+        }
+      },
+      extension);
 }
 
 }  // namespace meshgrasp

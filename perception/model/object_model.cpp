@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
+#include "perception/core/json_file.h"
 #include "perception/model/mesh_io.h"
 
 namespace meshgrasp {
@@ -20,90 +21,13 @@ using nlohmann::json;
 // so 1e-6 accepts every honest file and rejects any axis that is visibly off.
 constexpr double kAxisTolerance = 1e-6;
 
-// Reads typed fields of one JSON object, naming file and dotted field path in every error.
-class FieldReader {
- public:
-  FieldReader(const std::string& file, const json& object, std::string path)
-      : file_(file), object_(object), path_(std::move(path)) {
-    if (!object_.is_object()) Fail("", "expected a JSON object");
-  }
-
-  bool Has(const std::string& key) const { return object_.contains(key); }
-
-  const json& Get(const std::string& key) const {
-    if (!object_.contains(key)) Fail(key, "missing");
-    return object_.at(key);
-  }
-
-  std::string String(const std::string& key) const {
-    const json& value = Get(key);
-    if (!value.is_string()) Fail(key, "expected a string, got " + value.dump());
-    return value.get<std::string>();
-  }
-
-  double Number(const std::string& key) const {
-    const json& value = Get(key);
-    if (!value.is_number()) Fail(key, "expected a number, got " + value.dump());
-    const double number = value.get<double>();
-    if (!std::isfinite(number)) Fail(key, "not finite");
-    return number;
-  }
-
-  int Integer(const std::string& key) const {
-    const json& value = Get(key);
-    if (!value.is_number_integer()) Fail(key, "expected an integer, got " + value.dump());
-    return value.get<int>();
-  }
-
-  Eigen::Vector3d Vector3(const std::string& key) const {
-    const json& value = Get(key);
-    if (!value.is_array() || value.size() != 3)
-      Fail(key, "expected [x, y, z], got " + value.dump());
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) {
-      if (!value[i].is_number()) Fail(key, "expected numbers, got " + value.dump());
-      v[i] = value[i].get<double>();
-      if (!std::isfinite(v[i])) Fail(key, "not finite");
-    }
-    return v;
-  }
-
-  const json& Array(const std::string& key) const {
-    const json& value = Get(key);
-    if (!value.is_array()) Fail(key, "expected an array, got " + value.dump());
-    return value;
-  }
-
-  std::string Path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  [[noreturn]] void Fail(const std::string& key, const std::string& message) const {
-    throw InputError(file_, key.empty() ? path_ : Path(key), message);
-  }
-
- private:
-  const std::string& file_;
-  const json& object_;
-  std::string path_;
-};
-
 std::string FormatVector(const Eigen::Vector3d& v) {
   return "[" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) +
          "]";
 }
 
-json ReadJsonFile(const std::string& path) {
-  if (!fs::exists(path)) throw InputError(path, "", "file does not exist");
-  std::ifstream stream(path);
-  if (!stream) throw InputError(path, "", "cannot be opened for reading");
-  try {
-    return json::parse(stream);
-  } catch (const json::parse_error& error) {
-    throw InputError(path, "", std::string("not valid JSON: ") + error.what());
-  }
-}
-
 Symmetry ParseSymmetry(const std::string& file, const json& value) {
-  FieldReader reader(file, value, "symmetry");
+  JsonObjectReader reader(file, value, "symmetry");
   Symmetry symmetry;
   const std::string type = reader.String("type");
   if (type == "none") {
@@ -144,7 +68,7 @@ Symmetry ParseSymmetry(const std::string& file, const json& value) {
 
 GraspRegion ParseRegion(const std::string& file, const json& value, const std::string& path,
                         int triangle_count) {
-  FieldReader reader(file, value, path);
+  JsonObjectReader reader(file, value, path);
   GraspRegion region;
   region.name = reader.String("name");
   std::set<int> faces;
@@ -182,7 +106,7 @@ GraspRegion ParseRegion(const std::string& file, const json& value, const std::s
 
 GraspFrame ParseFrame(const std::string& file, const json& value, const std::string& path,
                       const ObjectModel& model, double unit_m, const GripperGeometry& gripper) {
-  FieldReader reader(file, value, path);
+  JsonObjectReader reader(file, value, path);
   GraspFrame frame;
   frame.name = reader.String("name");
   const std::string region = reader.String("region");
@@ -256,7 +180,7 @@ void GripperGeometry::Validate() const {
 ObjectModel LoadObjectModel(const std::string& annotation_path, const ObjectLoadOptions& options) {
   options.gripper.Validate();
   const json root = ReadJsonFile(annotation_path);
-  FieldReader reader(annotation_path, root, "");
+  JsonObjectReader reader(annotation_path, root, "");
   ObjectModel model;
   model.annotation_path = annotation_path;
   model.name = reader.String("name");
@@ -375,14 +299,7 @@ void SaveObjectAnnotation(const ObjectModel& model, const std::string& mesh_file
   }
   root["grasp_frames"] = frames;
 
-  const std::string temporary = annotation_path + ".tmp";
-  {
-    std::ofstream stream(temporary);
-    if (!stream) throw InputError(annotation_path, "", "cannot be opened for writing");
-    stream << root.dump(2) << "\n";
-    if (!stream) throw InputError(annotation_path, "", "write failed");
-  }
-  fs::rename(temporary, annotation_path);
+  WriteTextFileAtomically(annotation_path, root.dump(2) + "\n");
 }
 
 GraspReachReport CheckGraspReach(const GraspFrame& frame, const GripperGeometry& gripper,

@@ -4,11 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "perception/classification/hog_svm_classifier.h"
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
+#include "perception/core/json_file.h"
 #include "perception/core/random.h"
 #include "perception/frame/frame_io.h"
 #include "perception/frame/pixel_rect.h"
@@ -270,13 +271,7 @@ DatasetReport GenerateDataset(const ObjectLibrary& library, const DatasetOptions
       throw InputError(options.out, "--out",
                        "directory is not empty and was not made by meshgrasp datagen");
     }
-    json existing;
-    try {
-      std::ifstream stream(config_path);
-      existing = json::parse(stream);
-    } catch (const json::exception& error) {
-      throw InputError(config_path.string(), "", std::string("not valid JSON: ") + error.what());
-    }
+    const json existing = ReadJsonFile(config_path.string());
     if (existing != configuration) {
       throw InputError(config_path.string(), "",
                        "the dataset in " + options.out +

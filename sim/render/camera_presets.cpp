@@ -1,10 +1,10 @@
 #include "sim/render/camera_presets.h"
 
-#include <filesystem>
-#include <fstream>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "perception/core/error.h"
+#include "perception/core/json_file.h"
 
 namespace meshgrasp::sim {
 namespace {
@@ -82,24 +82,14 @@ CameraPreset LoadCameraPreset(const std::string& name_or_file) {
   if (!is_file) return by_name(name_or_file, "", "--camera");
 
   const std::string& file = name_or_file;
-  if (!std::filesystem::exists(file)) throw InputError(file, "", "camera file does not exist");
-  nlohmann::json json;
-  try {
-    std::ifstream stream(file);
-    json = nlohmann::json::parse(stream);
-  } catch (const nlohmann::json::exception& error) {
-    throw InputError(file, "", std::string("not valid JSON: ") + error.what());
-  }
-  if (!json.is_object()) throw InputError(file, "", "expected a JSON object");
-  CameraPreset preset =
-      by_name(json.value("base", std::string(kDefaultCameraPreset)), file, "base");
+  const nlohmann::json json = ReadJsonFile(file);
+  const JsonObjectReader reader(file, json);
+  CameraPreset preset = by_name(
+      reader.Has("base") ? reader.String("base") : std::string(kDefaultCameraPreset), file, "base");
   preset.name = file;
   preset.source = "overrides from " + file + " on " + preset.source;
   const auto number = [&](const char* key, double* value) {
-    if (!json.contains(key)) return;
-    if (!json[key].is_number())
-      throw InputError(file, key, "expected a number, got " + json[key].dump());
-    *value = json[key].get<double>();
+    if (reader.Has(key)) *value = reader.Number(key);
   };
   double width = preset.intrinsics.width_px, height = preset.intrinsics.height_px;
   number("width", &width);
