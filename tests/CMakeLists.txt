@@ -26,6 +26,18 @@ meshgrasp_add_test(fpfh_features_test SOURCES perception/registration/fpfh_featu
   LIBS meshgrasp_perception)
 meshgrasp_add_test(icp_refinement_test SOURCES perception/registration/icp_refinement_test.cpp
   LIBS meshgrasp_perception)
+meshgrasp_add_test(segment_crop_test SOURCES perception/classification/segment_crop_test.cpp
+  LIBS meshgrasp_classification)
+meshgrasp_add_test(classifier_features_test
+  SOURCES perception/classification/classifier_features_test.cpp LIBS meshgrasp_classification)
+meshgrasp_add_test(linear_svm_test SOURCES perception/classification/linear_svm_test.cpp
+  LIBS meshgrasp_classification)
+# Writes a format 2 file with OpenCV's own SVM objects, so it links OpenCV's ml module.
+meshgrasp_add_test(classifier_model_file_test
+  SOURCES perception/classification/classifier_model_file_test.cpp
+  LIBS meshgrasp_classification opencv_core opencv_ml)
+meshgrasp_add_test(crop_selection_test SOURCES perception/classification/crop_selection_test.cpp
+  LIBS meshgrasp_classification)
 meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/registration/fpfh_ransac_registration_test.cpp

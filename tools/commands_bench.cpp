@@ -95,21 +95,17 @@ HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFl
     std::vector<std::string> names;
     const std::vector<int> ids = ClassIds(library, &names);
     HogSvmOptions options;
-    if (flags.grey_only) {
-      options.use_depth = options.use_size = options.use_context = false;
-      options.use_extents = options.use_height = false;
-    }
+    if (flags.grey_only) options.features = ClassifierFeatures::Paper();
     HogSvmClassifier classifier = HogSvmClassifier::Train(crops.crops, ids, names, options);
     if (temporary) fs::remove_all(dir);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "classifier: %zu crops from %d generated scenes, trained in %.1f s\n",
                  crops.crops.size(), crops.scenes, seconds);
-    (*config)["classifier"] = {
-        {"source", "trained"},
-        {"train_scenes", flags.train_scenes},
-        {"train_seed", data.seed},
-        {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents+height"}};
+    (*config)["classifier"] = {{"source", "trained"},
+                               {"train_scenes", flags.train_scenes},
+                               {"train_seed", data.seed},
+                               {"features", options.features.Describe()}};
     if (!flags.save_classifier.empty()) classifier.Save(flags.save_classifier);
     return classifier;
   } catch (...) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "perception/classification/crop_selection.h"
 #include "perception/classification/hog_svm_classifier.h"
 #include "perception/classification/training_crops.h"
 #include "perception/core/error.h"
@@ -114,28 +115,29 @@ void RegisterTrainCommand(CLI::App& app) {
                     "The paper's features: HOG of the grey crop only (default adds HOG of the "
                     "depth relief, HOG of the context around the box, the box's metric size, the "
                     "segment's 3D extents and height above the table)");
-  command->add_option("--c", flags->options.c, "SVM soft-margin weight C")->capture_default_str();
+  command->add_option("--c", flags->options.svm.c, "SVM soft-margin weight C")
+      ->capture_default_str();
   command->add_flag(
-      "--no-size", [flags](std::int64_t) { flags->options.use_size = false; },
+      "--no-size", [flags](std::int64_t) { flags->options.features.size = false; },
       "Leave out the segment's metric box size");
   command->add_flag(
-      "--no-extents", [flags](std::int64_t) { flags->options.use_extents = false; },
+      "--no-extents", [flags](std::int64_t) { flags->options.features.extents = false; },
       "Leave out the segment's 3D extents (for a dataset without crops_mask/)");
   command->add_flag(
-      "--no-height", [flags](std::int64_t) { flags->options.use_height = false; },
+      "--no-height", [flags](std::int64_t) { flags->options.features.height = false; },
       "Leave out the segment's height above the support plane");
   command->add_flag(
-      "--no-context", [flags](std::int64_t) { flags->options.use_context = false; },
+      "--no-context", [flags](std::int64_t) { flags->options.features.context = false; },
       "Leave out HOG of the context around the box");
   command
-      ->add_option("--size-weight", flags->options.size_weight,
+      ->add_option("--size-weight", flags->options.features.size_weight,
                    "Scale of the size features against HOG's")
       ->capture_default_str();
   command
-      ->add_option("--max-iterations", flags->options.max_iterations,
+      ->add_option("--max-iterations", flags->options.svm.max_iterations,
                    "Most solver iterations per SVM")
       ->capture_default_str();
-  command->add_flag("--balance", flags->options.balance_classes,
+  command->add_flag("--balance", flags->options.svm.balance_classes,
                     "Weight positives and negatives equally in each SVM");
   command->add_option("--errors", flags->errors,
                       "Write the misclassified held-out crops to this CSV file");
@@ -151,8 +153,9 @@ void RegisterTrainCommand(CLI::App& app) {
     const std::vector<int> ids = ClassIds(library, &names);
     HogSvmOptions options = flags->options;
     if (flags->grey_only) {
-      options.use_depth = options.use_size = options.use_context = false;
-      options.use_extents = options.use_height = false;
+      // The paper's features; the model file still records --size-weight as given.
+      options.features = ClassifierFeatures::Paper();
+      options.features.size_weight = flags->options.features.size_weight;
     }
     const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
     const auto trained = std::chrono::steady_clock::now();

@@ -9,7 +9,6 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
-#include <tuple>
 
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
@@ -187,32 +186,6 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
 }
 
 }  // namespace
-
-std::vector<LabelledCrop> PerObjectCrops(const std::vector<LabelledCrop>& crops, int* unknown) {
-  std::vector<LabelledCrop> out;
-  std::map<std::tuple<std::string, int, int>, size_t> best;  // (scene, image, object) -> in out
-  int without_object = 0;
-  for (const LabelledCrop& crop : crops) {
-    if (crop.class_id == 0) {
-      out.push_back(crop);
-      continue;
-    }
-    if (crop.object_index < 0 || crop.image < 0) {
-      ++without_object;
-      continue;
-    }
-    const auto key = std::make_tuple(crop.scene, crop.image, crop.object_index);
-    const auto it = best.find(key);
-    if (it == best.end()) {
-      best.emplace(key, out.size());
-      out.push_back(crop);
-    } else if (crop.object_share > out[it->second].object_share) {
-      out[it->second] = crop;
-    }
-  }
-  if (unknown != nullptr) *unknown = without_object;
-  return out;
-}
 
 TrainingCrops LoadTrainingCrops(const std::string& dataset_dir,
                                 const TrainingCropOptions& options) {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "perception/classification/hog_svm_classifier.h"
+#include "perception/classification/segment_crop.h"
 #include "perception/segmentation/depth_segmentation.h"
 
 namespace meshgrasp {
@@ -25,13 +25,6 @@ struct TrainingCrops {
   int scenes = 0;
   int scenes_with_made_crops = 0;  ///< scenes that had no crops.json and were segmented here
 };
-
-/// The crops of a per-object evaluation, the paper's test samples (Table 1, first column): for
-/// each object in each image, its crop that holds the largest share of its visible pixels (a
-/// segment that split from it, a bottle's cap, is not a sample of its own); and every background
-/// crop. Object crops without an object index (a dataset of an older datagen) are left out and
-/// counted in `*unknown` (may be null).
-std::vector<LabelledCrop> PerObjectCrops(const std::vector<LabelledCrop>& crops, int* unknown);
 
 /// Throws InputError naming the file and field for a directory that is not a BOP dataset (no
 /// train/ or train_pbr/ scenes), a broken JSON file, or an unreadable image.

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <set>
 
 #include "perception/core/error.h"
 #include "perception/core/random.h"
@@ -51,8 +50,7 @@ const std::vector<std::string> kNames{"background", "disc", "bar"};
 // The hand-made crops are grey only: the paper's variant.
 const HogSvmOptions kGreyOnly = [] {
   HogSvmOptions options;
-  options.use_depth = options.use_size = options.use_context = false;
-  options.use_extents = options.use_height = false;
+  options.features = ClassifierFeatures::Paper();
   return options;
 }();
 
@@ -114,19 +112,17 @@ TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
   testing::TempDir dir;
   const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(30, 9));
   const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames);
-  EXPECT_TRUE(classifier.uses_depth() && classifier.uses_size() && classifier.uses_context() &&
-              classifier.uses_extents() && classifier.uses_height());
+  EXPECT_EQ(classifier.features(), ClassifierFeatures{});
   classifier.Save(dir.File("model.yml"));
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.File("model.yml"));
-  EXPECT_TRUE(loaded.uses_depth() && loaded.uses_size() && loaded.uses_context() &&
-              loaded.uses_extents() && loaded.uses_height());
+  EXPECT_EQ(loaded.features(), ClassifierFeatures{});
   for (const LabelledCrop& crop : WithAllFeatures(MakeCrops(5, 10))) {
     const ClassScore a = classifier.ClassifyCrop(crop), b = loaded.ClassifyCrop(crop);
     EXPECT_EQ(a.class_id, b.class_id);
     EXPECT_NEAR(a.score, b.score, 1e-5);
   }
-  // One weight vector and offset per class (format 3): a few hundred KB, where OpenCV's own SVM
-  // files also kept every uncompressed support vector (about 220 MB for a bench classifier).
+  // One weight vector and offset per class (format 3), not OpenCV's own SVM files, which also
+  // kept every uncompressed support vector: under 100 KB per class.
   const auto bytes = std::filesystem::file_size(dir.File("model.yml"));
   std::ifstream in(dir.File("model.yml"));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -166,7 +162,7 @@ TEST(HogSvmClassifierTest, DefaultFeaturesRoundTripAndAreNeeded) {
 TEST(HogSvmClassifierTest, FileWithoutExtentsFieldLoads) {
   testing::TempDir dir;
   HogSvmOptions options;
-  options.use_extents = options.use_height = false;
+  options.features.extents = options.features.height = false;
   const std::vector<LabelledCrop> crops = WithAllFeatures(MakeCrops(20, 13));
   const HogSvmClassifier classifier = HogSvmClassifier::Train(crops, kIds, kNames, options);
   classifier.Save(dir.File("model.yml"));
@@ -178,7 +174,7 @@ TEST(HogSvmClassifierTest, FileWithoutExtentsFieldLoads) {
     text.erase(at, field.size());
   }
   const HogSvmClassifier loaded = HogSvmClassifier::Load(dir.Write("older.yml", text));
-  EXPECT_FALSE(loaded.uses_extents() || loaded.uses_height());
+  EXPECT_EQ(loaded.features(), options.features);
   LabelledCrop crop = crops[0];
   crop.extents_known = false;
   EXPECT_DOUBLE_EQ(loaded.ClassifyCrop(crop).score, classifier.ClassifyCrop(crop).score);
@@ -197,9 +193,8 @@ TEST(HogSvmClassifierTest, SameCropsSameModel) {
   EXPECT_EQ(read(dir.File("a.yml")), read(dir.File("b.yml")));
 }
 
-// A segment's crop made from a frame: the box's metric size is its pixel size at the Distance,
-// and Classify(frame, segment) sees exactly MakeSegmentCrop's crop.
-TEST(HogSvmClassifierTest, SegmentCropFromAFrame) {
+// Classify(frame, segment) sees exactly MakeSegmentCrop's crop of the segment.
+TEST(HogSvmClassifierTest, ClassifyASegmentOfAFrame) {
   RgbdFrame frame;
   frame.intrinsics = {160, 120, 100.0, 120.0, 80.0, 60.0};
   frame.color_rgb.assign(160 * 120 * 3, 50);
@@ -210,17 +205,6 @@ TEST(HogSvmClassifierTest, SegmentCropFromAFrame) {
       for (int k = 0; k < 3; ++k) frame.color_rgb[(v * 160 + u) * 3 + k] = 200;
     }
   }
-  const LabelledCrop crop = MakeSegmentCrop(frame, 60, 40, 30, 40, 0.7);
-  EXPECT_FALSE(crop.extents_known);                    // no mask: no extents
-  EXPECT_NEAR(crop.width_m, 30 * 0.7 / 100.0, 1e-12);  // w * Distance / fx
-  EXPECT_NEAR(crop.height_m, 40 * 0.7 / 120.0, 1e-12);
-  EXPECT_EQ(crop.gray.size(), 64u * 64u);
-  EXPECT_EQ(crop.context_gray.size(), static_cast<size_t>(kContextSize * kContextSize));
-  EXPECT_EQ(crop.context_depth.size(), static_cast<size_t>(kContextSize * kContextSize));
-  EXPECT_EQ(crop.gray[32 * 64 + 32], 200);                 // inside the box: the bright object
-  EXPECT_EQ(crop.context_gray[1 * kContextSize + 1], 50);  // the margin: the background
-  EXPECT_EQ(crop.depth[32 * 64 + 32], 128);                // at the Distance: grey 128
-
   const HogSvmClassifier classifier =
       HogSvmClassifier::Train(WithAllFeatures(MakeCrops(20, 12)), kIds, kNames);
   Segment segment;
@@ -230,59 +214,14 @@ TEST(HogSvmClassifierTest, SegmentCropFromAFrame) {
     for (int u = 60; u < 90; ++u) segment.mask[v * 160 + u] = 1;
   }
   const LabelledCrop from_segment = MakeSegmentCrop(frame, segment);
-  ASSERT_TRUE(from_segment.extents_known);
-  // A flat 0.21 m x 0.233 m rectangle facing the camera: the 2nd-98th percentile spreads.
-  EXPECT_NEAR(from_segment.extents_m[0], 39.0 / 40.0 * 40 * 0.7 / 120.0, 0.01);
-  EXPECT_NEAR(from_segment.extents_m[1], 29.0 / 30.0 * 30 * 0.7 / 100.0, 0.01);
-  EXPECT_NEAR(from_segment.extents_m[2], 0.0, 1e-6);
   const ClassScore a = classifier.Classify(frame, segment),
                    b = classifier.ClassifyCrop(from_segment);
   EXPECT_EQ(a.class_id, b.class_id);
   EXPECT_DOUBLE_EQ(a.score, b.score);
-}
-
-// The extents of a rod seen obliquely: its box shrinks with the view, its longest extent does
-// not; the pixels outside the mask (the background behind it) do not count.
-TEST(HogSvmClassifierTest, ExtentsOfAnObliqueRod) {
-  RgbdFrame frame;
-  frame.intrinsics = {320, 240, 300.0, 300.0, 160.0, 120.0};
-  frame.color_rgb.assign(320 * 240 * 3, 50);
-  frame.depth_m.assign(320 * 240, 1.5f);
-  std::vector<std::uint8_t> mask(320 * 240, 0);
-  // A 0.2 m rod along the unit direction (cos 60, 0, sin 60) from (0, 0, 0.7), 1 cm thick, its
-  // depth rising along it: 0.1 m across the image, 0.173 m away from the camera.
-  const Eigen::Vector3d start(-0.05, 0.0, 0.7), direction(0.5, 0.0, std::sqrt(3.0) / 2.0);
-  for (int k = 0; k <= 400; ++k) {
-    const Eigen::Vector3d p = start + direction * (0.2 * k / 400.0);
-    const Eigen::Vector2d pixel = frame.intrinsics.Project(p);
-    const int u0 = static_cast<int>(std::lround(pixel.x()));
-    for (int dv = -1; dv <= 1; ++dv) {
-      const int v = static_cast<int>(std::lround(pixel.y())) + dv;
-      mask[v * 320 + u0] = 1;
-      frame.depth_m[v * 320 + u0] = static_cast<float>(p.z());
-    }
-  }
-  int x0 = 320, y0 = 240, x1 = 0, y1 = 0;
-  for (int v = 0; v < 240; ++v) {
-    for (int u = 0; u < 320; ++u) {
-      if (!mask[v * 320 + u]) continue;
-      x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
-    }
-  }
-  const int w = x1 - x0 + 1, h = y1 - y0 + 1;
-  std::vector<std::uint8_t> box_mask(static_cast<size_t>(w) * h);
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) box_mask[v * w + u] = mask[(y0 + v) * 320 + x0 + u];
-  }
-  const std::array<double, 3> extents = SegmentExtents(frame, box_mask, x0, y0, w, h);
-  EXPECT_NEAR(extents[0], 0.2, 0.015);  // the rod's length, less the 2% tails
-  EXPECT_LT(extents[1], 0.01);
-  const BoxSize box = SegmentBoxSize(frame.intrinsics, w, h, 0.7 + 0.1 * std::sqrt(3.0) / 2.0);
-  EXPECT_LT(box.width_m, 0.12);  // the box sees it foreshortened
-  // Too few points: unknown (all zero).
-  const std::vector<std::uint8_t> one(1, 1);
-  const std::array<double, 3> none = SegmentExtents(frame, one, x0, y0, 1, 1);
-  EXPECT_EQ(none[0], 0.0);
+  const std::vector<ClassScore> ranked = classifier.Rank(frame, segment);
+  ASSERT_EQ(ranked.size(), kIds.size());
+  EXPECT_EQ(ranked.front().class_id, a.class_id);
+  for (size_t i = 1; i < ranked.size(); ++i) EXPECT_GE(ranked[i - 1].score, ranked[i].score);
 }
 
 TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
@@ -330,19 +269,6 @@ TEST(HogSvmClassifierTest, ModelForOtherClassesIsRefused) {
     EXPECT_EQ(error.file(), dir.File("model.yml"));
     EXPECT_NE(std::string(error.what()).find("disc"), std::string::npos) << error.what();
   }
-}
-
-TEST(HogSvmClassifierTest, SplitBySceneKeepsScenesApart) {
-  const std::vector<LabelledCrop> crops = MakeCrops(30, 7);
-  std::vector<LabelledCrop> train, test;
-  SplitByScene(crops, 0.33, 1, &train, &test);
-  EXPECT_EQ(train.size() + test.size(), crops.size());
-  std::set<std::string> train_scenes, test_scenes;
-  for (const auto& c : train) train_scenes.insert(c.scene);
-  for (const auto& c : test) test_scenes.insert(c.scene);
-  EXPECT_EQ(test_scenes.size(), 3u);  // 10 scenes x 0.33
-  for (const auto& s : test_scenes) EXPECT_EQ(train_scenes.count(s), 0u) << s;
-  EXPECT_THROW(SplitByScene(crops, 1.5, 1, &train, &test), InputError);
 }
 
 TEST(HogSvmClassifierTest, ClassWithoutSamplesIsRefused) {

@@ -8,6 +8,7 @@
 #include <set>
 #include <tuple>
 
+#include "perception/classification/crop_selection.h"
 #include "perception/classification/hog_svm_classifier.h"
 #include "sim/dataset/dataset_generation.h"
 #include "tests/support/temp_dir.h"
@@ -41,12 +42,9 @@ TEST(ClassifierTrainingTest, SeparatesTheFiveClassesAndBackground) {
   }
   std::printf("[ figures  ] overall %.1f%% on %zu held-out crops (%zu training)\n",
               100.0 * evaluation.overall_accuracy, test.size(), train.size());
-  // A small dataset (60 scenes, ~600 crops). Measured with the default features (grey + depth
-  // HOG, context HOG, metric box size, 3D extents, height above the table): 95.3% here (cup 91.7%
-  // of 24, the lowest class); without extents and height 90.1% (box 73.3% of 15); grey + depth
-  // HOG alone 80.6%, the paper's grey only 71%. The gates leave margin (per class ~3 crops), and
-  // sit far above chance (1/6) and always answering the most common class (~35%), so a broken
-  // feature, label or split fails them.
+  // A small dataset (60 scenes, ~600 crops) with the default features. The gates leave margin
+  // below what it measures (per class, a few crops), and sit far above chance (1/6) and always
+  // answering the most common class (~35%), so a broken feature, label or split fails them.
   EXPECT_GE(evaluation.overall_accuracy, 0.84);
   for (const ClassAccuracy& c : evaluation.classes) {
     if (c.samples >= 5) {
