@@ -34,12 +34,12 @@ meshgrasp_add_library(meshgrasp_segmentation
   PRIVATE_LIBS ${MESHGRASP_OPENCV})
 
 # classification: Classifier_obj (HOG + linear SVM): segment crops, feature rows, linear SVMs, the
-# model file, and the training crops.
+# model file, and the training crops (crops.json and the crops datagen writes).
 meshgrasp_add_library(meshgrasp_classification
   SOURCES classification/segment_crop.cpp classification/classifier_features.cpp
     classification/linear_svm.cpp classification/classifier_model_file.cpp
     classification/hog_svm_classifier.cpp classification/crop_selection.cpp
-    classification/training_crops.cpp
+    classification/crops_file.cpp classification/training_crops.cpp
   PUBLIC_LIBS meshgrasp_segmentation meshgrasp_model
   PRIVATE_LIBS nlohmann_json::nlohmann_json ${MESHGRASP_OPENCV} opencv_objdetect opencv_ml)
 

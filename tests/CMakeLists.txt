@@ -38,6 +38,8 @@ meshgrasp_add_test(classifier_model_file_test
   LIBS meshgrasp_classification opencv_core opencv_ml)
 meshgrasp_add_test(crop_selection_test SOURCES perception/classification/crop_selection_test.cpp
   LIBS meshgrasp_classification)
+meshgrasp_add_test(crops_file_test SOURCES perception/classification/crops_file_test.cpp
+  LIBS meshgrasp_classification)
 meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/registration/fpfh_ransac_registration_test.cpp

@@ -5,12 +5,13 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "perception/classification/crops_file.h"
 #include "perception/core/error.h"
+#include "perception/core/json_file.h"
 #include "perception/frame/frame_io.h"
 
 namespace meshgrasp {
@@ -19,155 +20,148 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json ReadJson(const fs::path& path) {
-  if (!fs::exists(path)) throw InputError(path.string(), "", "file does not exist");
+// A BOP image key ("12") as its number; InputError naming the file and key otherwise.
+int ImageNumber(const fs::path& file, const std::string& key) {
+  size_t end = 0;
+  int image = -1;
   try {
-    std::ifstream stream(path);
-    return json::parse(stream);
-  } catch (const json::exception& error) {
-    throw InputError(path.string(), "", std::string("not valid JSON: ") + error.what());
+    image = std::stoi(key, &end);
+  } catch (const std::exception&) {
+    end = 0;
   }
+  if (end == 0 || end != key.size() || image < 0) {
+    throw InputError(file.string(), key, "expected an image number as the key");
+  }
+  return image;
 }
 
-// Image `image_key` of a scene: colour, depth, and the camera from scene_camera.json's entry.
+// The scene's name in a crop ("train/000003"), for splitting by scene.
+std::string SceneName(const fs::path& scene) {
+  return (scene.parent_path().filename() / scene.filename()).string();
+}
+
+// Image `image_key` of a scene: colour, depth, and the camera from its scene_camera.json entry.
 // `size` is the dataset's image size (its camera.json), or 0 x 0 to take it from the depth image.
-RgbdFrame ReadSceneImage(const fs::path& scene, const std::string& image_key, const json& entry,
-                         std::pair<int, int> size) {
-  const fs::path camera_file = scene / "scene_camera.json";
-  if (!entry.contains("cam_K") || entry["cam_K"].size() != 9) {
-    throw InputError(camera_file.string(), image_key + ".cam_K", "missing or not 9 numbers");
-  }
-  const std::string name = BopIndex(std::stoi(image_key));
+RgbdFrame ReadSceneImage(const fs::path& scene, const JsonObjectReader& cameras,
+                         const std::string& image_key, std::pair<int, int> size) {
+  const JsonObjectReader entry = cameras.Object(image_key);
+  const std::vector<double> K = entry.Numbers("cam_K", 9);
+  const std::string name = BopIndex(ImageNumber(cameras.file(), image_key));
   fs::path color_path = scene / "rgb" / (name + ".png");
   if (!fs::exists(color_path)) color_path = scene / "rgb" / (name + ".jpg");
   const fs::path depth_path = scene / "depth" / (name + ".png");
   // Intrinsics from cam_K; the image size from the dataset's camera.json or the depth image.
   CameraFile camera;
-  const json& K = entry["cam_K"];
-  camera.intrinsics.fx_px = K[0].get<double>();
-  camera.intrinsics.cx_px = K[2].get<double>();
-  camera.intrinsics.fy_px = K[4].get<double>();
-  camera.intrinsics.cy_px = K[5].get<double>();
-  camera.depth_scale_mm = entry.value("depth_scale", 1.0);
+  camera.intrinsics.fx_px = K[0];
+  camera.intrinsics.cx_px = K[2];
+  camera.intrinsics.fy_px = K[4];
+  camera.intrinsics.cy_px = K[5];
+  camera.depth_scale_mm = entry.Has("depth_scale") ? entry.Number("depth_scale") : 1.0;
   if (size.first <= 0) ReadLabelPng(depth_path.string(), &size.first, &size.second);
   camera.intrinsics.width_px = size.first;
   camera.intrinsics.height_px = size.second;
-  camera.intrinsics.Validate(camera_file.string());
+  camera.intrinsics.Validate(cameras.file());
   return ReadRgbdFrame(color_path.string(), depth_path.string(), camera);
 }
 
-// The crops datagen listed in crops.json (label, box, Distance), made again from the scene's
-// images with MakeSegmentCrop, exactly as the classifier makes them from a frame.
-void LoadWrittenCrops(const fs::path& scene, std::pair<int, int> size, TrainingCrops* out) {
-  const fs::path index = scene / "crops.json";
-  const json crops = ReadJson(index);
-  if (!crops.is_object()) throw InputError(index.string(), "", "expected a JSON object");
-  const json cameras = ReadJson(scene / "scene_camera.json");
-  std::map<int, std::vector<std::string>> by_image;
-  for (const auto& [name, entry] : crops.items()) {
-    if (!entry.contains("obj_id") || !entry["obj_id"].is_number_integer()) {
-      throw InputError(index.string(), name + ".obj_id", "missing or not an integer");
-    }
-    if (!entry.contains("bbox") || entry["bbox"].size() != 4 || !entry.contains("distance_m") ||
-        !entry.contains("image") || !entry["image"].is_number_integer()) {
-      throw InputError(index.string(), name + ".bbox",
-                       "bbox, distance_m or image missing (a dataset of an older datagen: "
-                       "generate it again)");
-    }
-    by_image[entry["image"].get<int>()].push_back(name);
+// A crop datagen listed in crops.json, made again from its image with MakeSegmentCrop, exactly as
+// the classifier makes it from a frame; its extents from its mask in crops_mask/, when written.
+LabelledCrop WrittenCrop(const fs::path& scene, const CropRecord& record, const RgbdFrame& frame) {
+  const PixelRect& box = record.bbox;
+  if (box.w < 1 || box.h < 1 || box.x < 0 || box.y < 0 || box.x + box.w > frame.width() ||
+      box.y + box.h > frame.height()) {
+    throw InputError((scene / kCropsFileName).string(), record.name + ".bbox",
+                     "not a box inside the image");
   }
-  for (const auto& [image, names] : by_image) {
+  LabelledCrop crop = MakeSegmentCrop(frame, box.x, box.y, box.w, box.h, record.distance_m);
+  crop.top_height_m = record.top_height_m;
+  if (const std::optional<std::vector<std::uint8_t>> mask = ReadCropMask(scene.string(), record)) {
+    crop.extents_m = SegmentExtents(frame, *mask, box.x, box.y, box.w, box.h);
+    crop.extents_known = true;
+  }
+  crop.class_id = record.obj_id;
+  crop.image = record.image;
+  if (crop.class_id != 0 && record.gt_index >= 0) {
+    crop.object_index = record.gt_index;
+    crop.object_share = record.object_share;
+  }
+  crop.scene = SceneName(scene);
+  crop.name = record.name;
+  return crop;
+}
+
+// The crops datagen listed in crops.json, image by image.
+void LoadWrittenCrops(const fs::path& scene, std::pair<int, int> size, TrainingCrops* out) {
+  const fs::path index = scene / kCropsFileName;
+  const std::vector<CropRecord> records = ReadCropsFile(index.string());
+  const std::string camera_file = (scene / "scene_camera.json").string();
+  const json cameras_json = ReadJsonFile(camera_file);
+  const JsonObjectReader cameras(camera_file, cameras_json);
+  std::map<int, std::vector<const CropRecord*>> by_image;
+  for (const CropRecord& record : records) by_image[record.image].push_back(&record);
+  for (const auto& [image, image_records] : by_image) {
     const std::string image_key = std::to_string(image);
-    if (!cameras.contains(image_key)) {
-      throw InputError(index.string(), names.front() + ".image",
+    if (!cameras.Has(image_key)) {
+      throw InputError(index.string(), image_records.front()->name + ".image",
                        "image " + image_key + " is not in scene_camera.json");
     }
-    const RgbdFrame frame = ReadSceneImage(scene, image_key, cameras[image_key], size);
-    for (const std::string& name : names) {
-      const json& entry = crops[name];
-      const json& box = entry["bbox"];
-      const int x = box[0].get<int>(), y = box[1].get<int>(), w = box[2].get<int>(),
-                h = box[3].get<int>();
-      if (w < 1 || h < 1 || x < 0 || y < 0 || x + w > frame.width() || y + h > frame.height()) {
-        throw InputError(index.string(), name + ".bbox", "not a box inside the image");
-      }
-      LabelledCrop crop = MakeSegmentCrop(frame, x, y, w, h, entry["distance_m"].get<double>());
-      // Its height above the table (null: no plane found; absent: an older datagen's dataset).
-      if (entry.contains("top_height_m") && !entry["top_height_m"].is_null()) {
-        if (!entry["top_height_m"].is_number()) {
-          throw InputError(index.string(), name + ".top_height_m", "not a number or null");
-        }
-        crop.top_height_m = entry["top_height_m"].get<double>();
-      }
-      // The segment's mask within its box, where datagen wrote it, gives its 3D extents.
-      const fs::path mask_path = scene / "crops_mask" / (name + ".png");
-      if (fs::exists(mask_path)) {
-        int mask_w = 0, mask_h = 0;
-        const std::vector<std::uint16_t> box_mask =
-            ReadLabelPng(mask_path.string(), &mask_w, &mask_h);
-        if (mask_w != w || mask_h != h) {
-          throw InputError(mask_path.string(), "",
-                           "is " + std::to_string(mask_w) + " x " + std::to_string(mask_h) +
-                               ", the crop's bbox in crops.json " + std::to_string(w) + " x " +
-                               std::to_string(h));
-        }
-        std::vector<std::uint8_t> in(box_mask.size());
-        for (size_t p = 0; p < in.size(); ++p) in[p] = box_mask[p] != 0;
-        crop.extents_m = SegmentExtents(frame, in, x, y, w, h);
-        crop.extents_known = true;
-      }
-      crop.class_id = entry["obj_id"].get<int>();
-      crop.image = image;
-      if (crop.class_id != 0 && entry.contains("gt_index")) {
-        if (!entry["gt_index"].is_number_integer() || !entry.contains("object_share") ||
-            !entry["object_share"].is_number()) {
-          throw InputError(index.string(), name + ".gt_index",
-                           "not an integer, or object_share missing or not a number");
-        }
-        crop.object_index = entry["gt_index"].get<int>();
-        crop.object_share = entry["object_share"].get<double>();
-      }
-      crop.scene = (scene.parent_path().filename() / scene.filename()).string();
-      crop.name = name;
-      out->crops.push_back(std::move(crop));
+    const RgbdFrame frame = ReadSceneImage(scene, cameras, image_key, size);
+    for (const CropRecord* record : image_records) {
+      out->crops.push_back(WrittenCrop(scene, *record, frame));
     }
   }
+}
+
+// An object of an image's ground truth as its visible mask (mask_visib/) shows it.
+struct VisibleObject {
+  int obj_id = 0;
+  std::vector<std::uint16_t> mask;
+  int pixels = 0;
+};
+
+// The image's objects in scene_gt.json, in its order, with their visible masks.
+std::vector<VisibleObject> ReadVisibleObjects(const fs::path& scene, const JsonObjectReader& gt,
+                                              const std::string& image_key,
+                                              const std::string& image_name) {
+  std::vector<VisibleObject> visible;
+  if (!gt.Has(image_key)) return visible;
+  const json& objects = gt.Array(image_key);
+  for (size_t g = 0; g < objects.size(); ++g) {
+    const JsonObjectReader object_entry(gt.file(), objects[g],
+                                        gt.Path(image_key) + "[" + std::to_string(g) + "]");
+    VisibleObject object;
+    object.obj_id = object_entry.Integer("obj_id");
+    int w = 0, h = 0;
+    object.mask = ReadLabelPng(
+        (scene / "mask_visib" / (image_name + "_" + BopIndex(static_cast<int>(g)) + ".png"))
+            .string(),
+        &w, &h);
+    for (const std::uint16_t label : object.mask) object.pixels += label != 0;
+    visible.push_back(std::move(object));
+  }
+  return visible;
 }
 
 // Segments each image of a scene and labels each segment by the visible masks.
 void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::pair<int, int> size,
                TrainingCrops* out) {
-  const json cameras = ReadJson(scene / "scene_camera.json");
-  const json gt = ReadJson(scene / "scene_gt.json");
-  for (const auto& [image_key, camera_entry] : cameras.items()) {
-    const std::string name = BopIndex(std::stoi(image_key));
-    const RgbdFrame frame = ReadSceneImage(scene, image_key, camera_entry, size);
-    struct Visible {
-      int obj_id = 0;
-      std::vector<std::uint16_t> mask;
-      int pixels = 0;
-    };
-    std::vector<Visible> visible;  // per scene_gt object
-    if (gt.contains(image_key)) {
-      for (size_t g = 0; g < gt[image_key].size(); ++g) {
-        int w = 0, h = 0;
-        Visible object;
-        object.obj_id = gt[image_key][g].at("obj_id").get<int>();
-        object.mask = ReadLabelPng(
-            (scene / "mask_visib" / (name + "_" + BopIndex(static_cast<int>(g)) + ".png")).string(),
-            &w, &h);
-        for (const std::uint16_t label : object.mask) object.pixels += label != 0;
-        visible.push_back(std::move(object));
-      }
-    }
+  const std::string camera_file = (scene / "scene_camera.json").string();
+  const std::string gt_file = (scene / "scene_gt.json").string();
+  const json cameras_json = ReadJsonFile(camera_file), gt_json = ReadJsonFile(gt_file);
+  const JsonObjectReader cameras(camera_file, cameras_json), gt(gt_file, gt_json);
+  for (const auto& [image_key, camera_entry] : cameras_json.items()) {
+    const int image = ImageNumber(camera_file, image_key);
+    const std::string name = BopIndex(image);
+    const RgbdFrame frame = ReadSceneImage(scene, cameras, image_key, size);
+    const std::vector<VisibleObject> visible = ReadVisibleObjects(scene, gt, image_key, name);
     const SegmentationResult segments = SegmentDepth(frame, options.segmentation);
     for (const Segment& segment : segments.segments) {
       LabelledCrop crop = MakeSegmentCrop(frame, segment);
-      crop.scene = (scene.parent_path().filename() / scene.filename()).string();
+      crop.scene = SceneName(scene);
       crop.name = name + "_" + BopIndex(static_cast<int>(&segment - segments.segments.data()));
-      crop.image = std::stoi(image_key);
+      crop.image = image;
       for (size_t g = 0; g < visible.size(); ++g) {
-        const Visible& object = visible[g];
+        const VisibleObject& object = visible[g];
         int covered = 0;
         for (size_t p = 0; p < object.mask.size(); ++p) {
           covered += segment.mask[p] && object.mask[p] != 0;
@@ -224,7 +218,7 @@ TrainingCrops LoadTrainingCrops(const std::string& dataset_dir,
   const auto work = [&]() {
     for (size_t i = next++; i < scenes.size(); i = next++) {
       try {
-        if (fs::exists(scenes[i] / "crops.json")) {
+        if (fs::exists(scenes[i] / kCropsFileName)) {
           LoadWrittenCrops(scenes[i], size, &parts[i]);
         } else {
           MakeCrops(scenes[i], options, size, &parts[i]);

@@ -1,10 +1,10 @@
 #pragma once
 // The classifier's training crops from a BOP-format dataset: the segments `meshgrasp datagen`
-// listed (train/SCENE/crops.json: label, box, Distance; crops_mask/: each segment's mask in its
-// box), cropped again from the scene's rgb/ and depth/ images by MakeSegmentCrop, exactly as the
-// classifier crops a frame; or, for a dataset
-// without crops.json (a real capture), crops made here the same way from Algorithm 1's segments of
-// each depth image, labelled by the object whose visible mask (mask_visib) covers them.
+// listed (train/SCENE/crops.json and crops_mask/, see crops_file.h), cropped again from the
+// scene's rgb/ and depth/ images by MakeSegmentCrop, exactly as the classifier crops a frame; or,
+// for a dataset without crops.json (a real capture), crops made here the same way from Algorithm
+// 1's segments of each depth image, labelled by the object whose visible mask (mask_visib) covers
+// them.
 
 #include <string>
 #include <vector>

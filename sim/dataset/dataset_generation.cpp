@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "perception/classification/hog_svm_classifier.h"
+#include "perception/classification/crops_file.h"
 #include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
 #include "perception/core/json_file.h"
@@ -90,147 +90,184 @@ struct SceneCounts {
   int crops = 0;
 };
 
+// Which objects a scene holds: 1..max_objects distinct library objects and 0..max_distractors
+// primitives, placed by RandomScene. `random` goes on to draw the scene's further views.
+SceneDescription DrawScene(const ObjectLibrary& library, const DatasetOptions& options,
+                           const CameraPreset& camera, Random* random,
+                           SceneRandomization* randomization) {
+  std::vector<std::string> names;
+  for (const ObjectModel& model : library.objects()) names.push_back(model.name);
+  for (size_t i = names.size(); i > 1; --i)
+    std::swap(names[i - 1], names[random->Index(static_cast<int>(i))]);
+  const int object_count = 1 + random->Index(std::min<int>(options.max_objects, names.size()));
+  randomization->objects.assign(names.begin(), names.begin() + object_count);
+  randomization->distractors = random->Index(options.max_distractors + 1);
+  return RandomScene(library, *randomization, camera, random->Fork());
+}
+
+// Another camera around the same settled scene, looking at `center_W`, from the same ranges.
+void MoveCamera(const SceneRandomization& randomization, const Eigen::Vector3d& center_W,
+                Random* random, SceneDescription* scene, SettledScene* settled) {
+  CameraPlacement& placement = scene->camera_placement;
+  placement.distance_m =
+      random->Uniform(randomization.camera_distance_min_m, randomization.camera_distance_max_m);
+  placement.elevation_rad = random->Uniform(randomization.camera_elevation_min_rad,
+                                            randomization.camera_elevation_max_rad);
+  placement.azimuth_rad = random->Uniform(0.0, 2.0 * M_PI);
+  settled->X_WC = CameraPoseLookingAt(placement, center_W);
+}
+
+// A rendered view of the scene being written, with the library objects it shows.
+struct RenderedView {
+  int index = 0;      // the view's image number in its scene
+  std::string image;  // BopIndex(index): its files' stem
+  SceneFrame frame;
+  std::vector<BopObjectPose> poses;  // BOP's ground truth: the library objects, not distractors
+};
+
+// Renders view `index` and writes its colour and depth images.
+RenderedView RenderView(const fs::path& folder, int index, const SceneDescription& scene,
+                        const SettledScene& settled, const ObjectLibrary& library,
+                        const CameraPreset& camera, SceneRenderer* renderer) {
+  RenderedView view;
+  view.index = index;
+  view.image = BopIndex(index);
+  view.frame = renderer->Render(scene, settled, library);
+  const int w = camera.intrinsics.width_px, h = camera.intrinsics.height_px;
+  WriteColorPng((folder / "rgb" / (view.image + ".png")).string(), w, h,
+                view.frame.frame.color_rgb);
+  WriteDepthPng((folder / "depth" / (view.image + ".png")).string(), w, h, view.frame.frame.depth_m,
+                camera.sensor.depth_unit_m * 1000.0);
+  view.poses = LibraryObjectPoses(scene, view.frame, library);
+  return view;
+}
+
+// The view's scene_camera.json entry: cam_K, depth_scale, and the world-to-camera pose in mm.
+json CameraEntry(const CameraPreset& camera, const Eigen::Isometry3d& X_WC) {
+  const CameraIntrinsics& k = camera.intrinsics;
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
+  return {{"cam_K", {k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0}},
+          {"depth_scale", camera.sensor.depth_unit_m * 1000.0},
+          {"cam_R_w2c", RowMajor(X_CW.linear())},
+          {"cam_t_w2c",
+           {X_CW.translation().x() * 1000.0, X_CW.translation().y() * 1000.0,
+            X_CW.translation().z() * 1000.0}}};
+}
+
+// Each ground-truth object's full and visible masks (mask/, mask_visib/) and its scene_gt_info
+// entry; `visible_pixels` gets each one's visible pixel count, for the crops' object_share.
+json WriteObjectMasks(const fs::path& folder, const RenderedView& view,
+                      const SceneDescription& scene, const SettledScene& settled,
+                      const ObjectLibrary& library, SceneRenderer* renderer,
+                      std::vector<int>* visible_pixels) {
+  const int w = view.frame.frame.width(), h = view.frame.frame.height();
+  json info = json::array();
+  visible_pixels->assign(view.poses.size(), 0);
+  for (size_t g = 0; g < view.poses.size(); ++g) {
+    const std::uint16_t label = static_cast<std::uint16_t>(view.poses[g].instance);
+    const std::vector<std::uint16_t> silhouette =
+        renderer->RenderSilhouette(scene, settled, library, view.poses[g].instance - 1);
+    std::vector<std::uint16_t> all(silhouette.size()), visible(silhouette.size());
+    int count_all = 0, count_valid = 0, count_visible = 0;
+    for (size_t p = 0; p < silhouette.size(); ++p) {
+      all[p] = silhouette[p] == label ? 255 : 0;
+      visible[p] = view.frame.instance[p] == label ? 255 : 0;
+      count_all += all[p] != 0;
+      count_valid += all[p] != 0 && view.frame.frame.depth_m[p] > 0.0f;
+      count_visible += visible[p] != 0;
+    }
+    (*visible_pixels)[g] = count_visible;
+    const std::string name = view.image + "_" + BopIndex(static_cast<int>(g));
+    WriteLabelPng((folder / "mask" / (name + ".png")).string(), w, h, all);
+    WriteLabelPng((folder / "mask_visib" / (name + ".png")).string(), w, h, visible);
+    info.push_back(
+        {{"bbox_obj", Box(MaskBoundingRect(all, w, h, 255))},
+         {"bbox_visib", Box(MaskBoundingRect(visible, w, h, 255))},
+         {"px_count_all", count_all},
+         {"px_count_valid", count_valid},
+         {"px_count_visib", count_visible},
+         {"visib_fract", count_all > 0 ? static_cast<double>(count_visible) / count_all : 0.0}});
+  }
+  return info;
+}
+
+// The classifier's crops of a view: Algorithm 1's segments (seeded with `seed`), each labelled by
+// the library object covering at least crop_label_fraction of it, else background; their images
+// written (WriteCropImages) and their records appended to `crops` for crops.json.
+void AddSegmentCrops(const fs::path& folder, const RenderedView& view,
+                     const std::vector<int>& visible_pixels, size_t scene_objects,
+                     const DatasetOptions& options, std::uint64_t seed,
+                     std::vector<CropRecord>* crops) {
+  SegmentationOptions segmentation = options.segmentation;
+  segmentation.seed = seed;
+  const SegmentationResult segments = SegmentDepth(view.frame.frame, segmentation);
+  for (size_t s = 0; s < segments.segments.size(); ++s) {
+    const Segment& segment = segments.segments[s];
+    std::vector<int> cover(scene_objects + 1, 0);  // pixels of each instance label
+    for (size_t p = 0; p < segment.mask.size(); ++p) {
+      if (segment.mask[p]) ++cover[view.frame.instance[p]];
+    }
+    CropRecord record;
+    record.name = view.image + "_" + BopIndex(static_cast<int>(s));
+    record.image = view.index;
+    record.bbox = {segment.x, segment.y, segment.w, segment.h};
+    record.distance_m = segment.distance_m;
+    record.top_height_m = segment.top_height_m;
+    for (size_t g = 0; g < view.poses.size(); ++g) {
+      if (cover[view.poses[g].instance] >= options.crop_label_fraction * segment.pixel_count) {
+        record.obj_id = view.poses[g].obj_id;
+        record.gt_index = static_cast<int>(g);
+      }
+    }
+    if (record.gt_index >= 0) {
+      // How much of that object's visible pixels the segment holds.
+      const int g = record.gt_index;
+      record.object_share =
+          visible_pixels[g] > 0
+              ? static_cast<double>(cover[view.poses[g].instance]) / visible_pixels[g]
+              : 0.0;
+    }
+    WriteCropImages(folder.string(), record.name, view.frame.frame, segment);
+    crops->push_back(std::move(record));
+  }
+}
+
+// Scene `index` of the dataset into `folder`: the scene is drawn and settled once, then each view
+// is rendered from its own camera placement and written with its ground truth and crops.
 SceneCounts WriteScene(const ObjectLibrary& library, const DatasetOptions& options,
                        const CameraPreset& camera, int index, SceneRenderer* renderer,
                        CollisionGeometryCache* geometry, const fs::path& folder) {
   Random random(SceneSeed(options.seed, index));
-  // Which objects: 1..max_objects distinct library objects, and 0..max_distractors primitives.
-  std::vector<std::string> names;
-  for (const ObjectModel& model : library.objects()) names.push_back(model.name);
-  for (size_t i = names.size(); i > 1; --i)
-    std::swap(names[i - 1], names[random.Index(static_cast<int>(i))]);
-  const int object_count = 1 + random.Index(std::min<int>(options.max_objects, names.size()));
   SceneRandomization randomization;
-  randomization.objects.assign(names.begin(), names.begin() + object_count);
-  randomization.distractors = random.Index(options.max_distractors + 1);
-  SceneDescription scene = RandomScene(library, randomization, camera, random.Fork());
+  SceneDescription scene = DrawScene(library, options, camera, &random, &randomization);
   SettledScene settled = SettleScene(scene, library, geometry);
-
-  for (const char* sub :
-       {"rgb", "depth", "mask", "mask_visib", "crops", "crops_depth", "crops_mask"}) {
+  for (const char* sub : {"rgb", "depth", "mask", "mask_visib"}) {
     fs::create_directories(folder / sub);
   }
-  const CameraIntrinsics& k = camera.intrinsics;
-  const int w = k.width_px, h = k.height_px;
-  const double depth_scale = camera.sensor.depth_unit_m * 1000.0;
-  json scene_camera = json::object(), scene_gt_info = json::object(), crops = json::object();
+  CreateCropFolders(folder.string());
+  json scene_camera = json::object(), scene_gt_info = json::object();
   std::vector<std::vector<BopObjectPose>> gt;
-  SceneCounts counts;
+  std::vector<CropRecord> crops;
   const ObjectModel& target = ModelOf(scene.objects.front(), library);
   const Eigen::Vector3d center_W = settled.X_WO.front() * ComputeBoundingBox(target.mesh).Center();
   for (int view = 0; view < options.views_per_scene; ++view) {
-    if (view > 0) {
-      // Another camera around the same settled scene, from the same ranges.
-      CameraPlacement& placement = scene.camera_placement;
-      placement.distance_m =
-          random.Uniform(randomization.camera_distance_min_m, randomization.camera_distance_max_m);
-      placement.elevation_rad = random.Uniform(randomization.camera_elevation_min_rad,
-                                               randomization.camera_elevation_max_rad);
-      placement.azimuth_rad = random.Uniform(0.0, 2.0 * M_PI);
-      settled.X_WC = CameraPoseLookingAt(placement, center_W);
-    }
+    if (view > 0) MoveCamera(randomization, center_W, &random, &scene, &settled);
     scene.seed = SceneSeed(options.seed, index) + static_cast<std::uint64_t>(view);  // noise draw
-    const SceneFrame frame = renderer->Render(scene, settled, library);
-    const std::string image = BopIndex(view);
-    WriteColorPng((folder / "rgb" / (image + ".png")).string(), w, h, frame.frame.color_rgb);
-    WriteDepthPng((folder / "depth" / (image + ".png")).string(), w, h, frame.frame.depth_m,
-                  depth_scale);
-    const Eigen::Isometry3d X_CW = frame.X_WC.inverse();
-    scene_camera[std::to_string(view)] = {
-        {"cam_K", {k.fx_px, 0.0, k.cx_px, 0.0, k.fy_px, k.cy_px, 0.0, 0.0, 1.0}},
-        {"depth_scale", depth_scale},
-        {"cam_R_w2c", RowMajor(X_CW.linear())},
-        {"cam_t_w2c",
-         {X_CW.translation().x() * 1000.0, X_CW.translation().y() * 1000.0,
-          X_CW.translation().z() * 1000.0}}};
-    const std::vector<BopObjectPose> poses = LibraryObjectPoses(scene, frame, library);
-    json info = json::array();
-    std::vector<int> visible_pixels(poses.size(), 0);  // per gt object, for crops' object_share
-    for (size_t g = 0; g < poses.size(); ++g) {
-      const std::uint16_t label = static_cast<std::uint16_t>(poses[g].instance);
-      const std::vector<std::uint16_t> silhouette =
-          renderer->RenderSilhouette(scene, settled, library, poses[g].instance - 1);
-      std::vector<std::uint16_t> all(silhouette.size()), visible(silhouette.size());
-      int count_all = 0, count_valid = 0, count_visible = 0;
-      for (size_t p = 0; p < silhouette.size(); ++p) {
-        all[p] = silhouette[p] == label ? 255 : 0;
-        visible[p] = frame.instance[p] == label ? 255 : 0;
-        count_all += all[p] != 0;
-        count_valid += all[p] != 0 && frame.frame.depth_m[p] > 0.0f;
-        count_visible += visible[p] != 0;
-      }
-      visible_pixels[g] = count_visible;
-      const std::string name = image + "_" + BopIndex(static_cast<int>(g));
-      WriteLabelPng((folder / "mask" / (name + ".png")).string(), w, h, all);
-      WriteLabelPng((folder / "mask_visib" / (name + ".png")).string(), w, h, visible);
-      info.push_back(
-          {{"bbox_obj", Box(MaskBoundingRect(all, w, h, 255))},
-           {"bbox_visib", Box(MaskBoundingRect(visible, w, h, 255))},
-           {"px_count_all", count_all},
-           {"px_count_valid", count_valid},
-           {"px_count_visib", count_visible},
-           {"visib_fract", count_all > 0 ? static_cast<double>(count_visible) / count_all : 0.0}});
-    }
-    scene_gt_info[std::to_string(view)] = info;
-    gt.push_back(poses);
-
-    // The classifier's crops: Algorithm 1's segments, labelled by the object covering them.
-    SegmentationOptions segmentation = options.segmentation;
-    segmentation.seed = scene.seed;
-    const SegmentationResult segments = SegmentDepth(frame.frame, segmentation);
-    for (size_t s = 0; s < segments.segments.size(); ++s) {
-      const Segment& segment = segments.segments[s];
-      std::vector<int> cover(scene.objects.size() + 1, 0);
-      for (size_t p = 0; p < segment.mask.size(); ++p) {
-        if (segment.mask[p]) ++cover[frame.instance[p]];
-      }
-      int class_id = 0, gt_index = -1;
-      for (size_t g = 0; g < poses.size(); ++g) {
-        if (cover[poses[g].instance] >= options.crop_label_fraction * segment.pixel_count) {
-          class_id = poses[g].obj_id;
-          gt_index = static_cast<int>(g);
-        }
-      }
-      const std::string name = image + "_" + BopIndex(static_cast<int>(s));
-      WriteLabelPng((folder / "crops" / (name + ".png")).string(), kCropSize, kCropSize, [&] {
-        const std::vector<std::uint8_t> gray =
-            CropSegment(frame.frame, segment.x, segment.y, segment.w, segment.h);
-        return std::vector<std::uint16_t>(gray.begin(), gray.end());
-      }());
-      const std::vector<std::uint8_t> relief = CropSegmentDepth(
-          frame.frame, segment.x, segment.y, segment.w, segment.h, segment.distance_m);
-      WriteLabelPng((folder / "crops_depth" / (name + ".png")).string(), kCropSize, kCropSize,
-                    std::vector<std::uint16_t>(relief.begin(), relief.end()));
-      // The segment's mask within its box (255 = in), so that training measures the segment's
-      // 3D extents as the classifier does on a frame.
-      std::vector<std::uint16_t> box_mask;
-      for (const std::uint8_t in : SegmentBoxMask(segment, w)) box_mask.push_back(in ? 255 : 0);
-      WriteLabelPng((folder / "crops_mask" / (name + ".png")).string(), segment.w, segment.h,
-                    box_mask);
-      crops[name] = {
-          {"obj_id", class_id},
-          {"distance_m", segment.distance_m},
-          {"top_height_m",
-           std::isfinite(segment.top_height_m) ? json(segment.top_height_m) : json(nullptr)},
-          {"image", view},
-          {"bbox", {segment.x, segment.y, segment.w, segment.h}}};
-      if (gt_index >= 0) {
-        // Which object of scene_gt it covers, and how much of that object's visible pixels.
-        crops[name]["gt_index"] = gt_index;
-        crops[name]["object_share"] =
-            visible_pixels[gt_index] > 0
-                ? static_cast<double>(cover[poses[gt_index].instance]) / visible_pixels[gt_index]
-                : 0.0;
-      }
-      ++counts.crops;
-    }
-    ++counts.images;
+    const RenderedView rendered =
+        RenderView(folder, view, scene, settled, library, camera, renderer);
+    scene_camera[std::to_string(view)] = CameraEntry(camera, rendered.frame.X_WC);
+    std::vector<int> visible_pixels;
+    scene_gt_info[std::to_string(view)] =
+        WriteObjectMasks(folder, rendered, scene, settled, library, renderer, &visible_pixels);
+    gt.push_back(rendered.poses);
+    AddSegmentCrops(folder, rendered, visible_pixels, scene.objects.size(), options, scene.seed,
+                    &crops);
   }
   WriteJson(folder / "scene_camera.json", scene_camera);
   WriteTextFileAtomically((folder / "scene_gt.json").string(), BopSceneGtJson(gt));
   WriteJson(folder / "scene_gt_info.json", scene_gt_info);
-  WriteJson(folder / "crops.json", crops);
-  return counts;
+  WriteCropsFile((folder / kCropsFileName).string(), crops);
+  return {options.views_per_scene, static_cast<int>(crops.size())};
 }
 
 }  // namespace

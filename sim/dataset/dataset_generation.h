@@ -9,8 +9,8 @@
 //   DIR/models/obj_NNNNNN.ply  millimetres;  DIR/models/models_info.json (diameter, extents)
 //   DIR/train/SSSSSS/          scene_camera.json, scene_gt.json, scene_gt_info.json,
 //                              rgb/IIIIII.png, depth/IIIIII.png, mask/IIIIII_KKKKKK.png,
-//                              mask_visib/IIIIII_KKKKKK.png, crops/IIIIII_KKKKKK.png (grey),
-//                              crops_depth/IIIIII_KKKKKK.png (relief), crops.json
+//                              mask_visib/IIIIII_KKKKKK.png, and the crops: crops.json,
+//                              crops/, crops_depth/, crops_mask/ (perception's crops_file.h)
 
 #include <cstdint>
 #include <functional>

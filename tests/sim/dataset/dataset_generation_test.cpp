@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "perception/classification/crops_file.h"
 #include "perception/core/error.h"
+#include "perception/core/json_file.h"
 #include "perception/frame/frame_io.h"
 #include "tests/support/temp_dir.h"
 
@@ -18,10 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json ReadJson(const fs::path& path) {
-  std::ifstream stream(path);
-  return json::parse(stream);
-}
+json ReadJson(const fs::path& path) { return ReadJsonFile(path.string()); }
 
 std::string ReadBytes(const fs::path& path) {
   std::ifstream stream(path, std::ios::binary);
@@ -52,6 +51,7 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
   const DatasetReport report = GenerateDataset(*library_, Small(out.string()));
   EXPECT_EQ(report.scenes_written, 2);
   EXPECT_EQ(report.images, 4);
+  int crop_records = 0;
   const json camera = ReadJson(out / "camera.json");
   for (const char* key : {"cx", "cy", "fx", "fy", "width", "height", "depth_scale"}) {
     EXPECT_TRUE(camera.contains(key)) << key;
@@ -156,7 +156,15 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
         EXPECT_FALSE(entry.contains("gt_index")) << name;
       }
     }
+    // What training reads back: every crop, each with its mask.
+    const std::vector<CropRecord> records = ReadCropsFile((folder / "crops.json").string());
+    EXPECT_EQ(records.size(), crops.size());
+    for (const CropRecord& record : records) {
+      EXPECT_TRUE(ReadCropMask(folder.string(), record).has_value()) << record.name;
+    }
+    crop_records += static_cast<int>(records.size());
   }
+  EXPECT_EQ(crop_records, report.crops);
 }
 
 TEST_F(DatasetGenerationTest, SameSeedByteIdenticalDataset) {
