@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "perception/classification/crop_selection.h"
 #include "perception/classification/hog_svm_classifier.h"
 #include "perception/classification/training_crops.h"
+#include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
 #include "sim/dataset/dataset_generation.h"
 #include "tools/commands.h"
@@ -77,6 +79,8 @@ void RegisterDatagenCommand(CLI::App& app) {
   });
 }
 
+namespace {
+
 void PrintEvaluation(const ClassifierEvaluation& evaluation) {
   std::printf("%-12s %8s %10s\n", "class", "samples", "accuracy");
   for (const ClassAccuracy& c : evaluation.classes) {
@@ -93,19 +97,72 @@ void PrintEvaluation(const ClassifierEvaluation& evaluation) {
   }
 }
 
-void RegisterTrainCommand(CLI::App& app) {
-  struct Flags {
-    std::string data, out;
-    double test_fraction = 0.33;
-    std::uint64_t seed = 0;
-    bool grey_only = false;
-    HogSvmOptions options;
-    std::string errors;
-    std::vector<std::string> objects_dirs;
-  };
-  auto flags = std::make_shared<Flags>();
-  CLI::App* command = app.add_subcommand(
-      "train", "Train the HOG + linear SVM classifier (N+1 classes) on a BOP-format dataset");
+// The three held-out tables: every crop (fragments included: a cup's rim, a bottle's cap); per
+// object, the paper's test samples (each object in each held-out image by its segment holding
+// most of it, and every background segment); and per object for objects wholly in the frame.
+void PrintHeldOutEvaluations(const HogSvmClassifier& classifier,
+                             const std::vector<LabelledCrop>& test) {
+  PrintEvaluation(classifier.Evaluate(test));
+  int unknown = 0;
+  const std::vector<LabelledCrop> objects = PerObjectCrops(test, &unknown);
+  std::printf(
+      "\nper object (each object in each held-out image by its segment holding most of "
+      "it, and every background segment): %zu samples",
+      objects.size());
+  if (unknown > 0) std::printf(" (%d object crops without an object index left out)", unknown);
+  std::printf("\n");
+  PrintEvaluation(classifier.Evaluate(objects));
+  // Most errors left are objects cut by the image's edge (a lying bottle whose neck is out of
+  // the frame is a can-sized cylinder); the objects wholly in the frame apart, as KITTI's
+  // untruncated objects.
+  std::vector<LabelledCrop> in_frame;
+  for (const LabelledCrop& crop : objects) {
+    if (!crop.at_border) in_frame.push_back(crop);
+  }
+  std::printf(
+      "\nper object, those not cut by the image's edge (their segment's box inside the "
+      "image): %zu of %zu samples\n",
+      in_frame.size(), objects.size());
+  PrintEvaluation(classifier.Evaluate(in_frame));
+}
+
+template <typename... Values>
+std::string Format(const char* format, Values... values) {
+  const int size = std::snprintf(nullptr, 0, format, values...);
+  std::string text(static_cast<size_t>(size) + 1, '\0');
+  std::snprintf(text.data(), text.size(), format, values...);
+  text.pop_back();
+  return text;
+}
+
+// The misclassified held-out crops as CSV, with what the features saw of each.
+void WriteMisclassifiedCsv(const HogSvmClassifier& classifier,
+                           const std::vector<LabelledCrop>& test, const std::string& path) {
+  std::string csv =
+      "scene,crop,true,predicted,score,width_m,height_m,extent0_m,extent1_m,extent2_m,"
+      "top_height_m\n";
+  for (const LabelledCrop& crop : test) {
+    const ClassScore result = classifier.ClassifyCrop(crop);
+    if (result.class_id == crop.class_id) continue;
+    csv += Format("%s,%s,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", crop.scene.c_str(),
+                  crop.name.c_str(), crop.class_id, result.class_id, result.score, crop.width_m,
+                  crop.height_m, crop.extents_m[0], crop.extents_m[1], crop.extents_m[2],
+                  crop.top_height_m);
+  }
+  WriteTextFileAtomically(path, csv);
+}
+
+struct TrainFlags {
+  std::string data, out;
+  double test_fraction = 0.33;
+  std::uint64_t seed = 0;
+  bool grey_only = false;
+  HogSvmOptions options;
+  std::string errors;
+  std::vector<std::string> objects_dirs;
+};
+
+void AddTrainFlags(CLI::App* command, TrainFlags* flags) {
   command->add_option("--data", flags->data, "Dataset directory (BOP format)")->required();
   command->add_option("--out", flags->out, "Model file to write (YAML)")->required();
   command->add_option("--test-fraction", flags->test_fraction, "Share of scenes held out")
@@ -117,20 +174,21 @@ void RegisterTrainCommand(CLI::App& app) {
                     "segment's 3D extents and height above the table)");
   command->add_option("--c", flags->options.svm.c, "SVM soft-margin weight C")
       ->capture_default_str();
+  ClassifierFeatures& features = flags->options.features;
   command->add_flag(
-      "--no-size", [flags](std::int64_t) { flags->options.features.size = false; },
+      "--no-size", [&features](std::int64_t) { features.size = false; },
       "Leave out the segment's metric box size");
   command->add_flag(
-      "--no-extents", [flags](std::int64_t) { flags->options.features.extents = false; },
+      "--no-extents", [&features](std::int64_t) { features.extents = false; },
       "Leave out the segment's 3D extents (for a dataset without crops_mask/)");
   command->add_flag(
-      "--no-height", [flags](std::int64_t) { flags->options.features.height = false; },
+      "--no-height", [&features](std::int64_t) { features.height = false; },
       "Leave out the segment's height above the support plane");
   command->add_flag(
-      "--no-context", [flags](std::int64_t) { flags->options.features.context = false; },
+      "--no-context", [&features](std::int64_t) { features.context = false; },
       "Leave out HOG of the context around the box");
   command
-      ->add_option("--size-weight", flags->options.features.size_weight,
+      ->add_option("--size-weight", features.size_weight,
                    "Scale of the size features against HOG's")
       ->capture_default_str();
   command
@@ -142,72 +200,45 @@ void RegisterTrainCommand(CLI::App& app) {
   command->add_option("--errors", flags->errors,
                       "Write the misclassified held-out crops to this CSV file");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
-  command->callback([flags]() {
-    const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
-    const auto start = std::chrono::steady_clock::now();
-    const TrainingCrops data = LoadTrainingCrops(flags->data, TrainingCropOptions{});
-    const auto loaded = std::chrono::steady_clock::now();
-    std::vector<LabelledCrop> train, test;
-    SplitByScene(data.crops, flags->test_fraction, flags->seed, &train, &test);
-    std::vector<std::string> names;
-    const std::vector<int> ids = ClassIds(library, &names);
-    HogSvmOptions options = flags->options;
-    if (flags->grey_only) {
-      // The paper's features; the model file still records --size-weight as given.
-      options.features = ClassifierFeatures::Paper();
-      options.features.size_weight = flags->options.features.size_weight;
-    }
-    const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
-    const auto trained = std::chrono::steady_clock::now();
-    std::printf(
-        "%zu crops from %d scenes (%d segmented here): %zu train, %zu test scenes' "
-        "crops held out; loaded in %.1f s, trained in %.1f s\n\n",
-        data.crops.size(), data.scenes, data.scenes_with_made_crops, train.size(), test.size(),
-        std::chrono::duration<double>(loaded - start).count(),
-        std::chrono::duration<double>(trained - loaded).count());
-    PrintEvaluation(classifier.Evaluate(test));
-    // The paper's test samples are objects: each object in each held-out image, by its segment
-    // holding most of it, and every background segment.
-    int unknown = 0;
-    const std::vector<LabelledCrop> objects = PerObjectCrops(test, &unknown);
-    std::printf(
-        "\nper object (each object in each held-out image by its segment holding most of "
-        "it, and every background segment): %zu samples",
-        objects.size());
-    if (unknown > 0) std::printf(" (%d object crops without an object index left out)", unknown);
-    std::printf("\n");
-    PrintEvaluation(classifier.Evaluate(objects));
-    // Most errors left are objects cut by the image's edge (a lying bottle whose neck is out of
-    // the frame is a can-sized cylinder); the objects wholly in the frame apart, as KITTI's
-    // untruncated objects.
-    std::vector<LabelledCrop> in_frame;
-    for (const LabelledCrop& crop : objects) {
-      if (!crop.at_border) in_frame.push_back(crop);
-    }
-    std::printf(
-        "\nper object, those not cut by the image's edge (their segment's box inside the "
-        "image): %zu of %zu samples\n",
-        in_frame.size(), objects.size());
-    PrintEvaluation(classifier.Evaluate(in_frame));
-    if (!flags->errors.empty()) {
-      std::FILE* file = std::fopen(flags->errors.c_str(), "w");
-      if (file == nullptr) throw InputError(flags->errors, "--errors", "cannot be opened");
-      std::fprintf(file,
-                   "scene,crop,true,predicted,score,width_m,height_m,extent0_m,extent1_m,extent2_m,"
-                   "top_height_m\n");
-      for (const LabelledCrop& crop : test) {
-        const ClassScore result = classifier.ClassifyCrop(crop);
-        if (result.class_id == crop.class_id) continue;
-        std::fprintf(file, "%s,%s,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", crop.scene.c_str(),
-                     crop.name.c_str(), crop.class_id, result.class_id, result.score, crop.width_m,
-                     crop.height_m, crop.extents_m[0], crop.extents_m[1], crop.extents_m[2],
-                     crop.top_height_m);
-      }
-      std::fclose(file);
-    }
-    classifier.Save(flags->out);
-    std::printf("\nwrote %s\n", flags->out.c_str());
-  });
+}
+
+void RunTrain(const TrainFlags& flags) {
+  const ObjectLibrary library = LoadDefaultObjectLibrary(flags.objects_dirs);
+  const auto start = std::chrono::steady_clock::now();
+  const TrainingCrops data = LoadTrainingCrops(flags.data, TrainingCropOptions{});
+  const auto loaded = std::chrono::steady_clock::now();
+  std::vector<LabelledCrop> train, test;
+  SplitByScene(data.crops, flags.test_fraction, flags.seed, &train, &test);
+  std::vector<std::string> names;
+  const std::vector<int> ids = ClassIds(library, &names);
+  HogSvmOptions options = flags.options;
+  if (flags.grey_only) {
+    // The paper's features; the model file still records --size-weight as given.
+    options.features = ClassifierFeatures::Paper();
+    options.features.size_weight = flags.options.features.size_weight;
+  }
+  const HogSvmClassifier classifier = HogSvmClassifier::Train(train, ids, names, options);
+  const auto trained = std::chrono::steady_clock::now();
+  std::printf(
+      "%zu crops from %d scenes (%d segmented here): %zu train, %zu test scenes' "
+      "crops held out; loaded in %.1f s, trained in %.1f s\n\n",
+      data.crops.size(), data.scenes, data.scenes_with_made_crops, train.size(), test.size(),
+      std::chrono::duration<double>(loaded - start).count(),
+      std::chrono::duration<double>(trained - loaded).count());
+  PrintHeldOutEvaluations(classifier, test);
+  if (!flags.errors.empty()) WriteMisclassifiedCsv(classifier, test, flags.errors);
+  classifier.Save(flags.out);
+  std::printf("\nwrote %s\n", flags.out.c_str());
+}
+
+}  // namespace
+
+void RegisterTrainCommand(CLI::App& app) {
+  auto flags = std::make_shared<TrainFlags>();
+  CLI::App* command = app.add_subcommand(
+      "train", "Train the HOG + linear SVM classifier (N+1 classes) on a BOP-format dataset");
+  AddTrainFlags(command, flags.get());
+  command->callback([flags]() { RunTrain(*flags); });
 }
 
 }  // namespace meshgrasp::tools
