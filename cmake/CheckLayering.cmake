@@ -2,7 +2,8 @@
 # where a file includes a project header its room may not (the arrows of DEVELOPERS.md's table),
 # or where a public header (any .h not named *_internal.h) includes a third-party library other
 # than Eigen and the standard library's (STYLE habit 7: PCL, OpenCV, Bullet, EGL/GL and assimp
-# stay in .cpp files and internal headers).
+# stay in .cpp files and internal headers). The one exception: perception/core/json_file.h is the
+# JSON helper, whose getters read nlohmann's type; only .cpp files and internal headers include it.
 set(allowed_core "perception/core")
 set(allowed_model "perception/core;perception/model")
 set(allowed_frame "perception/core;perception/frame")
@@ -47,7 +48,12 @@ foreach(file IN LISTS files)
       if(NOT ok)
         list(APPEND violations "${file}: includes ${target}, which room '${room}' may not")
       endif()
+      if(target STREQUAL "perception/core/json_file.h" AND file MATCHES "\\.h$"
+         AND NOT file MATCHES "_internal\\.h$")
+        list(APPEND violations "${file}: a public header includes the JSON helper (nlohmann types)")
+      endif()
     elseif(file MATCHES "\\.h$" AND NOT file MATCHES "_internal\\.h$"
+           AND NOT (file STREQUAL "perception/core/json_file.h" AND line MATCHES "<nlohmann/")
            AND line MATCHES "^#include <(pcl|opencv2|btBullet|Bullet|bullet|EGL|GL|assimp|nlohmann)")
       list(APPEND violations "${file}: a public header includes ${line}")
     endif()
