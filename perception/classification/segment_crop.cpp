@@ -40,7 +40,7 @@ std::vector<std::uint8_t> CropSegmentDepth(const RgbdFrame& frame, int x, int y,
   for (int v = 0; v < box.height; ++v) {
     for (int u = 0; u < box.width; ++u) {
       const float z = frame.Depth(box.x + u, box.y + v);
-      relief.at<std::uint8_t>(v, u) = z > 0.0f
+      relief.at<std::uint8_t>(v, u) = IsValidDepth(z)
                                           ? static_cast<std::uint8_t>(std::clamp(
                                                 128.0 + (reference_m - z) * 1270.0, 1.0, 255.0))
                                           : 0;
@@ -94,7 +94,7 @@ std::array<double, 3> SegmentExtents(const RgbdFrame& frame,
     for (int u = 0; u < w; ++u) {
       if (!box_mask[static_cast<size_t>(v) * w + u]) continue;
       const float z = frame.Depth(x + u, y + v);
-      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      if (!IsValidDepth(z)) continue;
       points.push_back(frame.intrinsics.BackProject(x + u, y + v, z));
       sum += points.back();
     }

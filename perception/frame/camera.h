@@ -3,6 +3,7 @@
 // simulator or a real camera's files. Camera frame C follows OpenCV: x right, y down, z forward.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -30,6 +31,10 @@ struct CameraIntrinsics {
     return {fx_px * p_C.x() / p_C.z() + cx_px, fy_px * p_C.y() / p_C.z() + cy_px};
   }
 };
+
+/// Whether a depth value is a reading: finite and positive. 0 is the paper's black point (out of
+/// range or uncertain); NaN and infinity, which some cameras' files hold, are no reading either.
+inline bool IsValidDepth(float z_m) { return std::isfinite(z_m) && z_m > 0.0f; }
 
 /// Row-major images, all at the same intrinsics (colour registered to depth).
 struct RgbdFrame {

@@ -120,8 +120,7 @@ RgbdFrame ReadRgbdFrame(const std::string& color_path, const std::string& depth_
     for (int v = 0; v < depth.rows; ++v) {
       for (int u = 0; u < depth.cols; ++u) {
         const float z = depth.at<float>(v, u);
-        frame.depth_m[static_cast<size_t>(v) * depth.cols + u] =
-            std::isfinite(z) && z > 0.0f ? z : 0.0f;
+        frame.depth_m[static_cast<size_t>(v) * depth.cols + u] = IsValidDepth(z) ? z : 0.0f;
       }
     }
   } else {
@@ -147,7 +146,7 @@ void WriteDepthPng(const std::string& path, int width, int height,
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       const float z = depth_m[static_cast<size_t>(v) * width + u];
-      const double units = z > 0.0f ? std::round(z * 1000.0 / depth_scale_mm) : 0.0;
+      const double units = IsValidDepth(z) ? std::round(z * 1000.0 / depth_scale_mm) : 0.0;
       if (units > 65535.0) {
         throw InputError(path, "depth_scale",
                          "depth " + std::to_string(z) + " m does not fit 16 bits at " +

@@ -401,7 +401,7 @@ void FinishSegments(const RgbdFrame& frame, Buffers* buffers, SegmentationResult
       for (int u = segment.x; u < segment.x + segment.w; ++u) {
         const size_t i = static_cast<size_t>(v) * width + u;
         const float z = CleanDepth(frame.depth_m[i]);
-        if (!segment.mask[i] || !(z > 0.0f)) continue;
+        if (!segment.mask[i] || !IsValidDepth(z)) continue;
         heights.push_back(plane.head<3>().dot(frame.intrinsics.BackProject(u, v, z)) + plane[3]);
       }
     }
@@ -451,7 +451,7 @@ void SegmentDepthInto(const RgbdFrame& frame, const SegmentationOptions& options
   const int width = frame.width();
   const int height = frame.height();
   const int pixels = width * height;
-  for (const float z : frame.depth_m) result->valid_pixels += CleanDepth(z) > 0.0f;
+  for (const float z : frame.depth_m) result->valid_pixels += IsValidDepth(z);
   if (result->valid_pixels == 0) {  // all black or empty: no DCR, hence no main segment
     result->segments.clear();
     result->unassigned_pixels = pixels;

@@ -86,7 +86,7 @@ bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
   for (int v = 0; v < height; v += kPlaneFitStride) {
     for (int u = 0; u < width; u += kPlaneFitStride) {
       const float z = CleanDepth(frame.depth_m[static_cast<size_t>(v) * width + u]);
-      if (z > 0.0f) points.push_back(intrinsics.BackProject(u, v, z).cast<float>());
+      if (IsValidDepth(z)) points.push_back(intrinsics.BackProject(u, v, z).cast<float>());
     }
   }
   const int count = static_cast<int>(points.size());

@@ -13,9 +13,7 @@ namespace meshgrasp {
 namespace internal {
 
 /// NaN, infinite and negative readings are no readings: the paper's black points (depth 0).
-inline float CleanDepth(float z) {
-  return z > 0.0f && z <= std::numeric_limits<float>::max() ? z : 0.0f;
-}
+inline float CleanDepth(float z) { return IsValidDepth(z) ? z : 0.0f; }
 
 /// RANSAC (Fischler and Bolles 1981) for the plane n.p + d = 0 in C that holds the most of the
 /// subsampled back-projected pixels (within options.plane_distance_m), with the usual adaptive

@@ -226,7 +226,7 @@ PixelRect VisibleProjectionRect(const std::vector<Eigen::Vector3d>& facing_C,
   for (const Eigen::Vector3d& p : facing_C) {
     if (!PixelOf(k, p, &u, &v)) continue;
     const float z = frame.depth_m[static_cast<size_t>(v) * k.width_px + u];
-    if (z > 0.0f && z < p.z() - options.occlusion_m) continue;  // behind something
+    if (IsValidDepth(z) && z < p.z() - options.occlusion_m) continue;  // behind something
     bounds.Include(u, v);
   }
   return bounds.Rect();
@@ -323,7 +323,7 @@ void ClaimScenePixels(const std::vector<Eigen::Vector3d>& facing_C,
       const size_t i = static_cast<size_t>(v) * k.width_px + u;
       if (!segment_mask.empty() && segment_mask[i] == 0) continue;
       const float z = frame.depth_m[i];
-      if (z <= 0.0f) continue;
+      if (!IsValidDepth(z)) continue;
       const Eigen::Vector3d p_C = k.BackProject(u, v, z);
       const double squared = grid.NearestSquared(p_C);
       if (squared > options.d_m * options.d_m) continue;
@@ -338,7 +338,7 @@ void ClaimScenePixels(const std::vector<Eigen::Vector3d>& facing_C,
     int u = 0, v = 0;
     for (const Eigen::Vector3d& p : facing_C) {
       if (PixelOf(k, p, &u, &v) &&
-          !(frame.depth_m[static_cast<size_t>(v) * k.width_px + u] > 0.0f)) {
+          !IsValidDepth(frame.depth_m[static_cast<size_t>(v) * k.width_px + u])) {
         bounds.Include(u, v);
       }
     }

@@ -73,13 +73,13 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
     const size_t row = static_cast<size_t>(v) * width;
     for (int u = 0; u < width; ++u) {
       const float z = clean_depth_m[row + u];
-      if (z <= 0.0f) continue;
+      if (!IsValidDepth(z)) continue;
       const long up = std::lround(u - intrinsics.fx_px * spec.baseline_m / z);
       if (up >= 0 && up < width) projector_z[up] = std::min(projector_z[up], z);
     }
     for (int u = 0; u < width; ++u) {
       const float z = clean_depth_m[row + u];
-      if (z <= 0.0f || !in_range(z)) continue;
+      if (!IsValidDepth(z) || !in_range(z)) continue;
       const long up = std::lround(u - intrinsics.fx_px * spec.baseline_m / z);
       // A 1% margin keeps a surface from shadowing itself through rounding of up.
       const bool lit = up < 0 || up >= width || z <= projector_z[up] * 1.01f;
