@@ -165,8 +165,10 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   const Segment& segment = detections.segmentation.segments[result.segment];
 
   // The target's segment cloud, for verification by model fit and for registration.
-  DetectorOptions detector = WithUprightPrior(options_.detector, target, detections.segmentation);
+  DetectorOptions detector = options_.detector;
   detector.ransac.seed = seed;
+  const RegistrationView view =
+      WithUprightPrior({&rgbd}, target, detections.segmentation, detector.upright_prior);
   start = Clock::now();
   const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);
   const double cloud_ms = MillisecondsSince(start);
@@ -207,7 +209,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
         method == RegistrationMethod::kProposed && detector.complete_segments
             ? RegisterProposedCompleted(prepared, cloud, rgbd, detections.segmentation,
                                         result.segment, detector, &result.merged_segments)
-            : RegisterModel(prepared, cloud, method, detector, &rgbd);
+            : RegisterModel(prepared, cloud, method, detector, view);
     outcome.register_ms = MillisecondsSince(start);
     if (outcome.registration.status == RegistrationStatus::kOk) {
       const Eigen::Isometry3d& X_CO = outcome.registration.X_CM;

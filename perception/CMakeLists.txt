@@ -43,10 +43,18 @@ meshgrasp_add_library(meshgrasp_classification
   PUBLIC_LIBS meshgrasp_segmentation meshgrasp_model
   PRIVATE_LIBS nlohmann_json::nlohmann_json ${MESHGRASP_OPENCV} opencv_objdetect opencv_ml)
 
-# registration: clouds, FPFH, Algorithm 2 and the ICP baselines.
+# registration: clouds, FPFH, Algorithm 2 and the ICP baselines, one concept per file pair.
+# pcl_conversion.h and kd_tree_pcl.h hold PCL types and are included only by these .cpp files.
 meshgrasp_add_library(meshgrasp_registration
-  SOURCES registration/point_cloud.cpp registration/fpfh_features.cpp
-    registration/icp_refinement.cpp registration/fpfh_ransac_registration.cpp
+  SOURCES registration/point_cloud.cpp registration/pcl_conversion.cpp registration/kd_tree.cpp
+    registration/alignment_score.cpp registration/rigid_transform.cpp
+    registration/icp_refinement.cpp registration/fpfh_features.cpp
+    registration/feature_matching.cpp registration/registration.cpp
+    registration/ransac_hypothesis.cpp registration/paper_ransac.cpp
+    registration/prerejective_registration.cpp registration/fast_problem.cpp
+    registration/fast_judge.cpp registration/fast_sampler.cpp registration/fast_starts.cpp
+    registration/fast_refiner.cpp registration/fast_registration.cpp
+    registration/fpfh_ransac_registration.cpp
   PUBLIC_LIBS meshgrasp_frame meshgrasp_model
   PRIVATE_LIBS ${PCL_LIBRARIES})
 target_include_directories(meshgrasp_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -42,7 +42,7 @@ meshgrasp_add_test(crops_file_test SOURCES perception/classification/crops_file_
   LIBS meshgrasp_classification)
 meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
   LIBS meshgrasp_perception)
-meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/registration/fpfh_ransac_registration_test.cpp
+meshgrasp_add_test(fast_registration_test SOURCES perception/registration/fast_registration_test.cpp
   LIBS meshgrasp_perception)
 
 meshgrasp_add_test(teapot_test SOURCES tools/teapot_test.cpp LIBS meshgrasp_objectgen)

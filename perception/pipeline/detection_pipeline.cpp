@@ -6,6 +6,7 @@
 
 #include "perception/core/error.h"
 #include "perception/core/stopwatch.h"
+#include "perception/registration/alignment_score.h"
 
 namespace meshgrasp {
 
@@ -16,14 +17,12 @@ std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation) {
   for (size_t i = 0; i < mask.size(); ++i) mask[i] = segmentation.plane_mask[i] == 0;
   return mask;
 }
-DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectModel& model,
-                                 const SegmentationResult& segmentation) {
-  DetectorOptions out = options;
-  if (options.upright_prior && segmentation.plane_found &&
-      model.symmetry.type == Symmetry::Type::kNone) {
-    out.ransac.upright_axis_C = segmentation.plane.head<3>();
+RegistrationView WithUprightPrior(RegistrationView view, const ObjectModel& model,
+                                  const SegmentationResult& segmentation, bool upright_prior) {
+  if (upright_prior && segmentation.plane_found && model.symmetry.type == Symmetry::Type::kNone) {
+    view.upright_axis_C = segmentation.plane.head<3>();
   }
-  return out;
+  return view;
 }
 
 namespace {
@@ -45,12 +44,13 @@ Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmen
   detection.class_name = prepared.model->name;
   detection.segment = segment;
   auto start = std::chrono::steady_clock::now();
-  const DetectorOptions registering = WithUprightPrior(options, *prepared.model, segmentation);
   detection.registration =
       options.method == RegistrationMethod::kProposed && options.complete_segments
           ? RegisterProposedCompleted(prepared, segment_cloud, frame, segmentation, segment,
-                                      registering, nullptr)
-          : RegisterModel(prepared, segment_cloud, options.method, registering, &frame);
+                                      options, nullptr)
+          : RegisterModel(
+                prepared, segment_cloud, options.method, options,
+                WithUprightPrior({&frame}, *prepared.model, segmentation, options.upright_prior));
   timing->register_ms += MillisecondsSince(start);
   // The registration's own judge: for the proposed method the fitness x the share of facing
   // model points the depth image confirms, so that a small segment a model swallows whole
@@ -150,18 +150,11 @@ SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
 }
 
 void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& options) {
-  std::vector<int> at;
-  if (options.method == RegistrationMethod::kProposed &&
-      options.ransac.variant == RansacOptions::Variant::kFast) {
-    at = RegistrationPoints(static_cast<int>(segment->cloud.size()), options.ransac);
-  }
-  segment->feature_points.clear();
-  if (!at.empty() && at.size() < segment->cloud.size()) {
-    segment->features = ComputeFpfhAt(segment->cloud, options.fpfh, &at);
-    segment->feature_points = std::move(at);
-  } else {
-    segment->features = ComputeFpfh(segment->cloud, options.fpfh);
-  }
+  const int size = static_cast<int>(segment->cloud.size());
+  const bool fast_only = options.method == RegistrationMethod::kProposed &&
+                         options.ransac.variant == RansacOptions::Variant::kFast;
+  ComputeSceneFeatures(segment, options.fpfh,
+                       fast_only ? RegistrationPoints(size, options.ransac) : EveryPoint(size));
 }
 
 namespace {
@@ -172,22 +165,16 @@ RegistrationResult WithFitnessScore(RegistrationResult result) {
   return result;
 }
 
-// The segment's features as `method` reads them: the segment's own when they cover the points it
-// reads, else computed into `storage`.
-const std::vector<FpfhDescriptor>& FeaturesFor(const SegmentCloud& segment,
-                                               RegistrationMethod method,
-                                               const DetectorOptions& options,
-                                               std::vector<FpfhDescriptor>* storage) {
-  if (segment.feature_points.empty()) return segment.features;
-  if (method == RegistrationMethod::kProposed &&
-      options.ransac.variant == RansacOptions::Variant::kFast) {
-    const std::vector<int> needed =
-        RegistrationPoints(static_cast<int>(segment.cloud.size()), options.ransac);
-    if (needed == segment.feature_points) return segment.features;
-    *storage = ComputeFpfhAt(segment.cloud, options.fpfh, &needed);
-  } else {
-    *storage = ComputeFpfh(segment.cloud, options.fpfh);
-  }
+// The segment as a feature-based `method` reads it: as it is for the fast form and for a segment
+// with every point; else (a thinned segment, a method that reads every point) its cloud with
+// features at every point, computed into `storage`.
+const SceneFeatures& SceneFor(const SegmentCloud& segment, RegistrationMethod method,
+                              const DetectorOptions& options, SceneFeatures* storage) {
+  const bool fast = method == RegistrationMethod::kProposed &&
+                    options.ransac.variant == RansacOptions::Variant::kFast;
+  if (fast || !segment.thinned()) return segment;
+  storage->cloud = segment.cloud;
+  ComputeSceneFeatures(storage, options.fpfh, EveryPoint(static_cast<int>(segment.cloud.size())));
   return *storage;
 }
 
@@ -195,7 +182,7 @@ const std::vector<FpfhDescriptor>& FeaturesFor(const SegmentCloud& segment,
 
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
                                  RegistrationMethod method, const DetectorOptions& options,
-                                 const RgbdFrame* view) {
+                                 const RegistrationView& view) {
   if (static_cast<int>(segment.cloud.size()) < options.min_segment_points ||
       model.features.cloud.size() < 3) {
     RegistrationResult result;
@@ -203,21 +190,20 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
     return result;
   }
   IcpOptions icp = options.icp;
-  std::vector<FpfhDescriptor> computed;  // features a method needs that the segment lacks
+  SceneFeatures computed;  // features a method needs that the segment lacks
   switch (method) {
     case RegistrationMethod::kProposed:
       if (options.ransac.variant == RansacOptions::Variant::kFast) {
-        return RegisterFpfhRansac(model.features, segment.cloud,
-                                  FeaturesFor(segment, method, options, &computed), options.ransac,
-                                  icp, view);  // sets its own score
+        return RegisterFpfhRansac(model.features, SceneFor(segment, method, options, &computed),
+                                  options.ransac, icp, view);  // sets its own score
       }
-      return WithFitnessScore(RegisterFpfhRansac(model.features, segment.cloud,
-                                                 FeaturesFor(segment, method, options, &computed),
+      return WithFitnessScore(RegisterFpfhRansac(model.features,
+                                                 SceneFor(segment, method, options, &computed),
                                                  options.ransac, icp, view));
     case RegistrationMethod::kPrerejective:
-      return WithFitnessScore(RegisterPrerejective(model.features, segment.cloud,
-                                                   FeaturesFor(segment, method, options, &computed),
-                                                   options.ransac, icp));
+      return WithFitnessScore(
+          RegisterPrerejective(model.features, SceneFor(segment, method, options, &computed),
+                               options.ransac.prerejective, icp, options.ransac.seed));
     case RegistrationMethod::kIcpClassic:
       icp.variant = IcpOptions::Variant::kClassic;
       break;
@@ -300,8 +286,10 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
                                              const SegmentationResult& segmentation, int segment,
                                              const DetectorOptions& options, int* merged) {
   if (merged != nullptr) *merged = 0;
+  const RegistrationView view =
+      WithUprightPrior({&frame}, *model.model, segmentation, options.upright_prior);
   RegistrationResult first =
-      RegisterModel(model, cloud, RegistrationMethod::kProposed, options, &frame);
+      RegisterModel(model, cloud, RegistrationMethod::kProposed, options, view);
   if (!options.complete_segments || first.status != RegistrationStatus::kOk) return first;
   const std::vector<int> parts = SplitOffSegments(frame, segmentation, segment, model, first.X_CM);
   if (parts.empty()) return first;
@@ -317,7 +305,7 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
   joined.w = x1 - joined.x + 1, joined.h = y1 - joined.y + 1;
   const SegmentCloud joined_cloud = MakeSegmentCloud(frame, joined, options);
   RegistrationResult second =
-      RegisterModel(model, joined_cloud, RegistrationMethod::kProposed, options, &frame);
+      RegisterModel(model, joined_cloud, RegistrationMethod::kProposed, options, view);
   second.ransac_ms += first.ransac_ms;
   second.icp_ms += first.icp_ms;
   if (second.status != RegistrationStatus::kOk) return first;
@@ -379,8 +367,8 @@ ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFram
   double best = -1.0;
   for (const ObjectModel* model : rivals) {
     const RegistrationResult fit =
-        RegisterModel(database->Get(*model), cloud, RegistrationMethod::kProposed,
-                      WithUprightPrior(proposed, *model, segmentation), &frame);
+        RegisterModel(database->Get(*model), cloud, RegistrationMethod::kProposed, proposed,
+                      WithUprightPrior({&frame}, *model, segmentation, options.upright_prior));
     decision.fits.push_back({model->class_id, fit.score});
     if (model->class_id == decision.classifier.class_id) {
       best = std::max(best, fit.score);

@@ -11,7 +11,7 @@
 
 #include "perception/classification/segment_classifier.h"
 #include "perception/model/object_library.h"
-#include "perception/registration/registration.h"
+#include "perception/registration/fpfh_ransac_registration.h"
 #include "perception/segmentation/depth_segmentation.h"
 #include "perception/transfer/grasp_region_transfer.h"
 
@@ -43,7 +43,7 @@ struct DetectorOptions {
   std::uint64_t seed = 0;       ///< model sampling and RANSAC draws
   /// A prior for the proposed method: an object without a symmetry stands upright on the support
   /// plane (when one was found), so its fit may not lean more than
-  /// RansacOptions::upright_tolerance_rad from the plane's normal (RansacOptions::upright_axis_C).
+  /// FastRansacOptions::upright_tolerance_rad from the plane's normal (WithUprightPrior).
   /// True of the testbed's scenes, where only symmetric objects lie, but not of real scenes
   /// where a cup may lie on its side. Off by default: on 60 bench trials per object (seeds 5, 0,
   /// 7 with 30, 10, 20 trials) it raised the cup's Jaccard (0.51 -> 0.61, 0.57 -> 0.54,
@@ -94,18 +94,16 @@ class ModelDatabase {
   std::map<std::string, std::unique_ptr<PreparedModel>> models_;
 };
 
-/// A segment's scene cloud, ready to register.
-struct SegmentCloud {
-  PointCloud cloud;  ///< camera frame C, down-sampled, with normals
-  std::vector<FpfhDescriptor> features;
-  /// The points `features` were computed at (ComputeFpfhAt); the rest are zero. Empty = every
-  /// point. MakeSegmentCloud computes only the RegistrationPoints when the proposed method's fast
-  /// form will read no others; RegisterModel computes what a method needs if they differ.
-  std::vector<int> feature_points;
-};
+/// A segment's scene cloud, ready to register: the cloud (camera frame C, down-sampled, with
+/// normals) and its registration points with their features, chosen once (ComputeSegmentFeatures).
+using SegmentCloud = SceneFeatures;
+/// Back-projects, down-samples and estimates normals; a cloud of at least min_segment_points
+/// gets its features (ComputeSegmentFeatures), a smaller one none.
 SegmentCloud MakeSegmentCloud(const RgbdFrame& frame, const Segment& segment,
                               const DetectorOptions& options);
-/// The FPFH features MakeSegmentCloud gives a segment cloud (and its feature_points).
+/// The registration points and features MakeSegmentCloud gives a segment cloud: when the proposed
+/// method's fast form is all that will read them, only its RegistrationPoints (a large segment
+/// pays for those alone); else every point. RegisterModel computes what another method needs.
 void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& options);
 
 /// The pixels grasp-region transfer (Fig. 4d) may claim: every scene point off the support
@@ -114,16 +112,21 @@ void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& option
 /// segment, and the paper's rule is "the scene points within d of the transferred region".
 std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation);
 
-/// `options` with the upright prior set for `model` from `segmentation`'s plane (when
-/// options.upright_prior holds, the plane was found and the model has no symmetry).
-DetectorOptions WithUprightPrior(const DetectorOptions& options, const ObjectModel& model,
-                                 const SegmentationResult& segmentation);
+/// `view` with the upright axis set for `model` from `segmentation`'s plane normal when
+/// `upright_prior` (DetectorOptions::upright_prior) holds, the plane was found and the model has
+/// no symmetry; else `view` as it is.
+RegistrationView WithUprightPrior(RegistrationView view, const ObjectModel& model,
+                                  const SegmentationResult& segmentation, bool upright_prior);
 
-/// Registers a prepared model to a segment cloud with `method`. `view` is the frame the segment
-/// came from, for the proposed method's free-space test (RansacOptions::free_space_check).
+/// Registers a prepared model to a segment cloud with `method`. `view` holds the frame the segment
+/// came from (for the proposed method's free-space test, FastRansacOptions::free_space_check) and
+/// the upright axis (WithUprightPrior); the other methods ignore it. The segment's registration
+/// points stand as they are: the fast form reads them (thinning them itself only when there are
+/// more than fast.max_scene_points), and the methods that read every point get features computed
+/// for all of them when the segment was thinned.
 RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud& segment,
                                  RegistrationMethod method, const DetectorOptions& options,
-                                 const RgbdFrame* view = nullptr);
+                                 const RegistrationView& view = {});
 
 /// Segments that Algorithm 1 split off the object posed at X_CM in `segment`: those whose pixels
 /// touch the segment's (within 2 px) and whose points, at least 80% of them, lie within the

@@ -11,23 +11,11 @@
 #include <vector>
 
 #include "perception/core/error.h"
-#include "perception/registration/registration_internal.h"
+#include "perception/registration/kd_tree.h"
+#include "perception/registration/kd_tree_pcl.h"
+#include "perception/registration/pcl_conversion.h"
 
 namespace meshgrasp {
-namespace internal {
-
-PclFeatureCloud::Ptr ToPclFeatures(const std::vector<FpfhDescriptor>& features) {
-  PclFeatureCloud::Ptr out(new PclFeatureCloud);
-  out->resize(features.size());
-  for (size_t i = 0; i < features.size(); ++i) {
-    std::copy(features[i].data(), features[i].data() + FpfhDescriptor::RowsAtCompileTime,
-              (*out)[i].histogram);
-  }
-  return out;
-}
-
-}  // namespace internal
-
 namespace {
 
 // The PCL indices of the finite points of `at`, each once (`kept`: each PCL point's index in the
@@ -106,9 +94,9 @@ void SampledFpfh(const internal::PclCloud::Ptr& pcl_cloud, const std::vector<int
       wanted.push_back(0);
     }
   }
-  internal::PointKdTree whole, sample_tree;
-  whole.Build(*pcl_cloud);
-  sample_tree.Build(*pcl_cloud, &sampled);
+  PointKdTree whole, sample_tree;
+  internal::BuildPointKdTree(*pcl_cloud, nullptr, &whole);
+  internal::BuildPointKdTree(*pcl_cloud, &sampled, &sample_tree);
   pcl::FPFHEstimation<internal::PclPoint, internal::PclPoint, pcl::FPFHSignature33> estimation;
   int bins1 = 0, bins2 = 0, bins3 = 0;
   estimation.getNrSubdivisions(bins1, bins2, bins3);

@@ -1,7 +1,5 @@
-// The three ICP baselines of Table 1 with PCL's own implementations, and the helpers that
-// registration shares (registration_internal.h): alignment score and transform conversions.
-// The k-d trees and cloud conversions live in point_cloud.cpp, ToPclFeatures in
-// fpfh_features.cpp.
+// The three ICP baselines of Table 1 with PCL's own implementations, each increment checked. The
+// PCL headers come first so that the warning pragma below covers the Eigen templates they pull in.
 
 // GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads when it inlines the float
 // Umeyama of PCL's TransformationEstimationSVD (the warning's location is a system header, but
@@ -27,58 +25,17 @@
 #include <vector>
 
 #include "perception/core/error.h"
-#include "perception/registration/registration.h"
-#include "perception/registration/registration_internal.h"
+#include "perception/registration/alignment_score.h"
+#include "perception/registration/icp_refinement.h"
+#include "perception/registration/kd_tree_pcl.h"
+#include "perception/registration/pcl_conversion.h"
+#include "perception/registration/rigid_transform.h"
 
 namespace meshgrasp {
-namespace internal {
-
-Eigen::Matrix4f ToMatrix4f(const Eigen::Isometry3d& X) { return X.matrix().cast<float>(); }
-
-Eigen::Isometry3d ToIsometry(const Eigen::Matrix4f& T) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  const Eigen::Matrix4d T_d = T.cast<double>();
-  if (!T_d.allFinite()) {
-    X.matrix() = T_d;  // keep the NaN visible to IsFinite rather than hiding it
-    return X;
-  }
-  X.linear() = Eigen::Quaterniond(Eigen::Matrix3d(T_d.topLeftCorner<3, 3>()))
-                   .normalized()
-                   .toRotationMatrix();
-  X.translation() = T_d.topRightCorner<3, 1>();
-  return X;
-}
-
-bool IsFinite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
-bool IsFinite(const Eigen::Matrix4f& T) { return T.allFinite(); }
-
-AlignmentScore ScoreAlignment(const CloudKdTree& model_tree_M, const PointCloud& scene_C,
-                              const Eigen::Isometry3d& X_CM, double inlier_distance_m) {
-  AlignmentScore score;
-  if (!IsFinite(X_CM)) return score;
-  const Eigen::Isometry3d X_MC = X_CM.inverse();
-  const double inlier_squared = inlier_distance_m * inlier_distance_m;
-  double squared_sum = 0.0;
-  int index = -1;
-  double squared_distance = 0.0;
-  for (const Eigen::Vector3d& p_C : scene_C.points) {
-    if (!p_C.allFinite()) continue;
-    ++score.scored_points;
-    if (!model_tree_M.Nearest(X_MC * p_C, &index, &squared_distance)) continue;
-    if (squared_distance <= inlier_squared) {
-      ++score.inliers;
-      squared_sum += squared_distance;
-    }
-  }
-  if (score.scored_points > 0) {
-    score.fitness = static_cast<double>(score.inliers) / score.scored_points;
-  }
-  if (score.inliers > 0) score.inlier_rmse_m = std::sqrt(squared_sum / score.inliers);
-  return score;
-}
-
 namespace {
 
+using internal::PclCloud;
+using internal::PclPoint;
 using Estimation = pcl::registration::TransformationEstimation<PclPoint, PclPoint, float>;
 
 // Wraps one of PCL's estimators and checks every increment it returns. PCL 1.13's
@@ -87,9 +44,9 @@ using Estimation = pcl::registration::TransformationEstimation<PclPoint, PclPoin
 // are degenerate (all on one point, as in the test), the increment is NaN. ICP then applies it,
 // every source point becomes NaN, and the next correspondence search asserts in Debian's
 // libpcl_kdtree ("Invalid (NaN, Inf) point coordinates given to nearestKSearch!",
-// kdtree_flann.hpp:241) and aborts the process: reproduced with 100% NaN scene normals (80 of 80
-// runs) and 90% (1 of 80) on a side view of a can; a cylinder with finite normals never gave a
-// NaN (float noise keeps A^T A invertible). Here a non-finite increment is recorded and replaced by
+// kdtree_flann.hpp:241) and aborts the process (mostly or all NaN scene normals on a side view
+// of a can did it; a cylinder with finite normals never gave a NaN: float noise keeps A^T A
+// invertible). Here a non-finite increment is recorded and replaced by
 // the identity: ICP then sees an unchanged transform, reports convergence and stops, and RefineIcp
 // turns the record into kDiverged. (Our model tree is a PointKdTree, which answers a NaN query
 // with "no neighbour" rather than asserting, so this is the second of two guards; the first is
@@ -165,19 +122,19 @@ PclIcpOutcome RunPclIcp(Icp* icp, Estimation::Ptr inner, const CloudKdTree& mode
   auto checked = std::make_shared<CheckedEstimation>(std::move(inner));
   icp->setTransformationEstimation(checked);
   icp->setInputSource(scene_C);
-  icp->setInputTarget(model_tree_M.pcl_cloud());
-  icp->setSearchMethodTarget(model_tree_M.pcl_search(), /*force_no_recompute=*/true);
+  icp->setInputTarget(model_tree_M.pcl().cloud);
+  icp->setSearchMethodTarget(model_tree_M.pcl().search, /*force_no_recompute=*/true);
   icp->setMaxCorrespondenceDistance(options.max_correspondence_distance_m);
   icp->setMaximumIterations(options.max_iterations);
   icp->setTransformationEpsilon(options.transformation_epsilon);
   icp->setEuclideanFitnessEpsilon(options.euclidean_fitness_epsilon);
   PclCloud aligned;
-  icp->align(aligned, ToMatrix4f(X_CM_initial.inverse()));
+  icp->align(aligned, internal::ToMatrix4f(X_CM_initial.inverse()));
 
   PclIcpOutcome outcome;
   outcome.X_MC = icp->getFinalTransformation();
   outcome.iterations = checked->calls();
-  outcome.diverged = checked->diverged() || !IsFinite(outcome.X_MC);
+  outcome.diverged = checked->diverged() || !outcome.X_MC.allFinite();
   outcome.no_correspondences =
       icp->getConvergeCriteria()->getConvergenceState() ==
       pcl::registration::DefaultConvergenceCriteria<float>::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES;
@@ -206,7 +163,7 @@ RegistrationResult RefineIcpWithTree(const CloudKdTree& model_tree_M, const Poin
   // (point-to-plane uses the target's, i.e. the model's), so positions alone decide.
   PointCloud scene_positions;
   scene_positions.points = scene_C.points;
-  const PclCloud::Ptr scene = ToPclFinite(scene_positions);
+  const PclCloud::Ptr scene = internal::ToPclFinite(scene_positions);
   if (static_cast<int>(scene->size()) < kMinRegistrationPoints ||
       model_tree_M.size() < kMinRegistrationPoints) {
     result.status = RegistrationStatus::kTooFewPoints;
@@ -254,7 +211,7 @@ RegistrationResult RefineIcpWithTree(const CloudKdTree& model_tree_M, const Poin
     // guess is too far off for ICP to find anything.
     result.status = RegistrationStatus::kNeedsNewViewpoint;
   } else {
-    result.X_CM = ToIsometry(outcome.X_MC).inverse();
+    result.X_CM = internal::ToIsometry(outcome.X_MC).inverse();
     result.status = RegistrationStatus::kOk;
     const AlignmentScore score =
         ScoreAlignment(model_tree_M, scene_C, result.X_CM, options.inlier_distance_m);
@@ -264,31 +221,6 @@ RegistrationResult RefineIcpWithTree(const CloudKdTree& model_tree_M, const Poin
   result.icp_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
-}
-
-}  // namespace internal
-
-void ScoreAlignment(const PointCloud& model_M, const PointCloud& scene_C,
-                    const Eigen::Isometry3d& X_CM, double inlier_distance_m, double* fitness,
-                    double* rmse) {
-  const internal::AlignmentScore score =
-      internal::ScoreAlignment(internal::CloudKdTree(model_M), scene_C, X_CM, inlier_distance_m);
-  *fitness = score.fitness;
-  *rmse = score.inlier_rmse_m;
-}
-
-const char* ToString(RegistrationStatus status) {
-  switch (status) {
-    case RegistrationStatus::kOk:
-      return "ok";
-    case RegistrationStatus::kNeedsNewViewpoint:
-      return "needs_new_viewpoint";
-    case RegistrationStatus::kTooFewPoints:
-      return "too_few_points";
-    case RegistrationStatus::kDiverged:
-      return "diverged";
-  }
-  return "unknown";
 }
 
 void IcpOptions::Validate() const {
@@ -324,7 +256,7 @@ RegistrationResult RefineIcp(const PointCloud& model, const PointCloud& scene,
     throw InputError("", "model.normals",
                      "RefineIcp: point-to-plane ICP (kWithNormals) needs model normals");
   }
-  return internal::RefineIcpWithTree(internal::CloudKdTree(model), scene, X_CM_initial, options);
+  return RefineIcpWithTree(CloudKdTree(model), scene, X_CM_initial, options);
 }
 
 Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud& scene) {
@@ -341,35 +273,6 @@ Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud
   Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
   X_CM.translation() = centroid(scene) - centroid(model);
   return X_CM;
-}
-
-Eigen::Isometry3d EstimateRigidTransform(const std::vector<Eigen::Vector3d>& from,
-                                         const std::vector<Eigen::Vector3d>& to) {
-  if (from.size() != to.size()) {
-    throw InputError("", "to",
-                     "EstimateRigidTransform: " + std::to_string(from.size()) + " points from, " +
-                         std::to_string(to.size()) + " to");
-  }
-  if (static_cast<int>(from.size()) < internal::kMinRegistrationPoints) {
-    throw InputError(
-        "", "from",
-        "EstimateRigidTransform needs at least 3 pairs, got " + std::to_string(from.size()));
-  }
-  Eigen::Matrix3Xd from_matrix(3, from.size());
-  Eigen::Matrix3Xd to_matrix(3, to.size());
-  for (size_t i = 0; i < from.size(); ++i) {
-    if (!from[i].allFinite() || !to[i].allFinite()) {
-      throw InputError("", "from",
-                       "EstimateRigidTransform: pair " + std::to_string(i) + " is not finite");
-    }
-    from_matrix.col(i) = from[i];
-    to_matrix.col(i) = to[i];
-  }
-  // Umeyama (1991), "Least-squares estimation of transformation parameters between two point
-  // patterns", without the scale; Eigen's implementation handles the reflection case (eq. 39-43).
-  Eigen::Isometry3d X;
-  X.matrix() = Eigen::umeyama(from_matrix, to_matrix, /*with_scaling=*/false);
-  return X;
 }
 
 }  // namespace meshgrasp

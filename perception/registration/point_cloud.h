@@ -20,6 +20,9 @@ struct PointCloud {
   size_t size() const { return points.size(); }
 };
 
+/// True where point `i` is finite and, if the cloud has normals, its normal is finite too.
+bool IsFinitePoint(const PointCloud& cloud, size_t i);
+
 struct CloudOptions {
   double voxel_size_m = 0.005;     ///< voxel grid leaf (5 mm, as the Open3D comparison used)
   double normal_radius_m = 0.015;  ///< neighbourhood radius for normals (the paper's `radius`)

@@ -97,9 +97,9 @@ TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews)
   }
 }
 
-// The free-space test (RansacOptions::free_space_check) on the objects without a symmetry, whose
-// fits ADD-S forgives when they are turned (a cup's handle on the far side, a teapot's handle and
-// spout swapped): held against the depth image, the right turn wins. Measured on these 12 views
+// The free-space test (FastRansacOptions::free_space_check) on the objects without a symmetry,
+// whose fits ADD-S forgives when they are turned (a cup's handle on the far side, a teapot's handle
+// and spout swapped): held against the depth image, the right turn wins. Measured on these 12 views
 // each, within 30 degrees: cup 10 with the check and 6 without, teapot 11 and 8. The cup's two
 // misses include a view with its handle hidden, where no single view can tell.
 TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry) {
@@ -112,7 +112,7 @@ TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry
       for (int check = 0; check < 2; ++check) {
         DetectorOptions options;
         options.ransac.seed = k;
-        options.ransac.free_space_check = check == 1;
+        options.ransac.fast.free_space_check = check == 1;
         const FrameDetections result = DetectObject(view.frame.frame, object, database_, options);
         if (result.detections.empty() ||
             result.detections.front().registration.status != RegistrationStatus::kOk) {
@@ -171,19 +171,18 @@ TEST_F(DetectionPipelineTest, SegmentFeaturesSuitTheMethodThatReadsThem) {
   ASSERT_FALSE(segmentation.segments.empty());
   const Segment& largest = LargestSegment(segmentation);
   const SegmentCloud thin = MakeSegmentCloud(view.frame.frame, largest, proposed);
-  ASSERT_GT(thin.cloud.size(), static_cast<size_t>(proposed.ransac.max_scene_points));
-  EXPECT_EQ(thin.feature_points,
-            RegistrationPoints(static_cast<int>(thin.cloud.size()), proposed.ransac));
+  ASSERT_GT(thin.cloud.size(), static_cast<size_t>(proposed.ransac.fast.max_scene_points));
+  EXPECT_EQ(thin.points, RegistrationPoints(static_cast<int>(thin.cloud.size()), proposed.ransac));
   DetectorOptions prerejective = proposed;
   prerejective.method = RegistrationMethod::kPrerejective;
-  prerejective.ransac.mi = 2000;
+  prerejective.ransac.prerejective.max_iterations = 2000;
   const SegmentCloud full = MakeSegmentCloud(view.frame.frame, largest, prerejective);
-  EXPECT_TRUE(full.feature_points.empty());
+  EXPECT_FALSE(full.thinned());
   const PreparedModel& model = database_->Get(*library_->Find("box"));
   const RegistrationResult a = RegisterModel(model, thin, RegistrationMethod::kPrerejective,
-                                             prerejective, &view.frame.frame);
+                                             prerejective, {&view.frame.frame});
   const RegistrationResult b = RegisterModel(model, full, RegistrationMethod::kPrerejective,
-                                             prerejective, &view.frame.frame);
+                                             prerejective, {&view.frame.frame});
   EXPECT_EQ(a.status, b.status);
   EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 1e-9));
 }

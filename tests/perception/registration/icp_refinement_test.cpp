@@ -1,3 +1,5 @@
+#include "perception/registration/icp_refinement.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -15,6 +17,7 @@
 #include "perception/model/mesh_primitives.h"
 #include "perception/registration/point_cloud.h"
 #include "perception/registration/registration.h"
+#include "perception/registration/rigid_transform.h"
 
 namespace meshgrasp {
 namespace {

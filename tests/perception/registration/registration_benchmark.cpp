@@ -98,8 +98,8 @@ void BM_Registration(benchmark::State& state, const std::string& object_name,
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
             .count());
     // With the frame, as the pipeline registers (the proposed method's free-space test).
-    const RegistrationResult result =
-        RegisterModel(prepared, cloud, method, options, &fixture.views[object_name][k].frame.frame);
+    const RegistrationResult result = RegisterModel(prepared, cloud, method, options,
+                                                    {&fixture.views[object_name][k].frame.frame});
     state.PauseTiming();
     times_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -169,13 +169,13 @@ void Register() {
     benchmark::RegisterBenchmark(
         ("proposed_fast_converge50/" + object).c_str(), BM_Registration, object,
         RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
-        +[](DetectorOptions* options) { options->ransac.converge_iterations = 0; })
+        +[](DetectorOptions* options) { options->ransac.fast.converge_iterations = 0; })
         ->Unit(benchmark::kMillisecond)
         ->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(
         ("proposed_fast_unscreened/" + object).c_str(), BM_Registration, object,
         RegistrationMethod::kProposed, RansacOptions::Variant::kFast,
-        +[](DetectorOptions* options) { options->ransac.screen_iterations = 0; })
+        +[](DetectorOptions* options) { options->ransac.fast.screen_iterations = 0; })
         ->Unit(benchmark::kMillisecond)
         ->Iterations(2 * kViewsPerObject);
     benchmark::RegisterBenchmark(("proposed_paper/" + object).c_str(), BM_Registration, object,
