@@ -20,12 +20,31 @@ meshgrasp_add_test(depth_segmentation_scene_test
   SOURCES perception/segmentation/depth_segmentation_scene_test.cpp LIBS meshgrasp_perception)
 meshgrasp_add_test(support_plane_test SOURCES perception/segmentation/support_plane_test.cpp
   LIBS meshgrasp_perception)
+# registration: one test per file pair of perception/registration/.
 meshgrasp_add_test(point_cloud_test SOURCES perception/registration/point_cloud_test.cpp
-  LIBS meshgrasp_perception)
-meshgrasp_add_test(fpfh_features_test SOURCES perception/registration/fpfh_features_test.cpp
-  LIBS meshgrasp_perception)
+  LIBS meshgrasp_registration)
+meshgrasp_add_test(kd_tree_test SOURCES perception/registration/kd_tree_test.cpp
+  LIBS meshgrasp_registration)
+meshgrasp_add_test(alignment_score_test SOURCES perception/registration/alignment_score_test.cpp
+  LIBS meshgrasp_registration)
+meshgrasp_add_test(rigid_transform_test SOURCES perception/registration/rigid_transform_test.cpp
+  LIBS meshgrasp_registration)
 meshgrasp_add_test(icp_refinement_test SOURCES perception/registration/icp_refinement_test.cpp
-  LIBS meshgrasp_perception)
+  LIBS meshgrasp_registration)
+meshgrasp_add_test(fpfh_features_test SOURCES perception/registration/fpfh_features_test.cpp
+  LIBS meshgrasp_registration)
+meshgrasp_add_test(registration_test SOURCES perception/registration/registration_test.cpp
+  LIBS meshgrasp_registration)
+meshgrasp_add_test(paper_ransac_test SOURCES perception/registration/paper_ransac_test.cpp
+  LIBS meshgrasp_registration meshgrasp_transfer)
+meshgrasp_add_test(prerejective_registration_test SOURCES perception/registration/prerejective_registration_test.cpp
+  LIBS meshgrasp_registration meshgrasp_transfer)
+meshgrasp_add_test(fast_judge_test SOURCES perception/registration/fast_judge_test.cpp
+  LIBS meshgrasp_registration meshgrasp_transfer)
+meshgrasp_add_test(fast_sampler_test SOURCES perception/registration/fast_sampler_test.cpp
+  LIBS meshgrasp_registration meshgrasp_transfer)
+meshgrasp_add_test(fast_starts_test SOURCES perception/registration/fast_starts_test.cpp
+  LIBS meshgrasp_registration meshgrasp_transfer)
 meshgrasp_add_test(segment_crop_test SOURCES perception/classification/segment_crop_test.cpp
   LIBS meshgrasp_classification)
 meshgrasp_add_test(classifier_features_test
@@ -43,6 +62,10 @@ meshgrasp_add_test(crops_file_test SOURCES perception/classification/crops_file_
 meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(fast_registration_test SOURCES perception/registration/fast_registration_test.cpp
+  LIBS meshgrasp_registration meshgrasp_transfer)
+meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/registration/fpfh_ransac_registration_test.cpp
+  LIBS meshgrasp_registration meshgrasp_transfer)
+meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
   LIBS meshgrasp_perception)
 
 meshgrasp_add_test(teapot_test SOURCES tools/teapot_test.cpp LIBS meshgrasp_objectgen)

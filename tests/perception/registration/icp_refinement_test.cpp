@@ -16,8 +16,6 @@
 #include "perception/core/random.h"
 #include "perception/model/mesh_primitives.h"
 #include "perception/registration/point_cloud.h"
-#include "perception/registration/registration.h"
-#include "perception/registration/rigid_transform.h"
 
 namespace meshgrasp {
 namespace {
@@ -229,24 +227,6 @@ TEST(IcpRefinementTest, DegenerateInputsAreStatusesNotCrashes) {
                InputError);
 }
 
-TEST(IcpRefinementTest, UmeyamaRecoversAnExactTransform) {
-  Random random(7);
-  std::vector<Eigen::Vector3d> from;
-  for (int i = 0; i < 50; ++i) {
-    from.emplace_back(random.Uniform(-0.1, 0.1), random.Uniform(-0.1, 0.1),
-                      random.Uniform(-0.1, 0.1));
-  }
-  const Eigen::Isometry3d X = MakePose(2.0, {0.3, -1.0, 0.2}, {0.1, 0.5, -0.2});
-  std::vector<Eigen::Vector3d> to;
-  for (const Eigen::Vector3d& p : from) to.push_back(X * p);
-  const Eigen::Isometry3d estimate = EstimateRigidTransform(from, to);
-  // Exact data: only rounding separates the two (1e-12 is ~1e4 double epsilons at 0.1 m).
-  EXPECT_TRUE(estimate.matrix().isApprox(X.matrix(), 1e-12));
-  EXPECT_NEAR(estimate.linear().determinant(), 1.0, 1e-12);
-  EXPECT_THROW(EstimateRigidTransform(from, {}), InputError);
-  EXPECT_THROW(EstimateRigidTransform({from[0], from[1]}, {to[0], to[1]}), InputError);
-}
-
 TEST(IcpRefinementTest, CentroidGuessPutsCentroidOnCentroid) {
   PointCloud model, scene;
   model.points = {{0, 0, 0}, {0.02, 0, 0}};
@@ -256,7 +236,7 @@ TEST(IcpRefinementTest, CentroidGuessPutsCentroidOnCentroid) {
   EXPECT_TRUE(X_CM.translation().isApprox(Eigen::Vector3d(0.99, 1.02, 1.0)));
 }
 
-TEST(IcpRefinementTest, OptionsValidateAndStatusNames) {
+TEST(IcpRefinementTest, OptionsValidateNameTheField) {
   EXPECT_NO_THROW(IcpOptions().Validate());
   IcpOptions options;
   options.max_correspondence_distance_m = 0.0;
@@ -272,10 +252,6 @@ TEST(IcpRefinementTest, OptionsValidateAndStatusNames) {
   options = IcpOptions();
   options.inlier_distance_m = -1.0;
   EXPECT_THROW(options.Validate(), InputError);
-  EXPECT_STREQ(ToString(RegistrationStatus::kOk), "ok");
-  EXPECT_STREQ(ToString(RegistrationStatus::kNeedsNewViewpoint), "needs_new_viewpoint");
-  EXPECT_STREQ(ToString(RegistrationStatus::kTooFewPoints), "too_few_points");
-  EXPECT_STREQ(ToString(RegistrationStatus::kDiverged), "diverged");
 }
 
 // Figures to report, not timed assertions: a partial view (~500 points at 5 mm voxels) refined
