@@ -4,10 +4,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <limits>
 #include <vector>
 
@@ -145,7 +143,8 @@ TEST(FpfhFeaturesTest, ExactDescriptorsAtRequestedPointsMatchTheWholeCloud) {
 // ComputeFpfhAt, sampled form (the default on a cloud larger than spfh_points): the SPFH of the
 // requested points and strided others, spfh_points in all, and each descriptor weights its
 // neighbours among them. Requested at a sixth of the points, with SPFH at a fifth, they still
-// resemble the exact ones (measured: cosine median 0.995, 10th percentile 0.978).
+// resemble the exact ones: median cosine above 0.98, tenth percentile above 0.95 (the test
+// prints the figures).
 TEST(FpfhFeaturesTest, SampledDescriptorsResembleTheExactOnes) {
   const PointCloud model = VariedModel();
   const FpfhOptions exact_options = ExactOptions();
@@ -225,8 +224,9 @@ TEST(FpfhFeaturesTest, RequestedPointsOutsideTheCloudAreRefused) {
   }
 }
 
-// A figure to report, not a timed assertion: 500 points of a scene-like partial view.
-TEST(FpfhFeaturesTest, ReportsTimePer500Points) {
+// 500 points of a scene-like partial view: one descriptor per point, each a histogram (three
+// sub-histograms of 11 bins, each summing to 100 as PCL normalises them) or zero.
+TEST(FpfhFeaturesTest, DescriptorsOfAPartialViewAreHistograms) {
   const PointCloud model = VariedModel();
   PointCloud view;  // the side facing -y and -x: a partial view as a camera would see it
   for (size_t i = 0; i < model.size() && view.size() < 500; ++i) {
@@ -235,18 +235,19 @@ TEST(FpfhFeaturesTest, ReportsTimePer500Points) {
       view.normals.push_back(model.normals[i]);
     }
   }
-  const int repeats = 20;
-  const auto start = std::chrono::steady_clock::now();
-  const std::clock_t cpu_start = std::clock();
-  std::vector<FpfhDescriptor> features;
-  for (int r = 0; r < repeats; ++r) features = ComputeFpfh(view, FpfhOptions());
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() /
-      repeats;
-  const double cpu_ms = 1e3 * (std::clock() - cpu_start) / CLOCKS_PER_SEC / repeats;
-  std::printf("  FPFH of %zu points (radius 25 mm, 5 mm voxels): %.2f ms wall, %.2f ms CPU\n",
-              view.size(), ms, cpu_ms);
-  EXPECT_EQ(features.size(), view.size());
+  ASSERT_EQ(view.size(), 500u);
+  const std::vector<FpfhDescriptor> features = ComputeFpfh(view, FpfhOptions());
+  ASSERT_EQ(features.size(), view.size());
+  int zero = 0;
+  for (const FpfhDescriptor& f : features) {
+    if (f.isZero()) {
+      ++zero;
+      continue;
+    }
+    EXPECT_GE(f.minCoeff(), 0.0f);
+    for (int part = 0; part < 3; ++part) EXPECT_NEAR(f.segment<11>(11 * part).sum(), 100.0f, 1e-2f);
+  }
+  EXPECT_LT(zero, 5);  // a 25 mm neighbourhood of a dense view is never empty but at stray points
 }
 
 }  // namespace

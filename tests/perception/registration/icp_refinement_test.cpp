@@ -3,10 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <limits>
 #include <map>
 #include <string>
@@ -110,8 +108,8 @@ TEST(IcpRefinementTest, EachVariantRecoversASmallKnownTransform) {
   }
 }
 
-// Point-to-plane ICP on a one-sided view of a cylinder is the case that crashed PCL 1.13 for a
-// colleague: the normals leave the motion along and about the axis unconstrained. Every
+// Point-to-plane ICP on a one-sided view of a cylinder can crash PCL 1.13 (icp_refinement.cpp):
+// the normals leave the motion along and about the axis unconstrained. Every
 // outcome must be a result, never an abort, and a kOk result must be finite.
 TEST(IcpRefinementTest, PartialViewOfACanNeverCrashesAnyVariant) {
   const PointCloud model = SampleModelCloud(Can(), CloudOptions(), 20000, 2);
@@ -209,8 +207,8 @@ TEST(IcpRefinementTest, DegenerateInputsAreStatusesNotCrashes) {
       EXPECT_TRUE(result.X_CM.isApprox(Eigen::Isometry3d::Identity()));
     }
   }
-  // A model whose normals are all NaN: the colleague's abort (PCL asserted on NaN queries after a
-  // NaN transform); here those points are dropped before PCL sees them.
+  // A model whose normals are all NaN (PCL asserts on NaN queries after the NaN transform they
+  // cause): here those points are dropped before PCL sees them.
   PointCloud nan_normals = model;
   for (Eigen::Vector3d& n : nan_normals.normals) n.x() = std::numeric_limits<double>::quiet_NaN();
   IcpOptions point_to_plane;
@@ -254,35 +252,32 @@ TEST(IcpRefinementTest, OptionsValidateNameTheField) {
   EXPECT_THROW(options.Validate(), InputError);
 }
 
-// Figures to report, not timed assertions: a partial view (~500 points at 5 mm voxels) refined
-// from a 5 deg / 1 cm perturbation by each variant.
-TEST(IcpRefinementTest, ReportsTimings) {
+// A partial view (the model's camera-facing points, exact) refined from a 5 deg / 1 cm start by
+// each variant: the answer is exact, so the bounds are the first test's (a tenth of a voxel); the
+// iterations stay within max_iterations and the time is reported with the result.
+TEST(IcpRefinementTest, EachVariantRefinesAPartialView) {
   const PointCloud model = AsymmetricModel();
   const Eigen::Isometry3d X_CM_true = MakePose(2.5, {0.2, 1.0, 0.3}, {0.0, 0.0, 0.6});
   const PointCloud scene = VisiblePart(model, X_CM_true);
+  ASSERT_GT(scene.size(), 100u);
+  ASSERT_LT(scene.size(), model.size());
   const Eigen::Isometry3d X_CM_initial =
       X_CM_true * MakePose(5.0 * M_PI / 180.0, {1, 0, 1}, {0.007, 0.007, 0.0});
   for (Variant variant : kVariants) {
     IcpOptions options;
     options.variant = variant;
-    const int repeats = 20;
-    RegistrationResult result;
-    const auto start = std::chrono::steady_clock::now();
-    const std::clock_t cpu_start = std::clock();
-    for (int i = 0; i < repeats; ++i) result = RefineIcp(model, scene, X_CM_initial, options);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count() /
-        repeats;
-    // CPU time too: on a loaded machine the wall time includes waiting for a core.
-    const double cpu_ms = 1e3 * (std::clock() - cpu_start) / CLOCKS_PER_SEC / repeats;
-    std::printf(
-        "  %-12s model %zu, scene %zu points: %.2f ms wall, %.2f ms CPU (%d iterations, "
-        "%s, error %.2f mm %.2f deg)\n",
-        Name(variant), model.size(), scene.size(), ms, cpu_ms, result.icp_iterations,
-        ToString(result.status), 1e3 * TranslationError(result.X_CM, X_CM_true),
-        RotationErrorDeg(result.X_CM, X_CM_true));
-    EXPECT_EQ(result.status, RegistrationStatus::kOk);
+    const RegistrationResult result = RefineIcp(model, scene, X_CM_initial, options);
+    ASSERT_EQ(result.status, RegistrationStatus::kOk) << Name(variant);
+    EXPECT_LT(TranslationError(result.X_CM, X_CM_true), 1e-3) << Name(variant);
+    EXPECT_LT(RotationErrorDeg(result.X_CM, X_CM_true), 0.5) << Name(variant);
+    EXPECT_GT(result.fitness, 0.99) << Name(variant);
+    EXPECT_GE(result.icp_iterations, 1) << Name(variant);
+    EXPECT_LE(result.icp_iterations, options.max_iterations) << Name(variant);
+    EXPECT_GT(result.icp_ms, 0.0) << Name(variant);
+    EXPECT_EQ(result.ransac_iterations, 0);  // ICP alone fills no RANSAC field
+    EXPECT_EQ(result.ransac_ms, 0.0);
+    std::printf("[ figures  ] %-12s model %zu, scene %zu points: %.2f ms, %d iterations\n",
+                Name(variant), model.size(), scene.size(), result.icp_ms, result.icp_iterations);
   }
 }
 

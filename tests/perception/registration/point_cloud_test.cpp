@@ -5,8 +5,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <limits>
+#include <set>
+#include <tuple>
 #include <vector>
 
 #include "perception/core/error.h"
@@ -216,9 +217,10 @@ TEST(PointCloudTest, OptionsValidateNameTheField) {
   EXPECT_THROW(options.Validate(), InputError);
 }
 
-// A figure to report, not a timed assertion (timings vary with the machine's load).
-TEST(PointCloudTest, ReportsSceneCloudTimings) {
-  // A wavy 14 cm patch at 1 mm pitch (~20k points), like a depth segment at 0.6 m.
+// A depth-segment-like cloud through the scene pipeline: a wavy 14 cm patch at 1 mm pitch (like a
+// segment at 0.6 m) down-sampled to 5 mm voxels keeps one centroid per occupied voxel, each
+// inside its voxel, and every point keeps a unit normal facing the camera at the origin.
+TEST(PointCloudTest, SceneCloudOfAWavyPatch) {
   PointCloud cloud;
   for (int i = 0; i < 141; ++i) {
     for (int j = 0; j < 141; ++j) {
@@ -226,16 +228,27 @@ TEST(PointCloudTest, ReportsSceneCloudTimings) {
       cloud.points.emplace_back(x, y, 0.6 + 0.01 * std::sin(40.0 * x) * std::cos(30.0 * y));
     }
   }
-  // CPU time (one thread): on a loaded machine wall time includes waiting for a core.
-  const std::clock_t start = std::clock();
-  const PointCloud voxels = VoxelDownsample(cloud, 0.005);
-  const std::clock_t mid = std::clock();
+  const double voxel = 0.005;
+  const PointCloud voxels = VoxelDownsample(cloud, voxel);
+  // Voxels anchored at the frame origin, as VoxelDownsample computes them.
+  const auto cell = [voxel](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d c = (p * (1.0 / voxel)).array().floor();
+    return std::make_tuple(std::lround(c.x()), std::lround(c.y()), std::lround(c.z()));
+  };
+  std::set<std::tuple<long, long, long>> occupied;
+  for (const Eigen::Vector3d& p : cloud.points) occupied.insert(cell(p));
+  EXPECT_EQ(voxels.size(), occupied.size());
+  for (const Eigen::Vector3d& p : voxels.points) {
+    EXPECT_TRUE(occupied.count(cell(p))) << p.transpose();
+  }
   const PointCloud normals = EstimateNormals(voxels, CloudOptions());
-  const std::clock_t end = std::clock();
-  std::printf("  VoxelDownsample %zu -> %zu points: %.3f ms CPU; EstimateNormals: %.3f ms CPU\n",
-              cloud.size(), voxels.size(), 1e3 * (mid - start) / CLOCKS_PER_SEC,
-              1e3 * (end - mid) / CLOCKS_PER_SEC);
-  EXPECT_GT(normals.size(), 0u);
+  ASSERT_TRUE(normals.HasNormals());
+  // Only points with too few neighbours may be dropped: the patch's corners, at most.
+  EXPECT_GE(normals.size(), voxels.size() - 4);
+  for (size_t i = 0; i < normals.size(); ++i) {
+    EXPECT_NEAR(normals.normals[i].norm(), 1.0, 1e-9);
+    EXPECT_GT(normals.normals[i].dot(-normals.points[i]), 0.0);
+  }
 }
 
 }  // namespace
