@@ -44,7 +44,7 @@ meshgrasp_add_library(meshgrasp_classification
   PRIVATE_LIBS nlohmann_json::nlohmann_json ${MESHGRASP_OPENCV} opencv_objdetect opencv_ml)
 
 # registration: clouds, FPFH, Algorithm 2 and the ICP baselines, one concept per file pair.
-# pcl_conversion.h and kd_tree_pcl.h hold PCL types and are included only by these .cpp files.
+# pcl_conversion_internal.h and kd_tree_pcl_internal.h hold PCL types and are included only by these .cpp files.
 meshgrasp_add_library(meshgrasp_registration
   SOURCES registration/point_cloud.cpp registration/pcl_conversion.cpp registration/kd_tree.cpp
     registration/alignment_score.cpp registration/rigid_transform.cpp

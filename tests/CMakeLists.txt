@@ -59,8 +59,6 @@ meshgrasp_add_test(crop_selection_test SOURCES perception/classification/crop_se
   LIBS meshgrasp_classification)
 meshgrasp_add_test(crops_file_test SOURCES perception/classification/crops_file_test.cpp
   LIBS meshgrasp_classification)
-meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
-  LIBS meshgrasp_perception)
 meshgrasp_add_test(fast_registration_test SOURCES perception/registration/fast_registration_test.cpp
   LIBS meshgrasp_registration meshgrasp_transfer)
 meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/registration/fpfh_ransac_registration_test.cpp

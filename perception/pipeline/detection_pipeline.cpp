@@ -271,7 +271,7 @@ std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResu
           touches = true;
         }
         const float z = frame.depth_m[i];
-        if (!(z > 0.0f) || !std::isfinite(z)) continue;
+        if (!IsValidDepth(z)) continue;
         ++with_depth;
         inside += (frame.intrinsics.BackProject(u, v, z) - centre_C).squaredNorm() <= reach_squared;
       }

@@ -66,7 +66,7 @@ double HypothesisJudge::FreeSpaceConsistency(const Eigen::Isometry3d& X_CM,
     const long u = std::lround(uv.x()), v = std::lround(uv.y());
     if (u < 0 || v < 0 || u >= K.width_px || v >= K.height_px) continue;
     const float z = frame.Depth(static_cast<int>(u), static_cast<int>(v));
-    if (!(z > 0.0f)) continue;  // no reading (0 or NaN)
+    if (!IsValidDepth(z)) continue;
     const double behind = z - p.z();
     if (behind > free_space_m) {
       ++violated;

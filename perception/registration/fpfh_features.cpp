@@ -12,8 +12,8 @@
 
 #include "perception/core/error.h"
 #include "perception/registration/kd_tree.h"
-#include "perception/registration/kd_tree_pcl.h"
-#include "perception/registration/pcl_conversion.h"
+#include "perception/registration/kd_tree_pcl_internal.h"
+#include "perception/registration/pcl_conversion_internal.h"
 
 namespace meshgrasp {
 namespace {

@@ -27,8 +27,8 @@
 #include "perception/core/error.h"
 #include "perception/registration/alignment_score.h"
 #include "perception/registration/icp_refinement.h"
-#include "perception/registration/kd_tree_pcl.h"
-#include "perception/registration/pcl_conversion.h"
+#include "perception/registration/kd_tree_pcl_internal.h"
+#include "perception/registration/pcl_conversion_internal.h"
 #include "perception/registration/rigid_transform.h"
 
 namespace meshgrasp {

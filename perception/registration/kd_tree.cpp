@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "perception/registration/kd_tree_pcl.h"
-#include "perception/registration/pcl_conversion.h"
+#include "perception/registration/kd_tree_pcl_internal.h"
+#include "perception/registration/pcl_conversion_internal.h"
 
 namespace meshgrasp {
 

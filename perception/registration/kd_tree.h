@@ -14,7 +14,7 @@
 namespace meshgrasp {
 
 namespace internal {
-struct PclTreeView;  // kd_tree_pcl.h: the PCL face of a CloudKdTree
+struct PclTreeView;  // kd_tree_pcl_internal.h: the PCL face of a CloudKdTree
 }  // namespace internal
 
 /// Bentley (1975), "Multidimensional binary search trees used for associative searching": median
@@ -82,8 +82,8 @@ class CloudKdTree {
   /// The original index of each indexed point, ascending.
   const std::vector<int>& kept() const { return kept_; }
 
-  /// The finite points as PCL holds them and the PCL search built on them (kd_tree_pcl.h), for
-  /// registration's own .cpp files.
+  /// The finite points as PCL holds them and the PCL search built on them (kd_tree_pcl_internal.h),
+  /// for registration's own .cpp files.
   const internal::PclTreeView& pcl() const { return *pcl_; }
 
  private:

@@ -1,7 +1,7 @@
-#include "perception/registration/pcl_conversion.h"
-
 #include <algorithm>
 #include <cstdint>
+
+#include "perception/registration/pcl_conversion_internal.h"
 
 namespace meshgrasp {
 namespace internal {

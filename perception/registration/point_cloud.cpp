@@ -13,8 +13,8 @@
 
 #include "perception/core/error.h"
 #include "perception/registration/kd_tree.h"
-#include "perception/registration/kd_tree_pcl.h"
-#include "perception/registration/pcl_conversion.h"
+#include "perception/registration/kd_tree_pcl_internal.h"
+#include "perception/registration/pcl_conversion_internal.h"
 
 namespace meshgrasp {
 
@@ -131,7 +131,7 @@ PointCloud BackProjectDepth(const RgbdFrame& frame, const std::vector<std::uint8
       const size_t index = row + static_cast<size_t>(u);
       if (!mask.empty() && mask[index] == 0) continue;
       const float z = frame.depth_m[index];
-      if (!(std::isfinite(z) && z > 0.0f)) continue;  // 0 = no reading
+      if (!IsValidDepth(z)) continue;
       cloud.points.push_back(k.BackProject(u, v, z));
     }
   }

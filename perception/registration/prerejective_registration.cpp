@@ -13,7 +13,7 @@
 #include "perception/core/error.h"
 #include "perception/core/stopwatch.h"
 #include "perception/registration/kd_tree.h"
-#include "perception/registration/pcl_conversion.h"
+#include "perception/registration/pcl_conversion_internal.h"
 #include "perception/registration/ransac_hypothesis.h"
 #include "perception/registration/rigid_transform.h"
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "perception/registration/kd_tree.h"
-#include "perception/registration/pcl_conversion.h"
+#include "perception/registration/pcl_conversion_internal.h"
 
 namespace meshgrasp {
 namespace internal {
