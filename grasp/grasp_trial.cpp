@@ -197,23 +197,22 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
 
   // Register the true class's model with every method on the same segment cloud.
   const PreparedModel& prepared = database_->Get(target);
-  const std::vector<std::uint8_t> transfer_mask = TransferMask(detections.segmentation);
+  DetectorOptions seeded = options_.detector;
+  seeded.ransac.seed = seed;
   for (const RegistrationMethod method : kTrialMethods) {
     MethodOutcome outcome;
     outcome.method = method;
-    start = Clock::now();
-    outcome.registration =
-        method == RegistrationMethod::kProposed && detector.complete_segments
-            ? RegisterProposedCompleted(prepared, cloud, rgbd, detections.segmentation,
-                                        result.segment, detector, &result.merged_segments)
-            : RegisterModel(prepared, cloud, method, detector, &rgbd);
-    outcome.register_ms = MillisecondsSince(start);
+    DetectionTiming timing;
+    Detection detection = DetectInSegment(
+        rgbd, detections.segmentation, result.segment, cloud, prepared, method, seeded, &timing,
+        method == RegistrationMethod::kProposed ? &result.merged_segments : nullptr);
+    outcome.registration = detection.registration;
+    outcome.register_ms = timing.register_ms;
     if (outcome.registration.status == RegistrationStatus::kOk) {
       const Eigen::Isometry3d& X_CO = outcome.registration.X_CM;
       outcome.error = ComputePoseError(target, prepared.error_points_O, X_CO, X_CO_true);
       outcome.pose_success = outcome.error.add_s_pass;
-      const std::vector<TransferredRegion> transferred =
-          TransferGraspRegions(prepared.regions, X_CO, rgbd, transfer_mask, detector.transfer);
+      const std::vector<TransferredRegion>& transferred = detection.regions;
       for (size_t r = 0; r < transferred.size(); ++r) {
         RegionScore score;
         score.region = transferred[r].region;
@@ -236,13 +235,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
       }
       outcome.jaccard = MeanJaccard(outcome.regions);
       if (method == RegistrationMethod::kProposed && artifacts != nullptr) {
-        Detection detection;
-        detection.class_id = target.class_id;
-        detection.class_name = target.name;
         detection.score = result.class_score;
-        detection.segment = result.segment;
-        detection.registration = outcome.registration;
-        detection.regions = transferred;
         detections.detections.push_back(std::move(detection));
       }
     }

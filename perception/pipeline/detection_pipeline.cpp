@@ -36,35 +36,6 @@ bool BetterDetection(const Detection& a, const Detection& b) {
   return a.segment < b.segment;
 }
 
-// Registers `prepared` to `segment_cloud` and carries the regions over on success.
-Detection MakeDetection(const RgbdFrame& frame, const SegmentationResult& segmentation, int segment,
-                        const SegmentCloud& segment_cloud, const PreparedModel& prepared,
-                        const DetectorOptions& options, DetectionTiming* timing) {
-  Detection detection;
-  detection.class_id = prepared.model->class_id;
-  detection.class_name = prepared.model->name;
-  detection.segment = segment;
-  auto start = std::chrono::steady_clock::now();
-  const DetectorOptions registering = WithUprightPrior(options, *prepared.model, segmentation);
-  detection.registration =
-      options.method == RegistrationMethod::kProposed && options.complete_segments
-          ? RegisterProposedCompleted(prepared, segment_cloud, frame, segmentation, segment,
-                                      registering, nullptr)
-          : RegisterModel(prepared, segment_cloud, options.method, registering, &frame);
-  timing->register_ms += MillisecondsSince(start);
-  // The registration's own judge: for the proposed method the fitness x the share of facing
-  // model points the depth image confirms, so that a small segment a model swallows whole
-  // (fitness 1, most of the model unseen where the camera looks) does not outrank the object.
-  detection.score = detection.registration.score;
-  if (detection.registration.status == RegistrationStatus::kOk) {
-    start = std::chrono::steady_clock::now();
-    detection.regions = TransferGraspRegions(prepared.regions, detection.registration.X_CM, frame,
-                                             TransferMask(segmentation), options.transfer);
-    timing->transfer_ms += MillisecondsSince(start);
-  }
-  return detection;
-}
-
 }  // namespace
 
 const char* ToString(RegistrationMethod method) {
@@ -333,6 +304,35 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
   return second;
 }
 
+Detection DetectInSegment(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                          int segment, const SegmentCloud& cloud, const PreparedModel& model,
+                          RegistrationMethod method, const DetectorOptions& options,
+                          DetectionTiming* timing, int* merged) {
+  if (merged != nullptr) *merged = 0;
+  Detection detection;
+  detection.class_id = model.model->class_id;
+  detection.class_name = model.model->name;
+  detection.segment = segment;
+  auto start = std::chrono::steady_clock::now();
+  const DetectorOptions registering = WithUprightPrior(options, *model.model, segmentation);
+  detection.registration = method == RegistrationMethod::kProposed && options.complete_segments
+                               ? RegisterProposedCompleted(model, cloud, frame, segmentation,
+                                                           segment, registering, merged)
+                               : RegisterModel(model, cloud, method, registering, &frame);
+  if (timing != nullptr) timing->register_ms += MillisecondsSince(start);
+  // The registration's own judge: for the proposed method the fitness x the share of facing
+  // model points the depth image confirms, so that a small segment a model swallows whole
+  // (fitness 1, most of the model unseen where the camera looks) does not outrank the object.
+  detection.score = detection.registration.score;
+  if (detection.registration.status == RegistrationStatus::kOk) {
+    start = std::chrono::steady_clock::now();
+    detection.regions = TransferGraspRegions(model.regions, detection.registration.X_CM, frame,
+                                             TransferMask(segmentation), options.transfer);
+    if (timing != nullptr) timing->transfer_ms += MillisecondsSince(start);
+  }
+  return detection;
+}
+
 FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
                              ModelDatabase* database, const DetectorOptions& options) {
   options.Validate();
@@ -346,8 +346,8 @@ FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
     stage = std::chrono::steady_clock::now();
     const SegmentCloud cloud = MakeSegmentCloud(frame, out.segmentation.segments[s], options);
     out.timing.cloud_ms += MillisecondsSince(stage);
-    out.detections.push_back(MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
-                                           prepared, options, &out.timing));
+    out.detections.push_back(DetectInSegment(frame, out.segmentation, static_cast<int>(s), cloud,
+                                             prepared, options.method, options, &out.timing));
   }
   std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);
   out.timing.total_ms = MillisecondsSince(start);
@@ -420,8 +420,9 @@ FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary
     out.timing.classify_ms += MillisecondsSince(stage);
     const ObjectModel* model = library.FindClass(decision.class_id);
     MESHGRASP_DEMAND(model != nullptr);
-    Detection detection = MakeDetection(frame, out.segmentation, static_cast<int>(s), cloud,
-                                        database->Get(*model), options, &out.timing);
+    Detection detection =
+        DetectInSegment(frame, out.segmentation, static_cast<int>(s), cloud, database->Get(*model),
+                        options.method, options, &out.timing);
     detection.score = decision.score;
     out.detections.push_back(std::move(detection));
   }

@@ -186,6 +186,18 @@ struct FrameDetections {
   DetectionTiming timing;
 };
 
+/// One segment's detection of a model, once the segment's cloud is made and its class chosen:
+/// registers `model` to the cloud with `method` under the upright prior (WithUprightPrior), the
+/// proposed method with segment completion (RegisterProposedCompleted) when
+/// options.complete_segments holds, and on success carries the grasp regions into the image
+/// (TransferGraspRegions on TransferMask). Detection::score is the registration's score.
+/// `timing` (may be null) gains the registration and transfer times; `merged` (may be null) is
+/// set to the number of segments the completion joined.
+Detection DetectInSegment(const RgbdFrame& frame, const SegmentationResult& segmentation,
+                          int segment, const SegmentCloud& cloud, const PreparedModel& model,
+                          RegistrationMethod method, const DetectorOptions& options,
+                          DetectionTiming* timing = nullptr, int* merged = nullptr);
+
 /// With the class known (`--object`): registers `model` to every main segment and reports each,
 /// best first. An empty or all-black depth image gives no detections.
 FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
