@@ -3,6 +3,7 @@
 meshgrasp_add_library(meshgrasp_grasp
   SOURCES
     grasp_execution.cpp
+    grasp_failure.cpp
     grasp_planner.cpp
     grasp_trial.cpp
     parallel_jaw_gripper.cpp

@@ -152,9 +152,9 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
       gripper.contacts().finger_touches_object[0] && gripper.contacts().finger_touches_object[1];
   attempt.success = attempt.rise_m >= motion.success_height_m && attempt.touches_both_at_end;
   if (!attempt.success) {
-    attempt.failure = attempt.approach_collision  ? "collision_on_approach"
-                      : !attempt.held_after_close ? "missed"
-                                                  : "slipped";
+    attempt.failure = attempt.approach_collision  ? GraspFailure::kCollisionOnApproach
+                      : !attempt.held_after_close ? GraspFailure::kMissed
+                                                  : GraspFailure::kSlipped;
   }
   attempt.simulated_s = world->time_s() - start_time;
   return attempt;

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "grasp/grasp_failure.h"
 #include "grasp/grasp_planner.h"
 #include "grasp/parallel_jaw_gripper.h"
 #include "sim/physics/physics_world.h"
@@ -36,9 +37,9 @@ struct GraspMotion {
 
 struct GraspAttempt {
   bool success = false;
-  /// "" on success, else "collision_on_approach", "missed" (closed without holding the object
-  /// between both fingers) or "slipped" (held, then lost).
-  std::string failure;
+  /// kNone on success, else kCollisionOnApproach, kMissed (closed without holding the object
+  /// between both fingers) or kSlipped (held, then lost).
+  GraspFailure failure = GraspFailure::kNone;
   bool approach_collision = false;
   std::string approach_detail;       ///< what the approach hit, when it did
   double approach_push_m = 0.0;      ///< target displacement during the approach

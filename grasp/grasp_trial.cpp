@@ -157,7 +157,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
     }
   };
   if (!result.segmented) {
-    result.proposed.failure = result.oracle.failure = "not_segmented";
+    result.proposed.failure = result.oracle.failure = GraspFailure::kNotSegmented;
     finish(&result);
     return result;
   }
@@ -257,7 +257,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
                                      options_.gripper.palm_depth_m, options_.planner);
     for (const GraspCandidate& c : plan.candidates) outcome->feasible_frames += c.rejected.empty();
     if (plan.best() == nullptr) {
-      outcome->failure = "no_feasible_grasp";
+      outcome->failure = GraspFailure::kNoFeasibleGrasp;
       if (!plan.candidates.empty()) outcome->first_rejection = plan.candidates.front().rejected;
     } else {
       outcome->attempted = true;
@@ -272,9 +272,9 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
 
   // The proposed grasp: the classifier's class and Algorithm 2's pose.
   if (!result.classified) {
-    result.proposed.failure = "misclassified";
+    result.proposed.failure = GraspFailure::kMisclassified;
   } else if (proposed.registration.status != RegistrationStatus::kOk) {
-    result.proposed.failure = ToString(proposed.registration.status);
+    result.proposed.failure = RegistrationFailure(proposed.registration.status);
   } else {
     attempt(frame.X_WC * proposed.registration.X_CM, &world, &result.proposed);
   }

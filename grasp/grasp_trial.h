@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "grasp/grasp_execution.h"
+#include "grasp/grasp_failure.h"
 #include "grasp/grasp_planner.h"
 #include "grasp/parallel_jaw_gripper.h"
 #include "perception/pipeline/detection_pipeline.h"
@@ -72,10 +73,9 @@ struct MethodOutcome {
 struct GraspOutcome {
   bool attempted = false;  ///< a grasp was executed
   bool success = false;
-  /// "" on success; else "not_segmented", "misclassified", "needs_new_viewpoint" (or another
-  /// registration status), "no_feasible_grasp", or the execution's "collision_on_approach",
-  /// "missed", "slipped".
-  std::string failure;
+  /// kNone on success; else kNotSegmented, kMisclassified, the registration's failure
+  /// (RegistrationFailure), kNoFeasibleGrasp, or the execution's (GraspAttempt::failure).
+  GraspFailure failure = GraspFailure::kNone;
   std::string frame;  ///< the chosen grasp frame
   int feasible_frames = 0;
   std::string first_rejection;  ///< why the best-scored frame was discarded, when none is feasible

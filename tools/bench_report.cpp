@@ -41,7 +41,7 @@ json PoseJson(const Eigen::Isometry3d& X) {
 json GraspJson(const grasp::GraspOutcome& g) {
   json out = {{"attempted", g.attempted},
               {"success", g.success},
-              {"failure", g.failure},
+              {"failure", grasp::ToString(g.failure)},
               {"frame", g.frame},
               {"feasible_frames", g.feasible_frames},
               {"wall_ms", g.wall_ms}};

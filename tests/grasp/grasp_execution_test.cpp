@@ -58,7 +58,7 @@ TEST_F(GraspExecutionTest, TruePoseGraspLiftsEveryObject) {
           ExecuteGrasp(s.world.get(), 0, *plan.best(), gripper, planner, GraspMotion{});
       std::printf("[ figures  ] %-7s seed %d %-12s %s rise %.3f m grip %.1f N %s\n",
                   object.name.c_str(), 300 + k, plan.best()->name.c_str(),
-                  attempt.success ? "lifted" : attempt.failure.c_str(), attempt.rise_m,
+                  attempt.success ? "lifted" : ToString(attempt.failure), attempt.rise_m,
                   attempt.grip_force_n, attempt.approach_detail.c_str());
       successes += attempt.success;
     }
@@ -118,7 +118,7 @@ TEST_F(GraspExecutionTest, ClosingOnAirIsAMissAndTheFingersStayCentred) {
   const GraspAttempt attempt = ExecuteGrasp(s.world.get(), 0, candidate, GripperOptions{},
                                             GraspPlannerOptions{}, GraspMotion{});
   EXPECT_FALSE(attempt.success);
-  EXPECT_EQ(attempt.failure, "missed");
+  EXPECT_EQ(attempt.failure, GraspFailure::kMissed);
   EXPECT_FALSE(attempt.held_after_close);
   EXPECT_LT(attempt.opening_after_close_m, 0.002);
   EXPECT_NEAR(s.world->Pose(0).translation().z(), z0, 0.002) << "the can was not touched";
