@@ -67,16 +67,19 @@ void GraspMotion::Validate() const {
 }
 
 GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandidate& candidate,
-                          const GripperOptions& gripper_options, const GraspPlannerOptions& planner,
+                          double pregrasp_distance_m, const GripperOptions& gripper_options,
                           const GraspMotion& motion) {
   MESHGRASP_DEMAND(world != nullptr && target >= 0 && target < world->object_count());
+  if (!(std::isfinite(pregrasp_distance_m) && pregrasp_distance_m >= 0.0)) {
+    throw InputError("", "ExecuteGrasp.pregrasp_distance_m", "must be non-negative and finite");
+  }
   motion.Validate();
   const double dt = world->options().time_step_s;
   const double start_time = world->time_s();
 
   const Eigen::Isometry3d X_WG_grasp = candidate.X_WG;
   Eigen::Isometry3d X_WG_pre = X_WG_grasp;
-  X_WG_pre.translation() -= planner.pregrasp_distance_m * X_WG_grasp.linear().col(2);
+  X_WG_pre.translation() -= pregrasp_distance_m * X_WG_grasp.linear().col(2);
   Eigen::Isometry3d X_WG_start = X_WG_pre;
   X_WG_start.translation().z() += motion.start_height_m;
 

@@ -54,9 +54,11 @@ struct GraspAttempt {
 };
 
 /// Runs the grasp `candidate` (from PlanGrasp) on scene object `target` of `world`, which holds
-/// the settled scene. Adds the gripper to the world (one attempt per world).
+/// the settled scene, approaching from `pregrasp_distance_m` back along the grasp frame's z (the
+/// planner's GraspPlannerOptions::pregrasp_distance_m, whose approach it checked). Adds the
+/// gripper to the world (one attempt per world).
 GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandidate& candidate,
-                          const GripperOptions& gripper, const GraspPlannerOptions& planner,
+                          double pregrasp_distance_m, const GripperOptions& gripper,
                           const GraspMotion& motion);
 
 }  // namespace meshgrasp::grasp

@@ -262,8 +262,9 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
     } else {
       outcome->attempted = true;
       outcome->frame = plan.best()->name;
-      outcome->attempt = ExecuteGrasp(in_world, 0, *plan.best(), options_.gripper, options_.planner,
-                                      options_.motion);
+      outcome->attempt =
+          ExecuteGrasp(in_world, 0, *plan.best(), options_.planner.pregrasp_distance_m,
+                       options_.gripper, options_.motion);
       outcome->success = outcome->attempt.success;
       outcome->failure = outcome->attempt.failure;
     }

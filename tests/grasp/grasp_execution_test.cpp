@@ -54,8 +54,8 @@ TEST_F(GraspExecutionTest, TruePoseGraspLiftsEveryObject) {
       const GraspPlan plan = PlanGrasp(object, s.settled.X_WO[0], scene, gripper.geometry,
                                        gripper.palm_depth_m, planner);
       ASSERT_NE(plan.best(), nullptr) << object.name << " seed " << 300 + k;
-      const GraspAttempt attempt =
-          ExecuteGrasp(s.world.get(), 0, *plan.best(), gripper, planner, GraspMotion{});
+      const GraspAttempt attempt = ExecuteGrasp(
+          s.world.get(), 0, *plan.best(), planner.pregrasp_distance_m, gripper, GraspMotion{});
       std::printf("[ figures  ] %-7s seed %d %-12s %s rise %.3f m grip %.1f N %s\n",
                   object.name.c_str(), 300 + k, plan.best()->name.c_str(),
                   attempt.success ? "lifted" : ToString(attempt.failure), attempt.rise_m,
@@ -115,8 +115,9 @@ TEST_F(GraspExecutionTest, ClosingOnAirIsAMissAndTheFingersStayCentred) {
   candidate.X_WG.translation() = s.settled.X_WO[0].translation() + Eigen::Vector3d(0.3, 0, 0.2);
   candidate.opening_m = 0.06;
   const double z0 = s.settled.X_WO[0].translation().z();
-  const GraspAttempt attempt = ExecuteGrasp(s.world.get(), 0, candidate, GripperOptions{},
-                                            GraspPlannerOptions{}, GraspMotion{});
+  const GraspAttempt attempt =
+      ExecuteGrasp(s.world.get(), 0, candidate, GraspPlannerOptions{}.pregrasp_distance_m,
+                   GripperOptions{}, GraspMotion{});
   EXPECT_FALSE(attempt.success);
   EXPECT_EQ(attempt.failure, GraspFailure::kMissed);
   EXPECT_FALSE(attempt.held_after_close);
