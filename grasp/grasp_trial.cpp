@@ -16,11 +16,103 @@ using Clock = std::chrono::steady_clock;
 // Trial seeds feed independent streams: the scene, the choice of other objects, RANSAC.
 constexpr std::uint64_t kCompositionStream = 0x9e3779b97f4a7c15ULL;
 
+// The scene's objects: the target, 0..max other library objects (other classes), distractors.
+sim::SceneRandomization ComposeScene(const ObjectLibrary& library, const ObjectModel& target,
+                                     const TrialOptions& options, Random* composition) {
+  sim::SceneRandomization randomization;
+  randomization.objects = {target.name};
+  std::vector<std::string> others;
+  for (const ObjectModel& model : library.objects()) {
+    if (model.name != target.name) others.push_back(model.name);
+  }
+  const int other_count =
+      std::min<int>(composition->Index(options.max_other_objects + 1), others.size());
+  for (int k = 0; k < other_count; ++k) {
+    const int pick = composition->Index(static_cast<int>(others.size()));
+    randomization.objects.push_back(others[pick]);
+    others.erase(others.begin() + pick);
+  }
+  randomization.distractors = composition->Index(options.max_distractors + 1);
+  return randomization;
+}
+
+// The target's segment: the main segment holding most of its visible pixels (instance 1, with
+// depth), and whether the target makes up at least `min_target_fraction` of it.
+void FindTargetSegment(const SegmentationResult& segmentation, const sim::SceneFrame& frame,
+                       double min_target_fraction, TrialResult* result) {
+  int best_count = 0;
+  for (size_t s = 0; s < segmentation.segments.size(); ++s) {
+    const Segment& segment = segmentation.segments[s];
+    int count = 0;
+    for (size_t i = 0; i < segment.mask.size(); ++i) {
+      count += segment.mask[i] && frame.instance[i] == 1 && frame.frame.depth_m[i] > 0.0f;
+    }
+    if (count > best_count) {
+      best_count = count;
+      result->segment = static_cast<int>(s);
+    }
+  }
+  if (result->segment < 0) return;
+  const Segment& segment = segmentation.segments[result->segment];
+  result->segment_pixels = segment.pixel_count;
+  result->segment_purity =
+      segment.pixel_count > 0 ? static_cast<double>(best_count) / segment.pixel_count : 0.0;
+  result->segmented = result->segment_purity >= min_target_fraction;
+}
+
 double MeanJaccard(const std::vector<RegionScore>& regions) {
   if (regions.empty()) return 0.0;
   double sum = 0.0;
   for (const RegionScore& r : regions) sum += r.jaccard;
   return sum / static_cast<double>(regions.size());
+}
+
+// Each transferred region against the rendered truth of the target's (instance 1) region.
+std::vector<RegionScore> ScoreRegions(const std::vector<TransferredRegion>& transferred,
+                                      const PreparedModel& prepared, const sim::SceneFrame& frame,
+                                      int min_truth_pixels) {
+  const Eigen::Isometry3d& X_CO_true = frame.X_CO.front();
+  const CameraIntrinsics& intrinsics = frame.frame.intrinsics;
+  std::vector<RegionScore> scores;
+  for (size_t r = 0; r < transferred.size(); ++r) {
+    RegionScore score;
+    score.region = transferred[r].region;
+    score.predicted = transferred[r].rect;
+    score.predicted_hidden = transferred[r].hidden;
+    score.truth = GroundTruthRegionRect(frame.region, frame.instance, 1, static_cast<int>(r),
+                                        prepared.regions[r], X_CO_true, intrinsics,
+                                        min_truth_pixels, &score.truth_hidden);
+    // The hidden-region rule. The truth is judged on its own: its visible pixels, or, when the
+    // region is hidden, its samples projected under the true pose (and then the prediction's
+    // projected samples too, since a hidden region has no scene points). An estimate that finds
+    // no scene support for a region the camera does see is judged by its projection
+    // (TransferGraspRegions' rect) against the visible truth: it cannot turn the truth into a
+    // projection as well, which would reward a pose that misses the object.
+    if (score.truth_hidden) {
+      score.predicted = ProjectedBoundingRect(transferred[r].points_C, intrinsics);
+    }
+    score.jaccard = Jaccard(score.predicted, score.truth);
+    scores.push_back(score);
+  }
+  return scores;
+}
+
+// One method's registration of the target scored against the truth: pose error and ADD-S, and
+// Jaccard per grasp region.
+MethodOutcome ScoreMethod(RegistrationMethod method, const Detection& detection, double register_ms,
+                          const ObjectModel& target, const PreparedModel& prepared,
+                          const sim::SceneFrame& frame, int min_truth_pixels) {
+  MethodOutcome outcome;
+  outcome.method = method;
+  outcome.registration = detection.registration;
+  outcome.register_ms = register_ms;
+  if (outcome.registration.status != RegistrationStatus::kOk) return outcome;
+  outcome.error = ComputePoseError(target, prepared.error_points_O, outcome.registration.X_CM,
+                                   frame.X_CO.front());
+  outcome.pose_success = outcome.error.add_s_pass;
+  outcome.regions = ScoreRegions(detection.regions, prepared, frame, min_truth_pixels);
+  outcome.jaccard = MeanJaccard(outcome.regions);
+  return outcome;
 }
 
 // Depth points above the table, in the world frame, for the planner's swept-volume check.
@@ -42,7 +134,48 @@ std::vector<Eigen::Vector3d> SeenPoints(const RgbdFrame& frame, const Eigen::Iso
   return points;
 }
 
+// Plans a grasp of `target` posed at X_WO and executes the best one in `world`.
+GraspOutcome AttemptGrasp(const ObjectModel& target, const Eigen::Isometry3d& X_WO,
+                          const GraspScene& scene, sim::PhysicsWorld* world,
+                          const TrialOptions& options) {
+  const Clock::time_point start = Clock::now();
+  GraspOutcome outcome;
+  const GraspPlan plan = PlanGrasp(target, X_WO, scene, options.gripper.geometry,
+                                   options.gripper.palm_depth_m, options.planner);
+  for (const GraspCandidate& c : plan.candidates) outcome.feasible_frames += c.rejected.empty();
+  if (plan.best() == nullptr) {
+    outcome.failure = GraspFailure::kNoFeasibleGrasp;
+    if (!plan.candidates.empty()) outcome.first_rejection = plan.candidates.front().rejected;
+  } else {
+    outcome.attempted = true;
+    outcome.frame = plan.best()->name;
+    outcome.attempt = ExecuteGrasp(world, 0, *plan.best(), options.planner.pregrasp_distance_m,
+                                   options.gripper, options.motion);
+    outcome.success = outcome.attempt.success;
+    outcome.failure = outcome.attempt.failure;
+  }
+  outcome.wall_ms = MillisecondsSince(start);
+  return outcome;
+}
+
 }  // namespace
+
+// A trial's scene, settled and rendered. The world stays settled: the proposed grasp runs in it.
+struct TrialRunner::StagedScene {
+  sim::SceneDescription scene;
+  std::unique_ptr<sim::PhysicsWorld> world;
+  sim::SettledScene settled;
+  sim::SceneFrame frame;
+};
+
+// What the trial's perception found of the target: the frame's segmentation (and, for the
+// artifacts, the proposed detection), and the true class's model registered by every method.
+struct TrialRunner::TargetDetection {
+  FrameDetections detections;
+  std::vector<Detection> methods;  ///< kTrialMethods' order
+  std::vector<double> register_ms;
+  double cloud_ms = 0.0;
+};
 
 void TrialOptions::Validate() const {
   if (max_other_objects < 0 || max_other_objects > 4) {
@@ -78,6 +211,121 @@ ModelDatabase& TrialRunner::database() { return *database_; }
 
 std::string TrialRunner::RendererDescription() const { return renderer_->Description(); }
 
+TrialRunner::StagedScene TrialRunner::StageScene(const ObjectModel& target, std::uint64_t seed,
+                                                 TrialResult* result) {
+  Random composition(seed ^ kCompositionStream);
+  const sim::SceneRandomization randomization =
+      ComposeScene(library_, target, options_, &composition);
+  StagedScene staged;
+  staged.scene = sim::RandomScene(library_, randomization, camera_, seed);
+  result->other_objects = static_cast<int>(randomization.objects.size()) - 1;
+  result->distractors = randomization.distractors;
+  result->camera_distance_m = staged.scene.camera_placement.distance_m;
+  result->camera_elevation_rad = staged.scene.camera_placement.elevation_rad;
+
+  const Clock::time_point start = Clock::now();
+  staged.world = std::make_unique<sim::PhysicsWorld>(staged.scene.table, options_.physics);
+  staged.settled = sim::SettleSceneInto(staged.scene, library_, staged.world.get());
+  staged.frame = renderer_->Render(staged.scene, staged.settled, library_);
+  result->timing.render_ms = MillisecondsSince(start);
+  const Eigen::Isometry3d& X_WO_true = staged.settled.X_WO.front();
+  result->lying = std::abs((X_WO_true.linear() * Eigen::Vector3d::UnitZ()).z()) < 0.7;
+  const sim::SceneFrame& frame = staged.frame;
+  for (size_t i = 0; i < frame.instance.size(); ++i) {
+    result->visible_pixels += frame.instance[i] == 1 && frame.frame.depth_m[i] > 0.0f;
+  }
+  return staged;
+}
+
+TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target,
+                                                       std::uint64_t seed,
+                                                       const sim::SceneFrame& frame,
+                                                       TrialResult* result) {
+  const RgbdFrame& rgbd = frame.frame;
+  TargetDetection found;
+  Clock::time_point start = Clock::now();
+  found.detections.segmentation = SegmentDepth(rgbd, options_.detector.segmentation);
+  result->timing.segment_ms = MillisecondsSince(start);
+  const SegmentationResult& segmentation = found.detections.segmentation;
+  FindTargetSegment(segmentation, frame, options_.min_target_fraction, result);
+  if (!result->segmented) return found;
+  const Segment& segment = segmentation.segments[result->segment];
+
+  // The target's segment cloud, for verification by model fit and for registration.
+  DetectorOptions detector = options_.detector;
+  detector.ransac.seed = seed;
+  start = Clock::now();
+  const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);
+  found.cloud_ms = MillisecondsSince(start);
+
+  start = Clock::now();
+  ClassifyTarget(target, rgbd, segmentation, cloud, detector, result);
+  result->timing.classify_ms = MillisecondsSince(start);
+
+  // The true class's model by every method on the same segment cloud, so that the methods'
+  // scores compare registration alone.
+  const PreparedModel& prepared = database_->Get(target);
+  for (const RegistrationMethod method : kTrialMethods) {
+    DetectionTiming timing;
+    found.methods.push_back(DetectInSegment(
+        rgbd, segmentation, result->segment, cloud, prepared, method, detector, &timing,
+        method == RegistrationMethod::kProposed ? &result->merged_segments : nullptr));
+    found.register_ms.push_back(timing.register_ms);
+  }
+  return found;
+}
+
+void TrialRunner::ClassifyTarget(const ObjectModel& target, const RgbdFrame& frame,
+                                 const SegmentationResult& segmentation, const SegmentCloud& cloud,
+                                 const DetectorOptions& detector, TrialResult* result) {
+  // The classifier, then model fit where it hesitates (DecideClass); without a classifier the
+  // class is given.
+  if (classifier_ != nullptr) {
+    result->class_ranking = classifier_->Rank(frame, segmentation.segments[result->segment]);
+    MESHGRASP_DEMAND(!result->class_ranking.empty());
+    result->svm_classified = result->class_ranking.front().class_id == target.class_id;
+    const ClassDecision decision = DecideClass(result->class_ranking, frame, segmentation, cloud,
+                                               library_, database_.get(), detector);
+    result->predicted_class = decision.class_id;
+    result->class_fits = decision.fits;
+    result->class_score = decision.score;
+  } else {
+    result->predicted_class = target.class_id;
+    result->svm_classified = true;
+  }
+  result->classified = result->predicted_class == target.class_id;
+  const ObjectModel* predicted = library_.FindClass(result->predicted_class);
+  result->predicted_name = predicted != nullptr ? predicted->name : "background";
+}
+
+void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
+                              const Segment& segment, TrialResult* result) {
+  GraspScene grasp_scene;
+  grasp_scene.table_top_z_m = staged->scene.table.top_z_m;
+  grasp_scene.camera_position_W = staged->frame.X_WC.translation();
+  grasp_scene.seen_points_W =
+      SeenPoints(staged->frame.frame, staged->frame.X_WC, staged->scene.table.top_z_m,
+                 options_.seen_point_stride, segment.mask);
+
+  // The proposed grasp: the decided class and Algorithm 2's pose, in the settled world.
+  const MethodOutcome& proposed = result->methods.front();
+  if (!result->classified) {
+    result->proposed.failure = GraspFailure::kMisclassified;
+  } else if (proposed.registration.status != RegistrationStatus::kOk) {
+    result->proposed.failure = RegistrationFailure(proposed.registration.status);
+  } else {
+    result->proposed = AttemptGrasp(target, staged->frame.X_WC * proposed.registration.X_CM,
+                                    grasp_scene, staged->world.get(), options_);
+  }
+  result->timing.grasp_ms = result->proposed.wall_ms;
+
+  // The oracle: the same choice and execution on the true pose, in a fresh settled world.
+  sim::PhysicsWorld oracle_world(staged->scene.table, options_.physics);
+  sim::SettleSceneInto(staged->scene, library_, &oracle_world);
+  result->oracle =
+      AttemptGrasp(target, staged->settled.X_WO.front(), grasp_scene, &oracle_world, options_);
+}
+
 TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
                              TrialArtifacts* artifacts) {
   const Clock::time_point trial_start = Clock::now();
@@ -87,206 +335,33 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   result.class_id = target.class_id;
   result.seed = seed;
 
-  // The scene: the target, 0..max other library objects (other classes), distractors.
-  Random composition(seed ^ kCompositionStream);
-  sim::SceneRandomization randomization;
-  randomization.objects = {target.name};
-  std::vector<std::string> others;
-  for (const ObjectModel& model : library_.objects()) {
-    if (model.name != target.name) others.push_back(model.name);
-  }
-  const int other_count =
-      std::min<int>(composition.Index(options_.max_other_objects + 1), others.size());
-  for (int k = 0; k < other_count; ++k) {
-    const int pick = composition.Index(static_cast<int>(others.size()));
-    randomization.objects.push_back(others[pick]);
-    others.erase(others.begin() + pick);
-  }
-  randomization.distractors = composition.Index(options_.max_distractors + 1);
-  const sim::SceneDescription scene = sim::RandomScene(library_, randomization, camera_, seed);
-  result.other_objects = other_count;
-  result.distractors = randomization.distractors;
-  result.camera_distance_m = scene.camera_placement.distance_m;
-  result.camera_elevation_rad = scene.camera_placement.elevation_rad;
-
-  // Settle and render. The world of the proposed grasp is this one, kept settled.
-  Clock::time_point start = Clock::now();
-  sim::PhysicsWorld world(scene.table, options_.physics);
-  const sim::SettledScene settled = sim::SettleSceneInto(scene, library_, &world);
-  sim::SceneFrame frame = renderer_->Render(scene, settled, library_);
-  result.timing.render_ms = MillisecondsSince(start);
-  const Eigen::Isometry3d X_WO_true = settled.X_WO.front();
-  const Eigen::Isometry3d& X_CO_true = frame.X_CO.front();
-  result.lying = std::abs((X_WO_true.linear() * Eigen::Vector3d::UnitZ()).z()) < 0.7;
-  const RgbdFrame& rgbd = frame.frame;
-  for (size_t i = 0; i < frame.instance.size(); ++i) {
-    result.visible_pixels += frame.instance[i] == 1 && rgbd.depth_m[i] > 0.0f;
-  }
-
-  // Segment; the target's segment holds most of its visible pixels.
-  start = Clock::now();
-  FrameDetections detections;
-  detections.segmentation = SegmentDepth(rgbd, options_.detector.segmentation);
-  result.timing.segment_ms = MillisecondsSince(start);
-  int best_count = 0;
-  for (size_t s = 0; s < detections.segmentation.segments.size(); ++s) {
-    const Segment& segment = detections.segmentation.segments[s];
-    int count = 0;
-    for (size_t i = 0; i < segment.mask.size(); ++i) {
-      count += segment.mask[i] && frame.instance[i] == 1 && rgbd.depth_m[i] > 0.0f;
+  StagedScene staged = StageScene(target, seed, &result);
+  TargetDetection found = DetectTarget(target, seed, staged.frame, &result);
+  if (result.segmented) {
+    const PreparedModel& prepared = database_->Get(target);
+    for (size_t m = 0; m < found.methods.size(); ++m) {
+      result.methods.push_back(ScoreMethod(kTrialMethods[m], found.methods[m], found.register_ms[m],
+                                           target, prepared, staged.frame,
+                                           options_.min_truth_pixels));
     }
-    if (count > best_count) {
-      best_count = count;
-      result.segment = static_cast<int>(s);
+    result.timing.register_ms = found.cloud_ms + result.methods.front().register_ms;
+    Detection& proposed = found.methods.front();
+    if (artifacts != nullptr && proposed.registration.status == RegistrationStatus::kOk) {
+      proposed.score = result.class_score;
+      found.detections.detections.push_back(std::move(proposed));
     }
-  }
-  if (result.segment >= 0) {
-    const Segment& segment = detections.segmentation.segments[result.segment];
-    result.segment_pixels = segment.pixel_count;
-    result.segment_purity =
-        segment.pixel_count > 0 ? static_cast<double>(best_count) / segment.pixel_count : 0.0;
-    result.segmented = result.segment_purity >= options_.min_target_fraction;
-  }
-  const auto finish = [&](TrialResult* r) {
-    r->timing.trial_ms = MillisecondsSince(trial_start);
-    if (artifacts != nullptr) {
-      artifacts->scene = scene;
-      artifacts->settled = settled;
-      artifacts->frame = std::move(frame);
-      artifacts->detections = std::move(detections);
-    }
-  };
-  if (!result.segmented) {
+    GraspTarget(target, &staged, found.detections.segmentation.segments[result.segment], &result);
+  } else {
     result.proposed.failure = result.oracle.failure = GraspFailure::kNotSegmented;
-    finish(&result);
-    return result;
   }
-  const Segment& segment = detections.segmentation.segments[result.segment];
 
-  // The target's segment cloud, for verification by model fit and for registration.
-  DetectorOptions detector = WithUprightPrior(options_.detector, target, detections.segmentation);
-  detector.ransac.seed = seed;
-  start = Clock::now();
-  const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);
-  const double cloud_ms = MillisecondsSince(start);
-
-  // Classify the target's segment: the classifier, then model fit where it hesitates.
-  start = Clock::now();
-  if (classifier_ != nullptr) {
-    result.class_ranking = classifier_->Rank(rgbd, segment);
-    MESHGRASP_DEMAND(!result.class_ranking.empty());
-    result.svm_classified = result.class_ranking.front().class_id == target.class_id;
-    DetectorOptions verify = options_.detector;
-    verify.ransac.seed = seed;
-    const ClassDecision decision = DecideClass(result.class_ranking, rgbd, detections.segmentation,
-                                               cloud, library_, database_.get(), verify);
-    result.predicted_class = decision.class_id;
-    result.class_fits = decision.fits;
-    result.class_score = decision.score;
-  } else {
-    result.predicted_class = target.class_id;
-    result.svm_classified = true;
+  result.timing.trial_ms = MillisecondsSince(trial_start);
+  if (artifacts != nullptr) {
+    artifacts->scene = std::move(staged.scene);
+    artifacts->settled = std::move(staged.settled);
+    artifacts->frame = std::move(staged.frame);
+    artifacts->detections = std::move(found.detections);
   }
-  result.timing.classify_ms = MillisecondsSince(start);
-  result.classified = result.predicted_class == target.class_id;
-  const ObjectModel* predicted = nullptr;
-  for (const ObjectModel& model : library_.objects()) {
-    if (model.class_id == result.predicted_class) predicted = &model;
-  }
-  result.predicted_name = predicted != nullptr ? predicted->name : "background";
-
-  // Register the true class's model with every method on the same segment cloud.
-  const PreparedModel& prepared = database_->Get(target);
-  DetectorOptions seeded = options_.detector;
-  seeded.ransac.seed = seed;
-  for (const RegistrationMethod method : kTrialMethods) {
-    MethodOutcome outcome;
-    outcome.method = method;
-    DetectionTiming timing;
-    Detection detection = DetectInSegment(
-        rgbd, detections.segmentation, result.segment, cloud, prepared, method, seeded, &timing,
-        method == RegistrationMethod::kProposed ? &result.merged_segments : nullptr);
-    outcome.registration = detection.registration;
-    outcome.register_ms = timing.register_ms;
-    if (outcome.registration.status == RegistrationStatus::kOk) {
-      const Eigen::Isometry3d& X_CO = outcome.registration.X_CM;
-      outcome.error = ComputePoseError(target, prepared.error_points_O, X_CO, X_CO_true);
-      outcome.pose_success = outcome.error.add_s_pass;
-      const std::vector<TransferredRegion>& transferred = detection.regions;
-      for (size_t r = 0; r < transferred.size(); ++r) {
-        RegionScore score;
-        score.region = transferred[r].region;
-        score.predicted = transferred[r].rect;
-        score.predicted_hidden = transferred[r].hidden;
-        score.truth = GroundTruthRegionRect(frame.region, frame.instance, 1, static_cast<int>(r),
-                                            prepared.regions[r], X_CO_true, rgbd.intrinsics,
-                                            options_.min_truth_pixels, &score.truth_hidden);
-        // The hidden-region rule. The truth is judged on its own: its visible pixels, or, when
-        // the region is hidden, its samples projected under the true pose (and then the
-        // prediction's projected samples too, since a hidden region has no scene points). An
-        // estimate that finds no scene support for a region the camera does see is judged by
-        // its projection (TransferGraspRegions' rect) against the visible truth: it cannot turn
-        // the truth into a projection as well, which would reward a pose that misses the object.
-        if (score.truth_hidden) {
-          score.predicted = ProjectedBoundingRect(transferred[r].points_C, rgbd.intrinsics);
-        }
-        score.jaccard = Jaccard(score.predicted, score.truth);
-        outcome.regions.push_back(score);
-      }
-      outcome.jaccard = MeanJaccard(outcome.regions);
-      if (method == RegistrationMethod::kProposed && artifacts != nullptr) {
-        detection.score = result.class_score;
-        detections.detections.push_back(std::move(detection));
-      }
-    }
-    result.methods.push_back(std::move(outcome));
-  }
-  const MethodOutcome& proposed = result.methods.front();
-  result.timing.register_ms = cloud_ms + proposed.register_ms;
-
-  GraspScene grasp_scene;
-  grasp_scene.table_top_z_m = scene.table.top_z_m;
-  grasp_scene.camera_position_W = frame.X_WC.translation();
-  grasp_scene.seen_points_W =
-      SeenPoints(rgbd, frame.X_WC, scene.table.top_z_m, options_.seen_point_stride, segment.mask);
-
-  const auto attempt = [&](const Eigen::Isometry3d& X_WO, sim::PhysicsWorld* in_world,
-                           GraspOutcome* outcome) {
-    const Clock::time_point grasp_start = Clock::now();
-    const GraspPlan plan = PlanGrasp(target, X_WO, grasp_scene, options_.gripper.geometry,
-                                     options_.gripper.palm_depth_m, options_.planner);
-    for (const GraspCandidate& c : plan.candidates) outcome->feasible_frames += c.rejected.empty();
-    if (plan.best() == nullptr) {
-      outcome->failure = GraspFailure::kNoFeasibleGrasp;
-      if (!plan.candidates.empty()) outcome->first_rejection = plan.candidates.front().rejected;
-    } else {
-      outcome->attempted = true;
-      outcome->frame = plan.best()->name;
-      outcome->attempt =
-          ExecuteGrasp(in_world, 0, *plan.best(), options_.planner.pregrasp_distance_m,
-                       options_.gripper, options_.motion);
-      outcome->success = outcome->attempt.success;
-      outcome->failure = outcome->attempt.failure;
-    }
-    outcome->wall_ms = MillisecondsSince(grasp_start);
-  };
-
-  // The proposed grasp: the classifier's class and Algorithm 2's pose.
-  if (!result.classified) {
-    result.proposed.failure = GraspFailure::kMisclassified;
-  } else if (proposed.registration.status != RegistrationStatus::kOk) {
-    result.proposed.failure = RegistrationFailure(proposed.registration.status);
-  } else {
-    attempt(frame.X_WC * proposed.registration.X_CM, &world, &result.proposed);
-  }
-  result.timing.grasp_ms = result.proposed.wall_ms;
-
-  // The oracle: the same choice and execution on the true pose, in a fresh settled world.
-  sim::PhysicsWorld oracle_world(scene.table, options_.physics);
-  sim::SettleSceneInto(scene, library_, &oracle_world);
-  attempt(X_WO_true, &oracle_world, &result.oracle);
-
-  finish(&result);
   return result;
 }
 

@@ -149,6 +149,20 @@ class TrialRunner {
   std::string RendererDescription() const;
 
  private:
+  struct StagedScene;
+  struct TargetDetection;
+  // The trial's steps, in order: the scene (composed, settled, rendered); the target detected
+  // (segmented, classified, registered by every method); then, in Run, each method scored; and
+  // the grasp planned and executed on the estimate and on the truth.
+  StagedScene StageScene(const ObjectModel& target, std::uint64_t seed, TrialResult* result);
+  TargetDetection DetectTarget(const ObjectModel& target, std::uint64_t seed,
+                               const sim::SceneFrame& frame, TrialResult* result);
+  void ClassifyTarget(const ObjectModel& target, const RgbdFrame& frame,
+                      const SegmentationResult& segmentation, const SegmentCloud& cloud,
+                      const DetectorOptions& detector, TrialResult* result);
+  void GraspTarget(const ObjectModel& target, StagedScene* staged, const Segment& segment,
+                   TrialResult* result);
+
   const ObjectLibrary& library_;
   const SegmentClassifier* classifier_;
   TrialOptions options_;
