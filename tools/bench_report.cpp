@@ -13,22 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-const char* MethodKey(RegistrationMethod method) {
-  switch (method) {
-    case RegistrationMethod::kProposed:
-      return "proposed";
-    case RegistrationMethod::kIcpClassic:
-      return "icp_classic";
-    case RegistrationMethod::kIcpWithNormals:
-      return "icp_withnormals";
-    case RegistrationMethod::kIcpNonLinear:
-      return "icp_nonlinear";
-    case RegistrationMethod::kPrerejective:
-      return "prerejective";
-  }
-  return "?";
-}
-
 json Rect(const PixelRect& r) { return {{"x", r.x}, {"y", r.y}, {"w", r.w}, {"h", r.h}}; }
 
 json PoseJson(const Eigen::Isometry3d& X) {
@@ -73,6 +57,167 @@ double Median(std::vector<double> values) {
 std::string Percent(double fraction) {
   char text[16];
   std::snprintf(text, sizeof(text), "%.1f%%", 100.0 * fraction);
+  return text;
+}
+
+// Puts trials in the table's order (the library's objects, then each object's trial index),
+// refusing trials of objects the library lacks and any trial given twice.
+void SortTrials(const ObjectLibrary& library, std::vector<json>* trials) {
+  std::map<std::string, int> order;
+  for (size_t i = 0; i < library.objects().size(); ++i) order[library.objects()[i].name] = i;
+  for (const json& t : *trials) {
+    if (!order.count(t["object"].get<std::string>())) {
+      throw InputError(
+          "", "object",
+          "trial of '" + t["object"].get<std::string>() + "', which is not in the object library");
+    }
+  }
+  std::sort(trials->begin(), trials->end(), [&order](const json& a, const json& b) {
+    const int oa = order.at(a["object"].get<std::string>());
+    const int ob = order.at(b["object"].get<std::string>());
+    return oa != ob ? oa < ob : a["index"].get<int>() < b["index"].get<int>();
+  });
+  for (size_t i = 1; i < trials->size(); ++i) {
+    const json& t = (*trials)[i];
+    if (t["object"] == (*trials)[i - 1]["object"] && t["index"] == (*trials)[i - 1]["index"]) {
+      throw InputError("", "index",
+                       "trial " + t["index"].dump() + " of " + t["object"].get<std::string>() +
+                           " appears twice (overlapping shards?)");
+    }
+  }
+}
+
+// One object's trials summed up: its entry of the JSON contract's classes, its failure counts
+// and the classifier's own accuracy for the printed table.
+struct ClassSummary {
+  int samples = 0;
+  json entry;
+  std::string failures;  ///< "proposed <reason> <count>, ...; oracle ..."
+  double svm_accuracy = 0.0;
+};
+
+std::string FailureList(const std::map<std::string, int>& counts) {
+  std::string text;
+  for (const auto& [reason, count] : counts) {
+    text += (text.empty() ? "" : ", ") + reason + " " + std::to_string(count);
+  }
+  return text.empty() ? std::string("none") : text;
+}
+
+ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& trials) {
+  ClassSummary summary;
+  int classified = 0, svm_classified = 0, grasped = 0, oracle = 0;
+  std::map<std::string, double> jaccard, pose;
+  std::map<std::string, int> proposed_failures, oracle_failures;
+  for (const json& t : trials) {
+    if (t["object"] != model.name) continue;
+    ++summary.samples;
+    classified += t["classification"]["correct"].get<bool>();
+    svm_classified +=
+        t["classification"].value("svm_correct", t["classification"]["correct"].get<bool>());
+    const json& g = t["grasp"];
+    grasped += g["proposed"]["success"].get<bool>();
+    oracle += g["oracle"]["success"].get<bool>();
+    if (!g["proposed"]["success"].get<bool>()) {
+      ++proposed_failures[g["proposed"]["failure"].get<std::string>()];
+    }
+    if (!g["oracle"]["success"].get<bool>()) {
+      ++oracle_failures[g["oracle"]["failure"].get<std::string>()];
+    }
+    for (const json& m : t["methods"]) {
+      const std::string key = m["method"];
+      jaccard[key] += m["jaccard"].get<double>();
+      pose[key] += m["pose_success"].get<bool>();
+    }
+  }
+  const int samples = summary.samples;
+  if (samples == 0) return summary;
+  json jaccard_json, pose_json;
+  for (const RegistrationMethod method : grasp::kTrialMethods) {
+    const char* key = MethodKey(method);
+    jaccard_json[key] = jaccard[key] / samples;
+    pose_json[key] = pose[key] / samples;
+  }
+  summary.entry = {{"name", model.name},
+                   {"samples", samples},
+                   {"classification_accuracy", static_cast<double>(classified) / samples},
+                   {"jaccard", jaccard_json},
+                   {"grasp_success",
+                    {{"proposed", static_cast<double>(grasped) / samples},
+                     {"oracle", static_cast<double>(oracle) / samples}}},
+                   {"pose_success", pose_json}};
+  summary.failures =
+      "proposed " + FailureList(proposed_failures) + "; oracle " + FailureList(oracle_failures);
+  summary.svm_accuracy = static_cast<double>(svm_classified) / samples;
+  return summary;
+}
+
+// The median of each stage's time over the trials (the grasp's over the trials that attempted
+// one), and the trials per second of their summed trial times.
+void StageTimings(const std::vector<json>& trials, json* timing, double* trials_per_second) {
+  std::map<std::string, std::vector<double>> stage_ms;
+  double trial_ms_sum = 0.0;
+  for (const json& t : trials) {
+    for (const char* stage : {"render", "segment", "classify", "register", "trial"}) {
+      stage_ms[stage].push_back(t["timing_ms"][stage].get<double>());
+    }
+    if (t["grasp"]["proposed"]["attempted"].get<bool>()) {
+      stage_ms["grasp"].push_back(t["timing_ms"]["grasp"].get<double>());
+    }
+    trial_ms_sum += t["timing_ms"]["trial"].get<double>();
+  }
+  for (const char* stage : {"render", "segment", "classify", "register", "grasp", "trial"}) {
+    (*timing)[stage] = Median(stage_ms[stage]);
+  }
+  *trials_per_second =
+      trial_ms_sum > 0.0 ? static_cast<double>(trials.size()) / (trial_ms_sum / 1000.0) : 0.0;
+}
+
+// The paper's Table 1 layout, then grasp and pose success; the classifier's own accuracy, the
+// failures and the stage timings below it.
+std::string FormatTable(const json& table, const std::string& svm_text,
+                        const std::string& failures_text) {
+  std::string text;
+  char line[512];
+  std::snprintf(line, sizeof(line), "%-8s %7s %9s | %-41s | %-15s | %s\n", "", "Test", "Classif.",
+                "Jaccard (Eq. 4)", "Grasp success", "Pose success (ADD-S < 0.1 d)");
+  text += line;
+  std::snprintf(line, sizeof(line),
+                "%-8s %7s %9s | %8s %10s %10s %9s | %7s %7s | %8s %8s %8s %8s\n", "Category",
+                "samples", "accuracy", "Proposed", "ICP-classic", "ICP-wnorm", "ICP-nonl",
+                "propos.", "oracle", "propos.", "classic", "wnormals", "nonlin.");
+  text += line;
+  const char* proposed = MethodKey(grasp::kTrialMethods[0]);
+  const char* classic = MethodKey(grasp::kTrialMethods[1]);
+  const char* normals = MethodKey(grasp::kTrialMethods[2]);
+  const char* nonlinear = MethodKey(grasp::kTrialMethods[3]);
+  for (const json& c : table["classes"]) {
+    std::snprintf(
+        line, sizeof(line),
+        "%-8s %7d %9s | %8.2f %10.2f %10.2f %9.2f | %7s %7s | %8s %8s %8s %8s\n",
+        c["name"].get<std::string>().c_str(), c["samples"].get<int>(),
+        Percent(c["classification_accuracy"]).c_str(), c["jaccard"][proposed].get<double>(),
+        c["jaccard"][classic].get<double>(), c["jaccard"][normals].get<double>(),
+        c["jaccard"][nonlinear].get<double>(), Percent(c["grasp_success"]["proposed"]).c_str(),
+        Percent(c["grasp_success"]["oracle"]).c_str(), Percent(c["pose_success"][proposed]).c_str(),
+        Percent(c["pose_success"][classic]).c_str(), Percent(c["pose_success"][normals]).c_str(),
+        Percent(c["pose_success"][nonlinear]).c_str());
+    text += line;
+  }
+  text +=
+      "\nClassification is the SVM's class, re-decided by model fit where it hesitates between "
+      "objects\n(DetectorOptions::verify_margin). The SVM alone: " +
+      svm_text + "\n";
+  text += "\nFailures:\n" + failures_text;
+  const json& timing = table["timing_ms"];
+  std::snprintf(line, sizeof(line),
+                "\nMedian ms per trial: render %.1f, segment %.1f, classify %.1f, register %.1f, "
+                "grasp %.1f, trial %.1f; %.2f trials/s (single thread)\n",
+                timing["render"].get<double>(), timing["segment"].get<double>(),
+                timing["classify"].get<double>(), timing["register"].get<double>(),
+                timing["grasp"].get<double>(), timing["trial"].get<double>(),
+                table["trials_per_second"].get<double>());
+  text += line;
   return text;
 }
 
@@ -152,6 +297,12 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
             {"trial", t.timing.trial_ms}}}};
 }
 
+json TrialMethodKeys() {
+  json keys = json::array();
+  for (const RegistrationMethod method : grasp::kTrialMethods) keys.push_back(MethodKey(method));
+  return keys;
+}
+
 std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
   std::vector<json> trials;
   json first_config;
@@ -194,145 +345,26 @@ std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
 
 BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& library,
                            const json& config) {
-  std::map<std::string, int> order;
-  for (size_t i = 0; i < library.objects().size(); ++i) order[library.objects()[i].name] = i;
-  for (const json& t : trials) {
-    if (!order.count(t["object"].get<std::string>())) {
-      throw InputError(
-          "", "object",
-          "trial of '" + t["object"].get<std::string>() + "', which is not in the object library");
-    }
-  }
-  std::sort(trials.begin(), trials.end(), [&order](const json& a, const json& b) {
-    const int oa = order.at(a["object"].get<std::string>());
-    const int ob = order.at(b["object"].get<std::string>());
-    return oa != ob ? oa < ob : a["index"].get<int>() < b["index"].get<int>();
-  });
-  for (size_t i = 1; i < trials.size(); ++i) {
-    if (trials[i]["object"] == trials[i - 1]["object"] &&
-        trials[i]["index"] == trials[i - 1]["index"]) {
-      throw InputError("", "index",
-                       "trial " + trials[i]["index"].dump() + " of " +
-                           trials[i]["object"].get<std::string>() +
-                           " appears twice (overlapping shards?)");
-    }
-  }
-
-  const char* method_keys[] = {"proposed", "icp_classic", "icp_withnormals", "icp_nonlinear"};
-  BenchTable table;
-  table.config = config;
+  SortTrials(library, &trials);
   json classes = json::array();
-  std::map<std::string, std::vector<double>> stage_ms;
-  double trial_ms_sum = 0.0;
   std::string failures_text, svm_text;
   for (const ObjectModel& model : library.objects()) {
-    int samples = 0, classified = 0, svm_classified = 0, grasped = 0, oracle = 0;
-    std::map<std::string, double> jaccard, pose;
-    std::map<std::string, int> proposed_failures, oracle_failures;
-    for (const json& t : trials) {
-      if (t["object"] != model.name) continue;
-      ++samples;
-      classified += t["classification"]["correct"].get<bool>();
-      svm_classified +=
-          t["classification"].value("svm_correct", t["classification"]["correct"].get<bool>());
-      const json& g = t["grasp"];
-      grasped += g["proposed"]["success"].get<bool>();
-      oracle += g["oracle"]["success"].get<bool>();
-      if (!g["proposed"]["success"].get<bool>()) {
-        ++proposed_failures[g["proposed"]["failure"].get<std::string>()];
-      }
-      if (!g["oracle"]["success"].get<bool>()) {
-        ++oracle_failures[g["oracle"]["failure"].get<std::string>()];
-      }
-      for (const json& m : t["methods"]) {
-        const std::string key = m["method"];
-        jaccard[key] += m["jaccard"].get<double>();
-        pose[key] += m["pose_success"].get<bool>();
-      }
-      for (const char* stage : {"render", "segment", "classify", "register", "trial"}) {
-        stage_ms[stage].push_back(t["timing_ms"][stage].get<double>());
-      }
-      if (g["proposed"]["attempted"].get<bool>()) {
-        stage_ms["grasp"].push_back(t["timing_ms"]["grasp"].get<double>());
-      }
-      trial_ms_sum += t["timing_ms"]["trial"].get<double>();
-    }
-    if (samples == 0) continue;
-    json jaccard_json, pose_json;
-    for (const char* key : method_keys) {
-      jaccard_json[key] = jaccard[key] / samples;
-      pose_json[key] = pose[key] / samples;
-    }
-    classes.push_back({{"name", model.name},
-                       {"samples", samples},
-                       {"classification_accuracy", static_cast<double>(classified) / samples},
-                       {"jaccard", jaccard_json},
-                       {"grasp_success",
-                        {{"proposed", static_cast<double>(grasped) / samples},
-                         {"oracle", static_cast<double>(oracle) / samples}}},
-                       {"pose_success", pose_json}});
-    const auto list = [](const std::map<std::string, int>& counts) {
-      std::string text;
-      for (const auto& [reason, count] : counts) {
-        text += (text.empty() ? "" : ", ") + reason + " " + std::to_string(count);
-      }
-      return text.empty() ? std::string("none") : text;
-    };
-    failures_text += "  " + model.name + ": proposed " + list(proposed_failures) + "; oracle " +
-                     list(oracle_failures) + "\n";
-    svm_text += (svm_text.empty() ? "" : ", ") + model.name + " " +
-                Percent(static_cast<double>(svm_classified) / samples);
+    const ClassSummary summary = SummariseClass(model, trials);
+    if (summary.samples == 0) continue;
+    classes.push_back(summary.entry);
+    failures_text += "  " + model.name + ": " + summary.failures + "\n";
+    svm_text += (svm_text.empty() ? "" : ", ") + model.name + " " + Percent(summary.svm_accuracy);
   }
   json timing;
-  for (const char* stage : {"render", "segment", "classify", "register", "grasp", "trial"}) {
-    timing[stage] = Median(stage_ms[stage]);
-  }
-  const double trials_per_second =
-      trial_ms_sum > 0.0 ? static_cast<double>(trials.size()) / (trial_ms_sum / 1000.0) : 0.0;
+  double trials_per_second = 0.0;
+  StageTimings(trials, &timing, &trials_per_second);
+  BenchTable table;
+  table.config = config;
   table.json = {{"config", config},
                 {"classes", classes},
                 {"timing_ms", timing},
                 {"trials_per_second", trials_per_second}};
-
-  // The paper's Table 1 layout, then grasp and pose success.
-  std::string& text = table.text;
-  char line[512];
-  std::snprintf(line, sizeof(line), "%-8s %7s %9s | %-41s | %-15s | %s\n", "", "Test", "Classif.",
-                "Jaccard (Eq. 4)", "Grasp success", "Pose success (ADD-S < 0.1 d)");
-  text += line;
-  std::snprintf(line, sizeof(line),
-                "%-8s %7s %9s | %8s %10s %10s %9s | %7s %7s | %8s %8s %8s %8s\n", "Category",
-                "samples", "accuracy", "Proposed", "ICP-classic", "ICP-wnorm", "ICP-nonl",
-                "propos.", "oracle", "propos.", "classic", "wnormals", "nonlin.");
-  text += line;
-  for (const json& c : classes) {
-    std::snprintf(line, sizeof(line),
-                  "%-8s %7d %9s | %8.2f %10.2f %10.2f %9.2f | %7s %7s | %8s %8s %8s %8s\n",
-                  c["name"].get<std::string>().c_str(), c["samples"].get<int>(),
-                  Percent(c["classification_accuracy"]).c_str(),
-                  c["jaccard"]["proposed"].get<double>(), c["jaccard"]["icp_classic"].get<double>(),
-                  c["jaccard"]["icp_withnormals"].get<double>(),
-                  c["jaccard"]["icp_nonlinear"].get<double>(),
-                  Percent(c["grasp_success"]["proposed"]).c_str(),
-                  Percent(c["grasp_success"]["oracle"]).c_str(),
-                  Percent(c["pose_success"]["proposed"]).c_str(),
-                  Percent(c["pose_success"]["icp_classic"]).c_str(),
-                  Percent(c["pose_success"]["icp_withnormals"]).c_str(),
-                  Percent(c["pose_success"]["icp_nonlinear"]).c_str());
-    text += line;
-  }
-  text +=
-      "\nClassification is the SVM's class, re-decided by model fit where it hesitates between "
-      "objects\n(DetectorOptions::verify_margin). The SVM alone: " +
-      svm_text + "\n";
-  text += "\nFailures:\n" + failures_text;
-  std::snprintf(line, sizeof(line),
-                "\nMedian ms per trial: render %.1f, segment %.1f, classify %.1f, register %.1f, "
-                "grasp %.1f, trial %.1f; %.2f trials/s (single thread)\n",
-                timing["render"].get<double>(), timing["segment"].get<double>(),
-                timing["classify"].get<double>(), timing["register"].get<double>(),
-                timing["grasp"].get<double>(), timing["trial"].get<double>(), trials_per_second);
-  text += line;
+  table.text = FormatTable(table.json, svm_text, failures_text);
   return table;
 }
 

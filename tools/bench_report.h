@@ -18,6 +18,10 @@ namespace meshgrasp::tools {
 /// number within its object (0..N-1).
 nlohmann::json TrialJson(const grasp::TrialResult& trial, int index, const nlohmann::json& config);
 
+/// The keys of the methods a trial scores (grasp::kTrialMethods, MethodKey), for the bench's
+/// configuration.
+nlohmann::json TrialMethodKeys();
+
 /// Reads JSONL files of trials (from `bench --jsonl`). Throws InputError naming the file and line
 /// for a line that is not a trial record, and for records of different configurations.
 std::vector<nlohmann::json> ReadTrialLines(const std::vector<std::string>& paths);

@@ -201,7 +201,7 @@ void RegisterBenchCommand(CLI::App& app) {
                    {"grip_force_n", flags->trial.gripper.grip_force_n},
                    {"transfer_d_m", flags->trial.detector.transfer.d_m},
                    {"upright_prior", flags->trial.detector.upright_prior},
-                   {"methods", {"proposed", "icp_classic", "icp_withnormals", "icp_nonlinear"}}};
+                   {"methods", TrialMethodKeys()}};
     json objects = json::array();
     for (const ObjectModel& model : library.objects()) objects.push_back(model.name);
     config["objects"] = objects;

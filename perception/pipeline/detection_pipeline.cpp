@@ -39,32 +39,26 @@ bool BetterDetection(const Detection& a, const Detection& b) {
 }  // namespace
 
 const char* ToString(RegistrationMethod method) {
-  switch (method) {
-    case RegistrationMethod::kProposed:
-      return "proposed";
-    case RegistrationMethod::kPrerejective:
-      return "prerejective";
-    case RegistrationMethod::kIcpClassic:
-      return "icp-classic";
-    case RegistrationMethod::kIcpWithNormals:
-      return "icp-withnormals";
-    case RegistrationMethod::kIcpNonLinear:
-      return "icp-nonlinear";
+  for (const RegistrationMethodName& entry : kRegistrationMethodNames) {
+    if (entry.method == method) return entry.name;
+  }
+  return "unknown";
+}
+
+const char* MethodKey(RegistrationMethod method) {
+  for (const RegistrationMethodName& entry : kRegistrationMethodNames) {
+    if (entry.method == method) return entry.key;
   }
   return "unknown";
 }
 
 RegistrationMethod ParseRegistrationMethod(const std::string& name, const std::string& field) {
-  for (RegistrationMethod method :
-       {RegistrationMethod::kProposed, RegistrationMethod::kPrerejective,
-        RegistrationMethod::kIcpClassic, RegistrationMethod::kIcpWithNormals,
-        RegistrationMethod::kIcpNonLinear}) {
-    if (name == ToString(method)) return method;
+  std::string known;
+  for (const RegistrationMethodName& entry : kRegistrationMethodNames) {
+    if (name == entry.name) return entry.method;
+    known += (known.empty() ? "" : ", ") + std::string(entry.name);
   }
-  throw InputError("", field,
-                   "unknown method '" + name +
-                       "' (known: proposed, prerejective, icp-classic, icp-withnormals, "
-                       "icp-nonlinear)");
+  throw InputError("", field, "unknown method '" + name + "' (known: " + known + ")");
 }
 
 void DetectorOptions::Validate() const {

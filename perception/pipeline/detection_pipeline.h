@@ -24,9 +24,27 @@ enum class RegistrationMethod {
   kIcpWithNormals,
   kIcpNonLinear
 };
-/// "proposed", "prerejective", "icp-classic", "icp-withnormals", "icp-nonlinear".
+/// A method's two spellings: its name on the command line (`detect --method icp-classic`) and its
+/// key in JSON records (the bench's "icp_classic").
+struct RegistrationMethodName {
+  RegistrationMethod method;
+  const char* name;
+  const char* key;
+};
+/// Every method's names, in the enum's order: the one table both spellings come from.
+inline constexpr RegistrationMethodName kRegistrationMethodNames[] = {
+    {RegistrationMethod::kProposed, "proposed", "proposed"},
+    {RegistrationMethod::kPrerejective, "prerejective", "prerejective"},
+    {RegistrationMethod::kIcpClassic, "icp-classic", "icp_classic"},
+    {RegistrationMethod::kIcpWithNormals, "icp-withnormals", "icp_withnormals"},
+    {RegistrationMethod::kIcpNonLinear, "icp-nonlinear", "icp_nonlinear"}};
+/// The command line's name: "proposed", "prerejective", "icp-classic", "icp-withnormals",
+/// "icp-nonlinear".
 const char* ToString(RegistrationMethod method);
-/// Throws InputError naming `field` for an unknown name.
+/// The records' key: "proposed", "prerejective", "icp_classic", "icp_withnormals",
+/// "icp_nonlinear".
+const char* MethodKey(RegistrationMethod method);
+/// The method of a command-line name; throws InputError naming `field` for an unknown name.
 RegistrationMethod ParseRegistrationMethod(const std::string& name, const std::string& field);
 
 struct DetectorOptions {
