@@ -9,3 +9,9 @@ meshgrasp_add_library(meshgrasp_grasp
     parallel_jaw_gripper.cpp
   PUBLIC_LIBS meshgrasp_sim meshgrasp_pipeline
   PRIVATE_LIBS PkgConfig::BULLET)
+
+# bench: the main job as a library (its seeds, its classifier, shards and the trial loop), for
+# the command line and for C++ programs.
+meshgrasp_add_library(meshgrasp_bench
+  SOURCES bench.cpp
+  PUBLIC_LIBS meshgrasp_grasp meshgrasp_classification meshgrasp_sim)

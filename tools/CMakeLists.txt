@@ -9,5 +9,5 @@ meshgrasp_add_library(meshgrasp_objectgen
 add_executable(meshgrasp meshgrasp_main.cpp commands_objects.cpp commands_render.cpp
   commands_detect.cpp commands_dataset.cpp commands_bench.cpp bench_report.cpp)
 target_link_libraries(meshgrasp PRIVATE meshgrasp_objectgen meshgrasp_perception
-  meshgrasp_sim meshgrasp_grasp CLI11::CLI11 nlohmann_json::nlohmann_json)
+  meshgrasp_sim meshgrasp_grasp meshgrasp_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 meshgrasp_set_warnings(meshgrasp)

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "grasp/bench.h"
 #include "perception/model/object_library.h"
 #include "perception/pipeline/detection_pipeline.h"
 #include "sim/scene/scene_simulation.h"
@@ -37,9 +38,8 @@ class ProgressReporter {
   std::chrono::steady_clock::time_point start_;
 };
 
-/// The classifier's classes for a library: 0 (background) first, then each object's class id;
-/// `names` receives their names in the same order.
-std::vector<int> ClassIds(const ObjectLibrary& library, std::vector<std::string>* names);
+/// The classifier's classes for a library (0, background, first), as the bench trains with.
+using grasp::ClassIds;
 
 /// The `detect` JSON list of detections (class, score, status, cam_R_m2c, cam_t_m2c in mm, ...).
 nlohmann::json DetectionsJson(const FrameDetections& detections);

@@ -1,22 +1,18 @@
 // `meshgrasp bench` (the main job: Table 1 with grasp success), `meshgrasp trial` (one trial,
 // verbose) and `meshgrasp merge` (shards' JSONL into one table).
-#include <stdlib.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <optional>
-#include <regex>
 
+#include "grasp/bench.h"
 #include "grasp/grasp_trial.h"
 #include "perception/classification/hog_svm_classifier.h"
-#include "perception/classification/training_crops.h"
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "perception/pipeline/detection_overlay.h"
-#include "sim/dataset/dataset_generation.h"
 #include "tools/bench_report.h"
 #include "tools/commands.h"
 
@@ -26,132 +22,37 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Independent seed streams of a bench seed: the classifier's training scenes, and each object's
-// trials (trial t of an object has the same seed whatever the number of trials or shards).
-std::uint64_t TrainingSeed(std::uint64_t seed) { return sim::SceneSeed(seed, 7); }
-std::uint64_t TrialSeed(std::uint64_t seed, int class_id, int t) {
-  return sim::SceneSeed(sim::SceneSeed(seed, 1000003 + class_id), t);
-}
-
-struct Shard {
-  int index = 0, count = 1;
-};
-
-Shard ParseShard(const std::string& text) {
-  static const std::regex pattern(R"((\d+)/(\d+))");
-  std::smatch match;
-  if (!std::regex_match(text, match, pattern)) {
-    throw InputError("", "--shard", "must be I/K with 0 <= I < K, got '" + text + "'");
-  }
-  Shard shard{std::stoi(match[1]), std::stoi(match[2])};
-  if (shard.count < 1 || shard.index >= shard.count) {
-    throw InputError("", "--shard", "must be I/K with 0 <= I < K, got '" + text + "'");
-  }
-  return shard;
-}
-
-struct ClassifierFlags {
-  std::string classifier;  // load this model file instead of training
-  std::string train_data;  // keep (and reuse) the training dataset here
-  std::string save_classifier;
-  int train_scenes = 400;  // 200 scenes: 95-97% of targets classified (seeds 5, 7); 400: 96.7-100%
-  bool grey_only = false;
-};
-
-// The bench's classifier: loaded, or trained on generated scenes disjoint from the trials'.
-HogSvmClassifier MakeClassifier(const ObjectLibrary& library, const ClassifierFlags& flags,
-                                std::uint64_t seed, const std::string& camera, json* config) {
-  if (!flags.classifier.empty()) {
-    HogSvmClassifier classifier = HogSvmClassifier::Load(flags.classifier);
-    classifier.CheckClassesMatch(library);
-    (*config)["classifier"] = {{"source", "file"}, {"path", flags.classifier}};
-    return classifier;
-  }
-  if (flags.train_scenes < 2) {
-    throw InputError("", "--train-scenes", "must be at least 2");
-  }
-  std::string dir = flags.train_data;
-  bool temporary = false;
-  if (dir.empty()) {
-    std::string pattern = (fs::temp_directory_path() / "meshgrasp-bench-XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) {
-      throw InputError(pattern, "", "cannot create a temporary directory for the training data");
-    }
-    dir = pattern;
-    temporary = true;
-  }
-  const auto start = std::chrono::steady_clock::now();
-  sim::DatasetOptions data;
-  data.out = dir;
-  data.scenes = flags.train_scenes;
-  data.seed = TrainingSeed(seed);
-  data.camera = camera;
-  ProgressReporter progress("training scenes");
-  try {
-    sim::GenerateDataset(library, data,
-                         [&progress](int done, int total) { progress.Update(done, total); });
-    const TrainingCrops crops = LoadTrainingCrops(dir, TrainingCropOptions{});
-    std::vector<std::string> names;
-    const std::vector<int> ids = ClassIds(library, &names);
-    HogSvmOptions options;
-    if (flags.grey_only) {
-      options.use_depth = options.use_size = options.use_context = false;
-      options.use_extents = options.use_height = false;
-    }
-    HogSvmClassifier classifier = HogSvmClassifier::Train(crops.crops, ids, names, options);
-    if (temporary) fs::remove_all(dir);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "classifier: %zu crops from %d generated scenes, trained in %.1f s\n",
-                 crops.crops.size(), crops.scenes, seconds);
-    (*config)["classifier"] = {
-        {"source", "trained"},
-        {"train_scenes", flags.train_scenes},
-        {"train_seed", data.seed},
-        {"features", flags.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents+height"}};
-    if (!flags.save_classifier.empty()) classifier.Save(flags.save_classifier);
-    return classifier;
-  } catch (...) {
-    if (temporary) fs::remove_all(dir);
-    throw;
-  }
-}
-
-void AddClassifierFlags(CLI::App* command, ClassifierFlags* flags) {
-  command->add_option("--classifier", flags->classifier,
+void AddClassifierFlags(CLI::App* command, grasp::BenchClassifierOptions* options,
+                        std::string* save_classifier) {
+  command->add_option("--classifier", options->path,
                       "Load this classifier (from `train`) instead of training one");
   command
-      ->add_option("--train-scenes", flags->train_scenes,
+      ->add_option("--train-scenes", options->train_scenes,
                    "Generated scenes to train the classifier on")
       ->capture_default_str();
-  command->add_option("--train-data", flags->train_data,
+  command->add_option("--train-data", options->train_data,
                       "Keep the generated training dataset here (reused when rerun)");
-  command->add_option("--save-classifier", flags->save_classifier,
+  command->add_option("--save-classifier", *save_classifier,
                       "Write the trained classifier here (for `trial` and reruns)");
-  command->add_flag("--grey-only", flags->grey_only,
+  command->add_flag("--grey-only", options->grey_only,
                     "The paper's classifier features: HOG of the grey crop only");
 }
 
-}  // namespace
+struct BenchFlags {
+  grasp::BenchOptions bench;
+  std::string camera = sim::kDefaultCameraPreset;
+  std::vector<std::string> objects_dirs;
+  std::string json_out, jsonl_out, shard = "0/1";
+  grasp::BenchClassifierOptions classifier;
+  std::string save_classifier;
+};
 
-void RegisterBenchCommand(CLI::App& app) {
-  struct Flags {
-    int trials_per_object = 10;
-    std::uint64_t seed = 0;
-    std::string camera = sim::kDefaultCameraPreset;
-    std::vector<std::string> objects_dirs;
-    std::string json_out, jsonl_out, shard = "0/1";
-    ClassifierFlags classifier;
-    grasp::TrialOptions trial;
-  };
-  auto flags = std::make_shared<Flags>();
-  CLI::App* command = app.add_subcommand(
-      "bench",
-      "The main job: randomised grasp trials per object; prints the paper's Table 1 "
-      "with grasp success, pose success and stage timings");
-  command->add_option("--trials-per-object", flags->trials_per_object, "Trials per object")
+void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
+  grasp::TrialOptions& trial = flags->bench.trial;
+  command->add_option("--trials-per-object", flags->bench.trials_per_object, "Trials per object")
       ->capture_default_str();
-  command->add_option("--seed", flags->seed, "Seed of the whole bench")->capture_default_str();
+  command->add_option("--seed", flags->bench.seed, "Seed of the whole bench")
+      ->capture_default_str();
   command->add_option("--camera", flags->camera, "Camera preset or FILE.json")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
@@ -160,102 +61,130 @@ void RegisterBenchCommand(CLI::App& app) {
   command->add_option("--shard", flags->shard, "Run only shard I of K (0 <= I < K)")
       ->capture_default_str();
   command
-      ->add_option("--max-other-objects", flags->trial.max_other_objects,
+      ->add_option("--max-other-objects", trial.max_other_objects,
                    "Other library objects per scene: 0..N")
       ->capture_default_str();
   command
-      ->add_option("--max-distractors", flags->trial.max_distractors,
+      ->add_option("--max-distractors", trial.max_distractors,
                    "Distractor primitives per scene: 0..N")
       ->capture_default_str();
   command
-      ->add_option("--transfer-d", flags->trial.detector.transfer.d_m,
+      ->add_option("--transfer-d", trial.detector.transfer.d_m,
                    "Grasp-region transfer: scene points within this distance (m) of the "
                    "transferred region belong to it (the paper's d)")
       ->capture_default_str();
-  command->add_flag("--upright-prior", flags->trial.detector.upright_prior,
+  command->add_flag("--upright-prior", trial.detector.upright_prior,
                     "The proposed method fits objects without a symmetry standing upright on the "
                     "support plane only (DetectorOptions::upright_prior)");
-  AddClassifierFlags(command, &flags->classifier);
-  command->callback([flags]() {
-    // Everything that can be refused is checked before the first trial.
-    if (flags->trials_per_object < 1) {
-      throw InputError("", "--trials-per-object", "must be at least 1");
-    }
-    const Shard shard = ParseShard(flags->shard);
-    const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
-    flags->trial.camera = flags->camera;
-    flags->trial.Validate();
-    sim::LoadCameraPreset(flags->camera);
-    for (const std::string& path : {flags->json_out, flags->jsonl_out}) {
-      if (!path.empty() && !fs::path(path).parent_path().empty() &&
-          !fs::is_directory(fs::path(path).parent_path())) {
-        throw InputError(path, "", "the output's directory does not exist");
-      }
-    }
+  AddClassifierFlags(command, &flags->classifier, &flags->save_classifier);
+}
 
-    json config = {{"seed", flags->seed},
-                   {"trials_per_object", flags->trials_per_object},
-                   {"camera", flags->camera},
-                   {"max_other_objects", flags->trial.max_other_objects},
-                   {"max_distractors", flags->trial.max_distractors},
-                   {"grip_force_n", flags->trial.gripper.grip_force_n},
-                   {"transfer_d_m", flags->trial.detector.transfer.d_m},
-                   {"upright_prior", flags->trial.detector.upright_prior},
-                   {"methods", TrialMethodKeys()}};
-    json objects = json::array();
-    for (const ObjectModel& model : library.objects()) objects.push_back(model.name);
-    config["objects"] = objects;
-    const HogSvmClassifier classifier =
-        MakeClassifier(library, flags->classifier, flags->seed, flags->camera, &config);
+// The bench's configuration, copied into every trial record (without the shard).
+json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
+  const grasp::TrialOptions& trial = flags.bench.trial;
+  json config = {{"seed", flags.bench.seed},
+                 {"trials_per_object", flags.bench.trials_per_object},
+                 {"camera", flags.camera},
+                 {"max_other_objects", trial.max_other_objects},
+                 {"max_distractors", trial.max_distractors},
+                 {"grip_force_n", trial.gripper.grip_force_n},
+                 {"transfer_d_m", trial.detector.transfer.d_m},
+                 {"upright_prior", trial.detector.upright_prior},
+                 {"methods", TrialMethodKeys()}};
+  json objects = json::array();
+  for (const ObjectModel& model : library.objects()) objects.push_back(model.name);
+  config["objects"] = objects;
+  return config;
+}
 
-    std::ofstream jsonl;
-    std::string jsonl_partial;
-    if (!flags->jsonl_out.empty()) {
-      // Lines are written as trials finish (an interrupted run keeps its finished trials in
-      // the .partial file); the file gets its name when the run completes.
-      jsonl_partial = flags->jsonl_out + ".partial";
-      jsonl.open(jsonl_partial, std::ios::trunc);
-      if (!jsonl) throw InputError(jsonl_partial, "", "cannot write the trials file");
+// The classifier's part of the configuration; reports a trained one on stderr and saves it
+// where --save-classifier asks.
+json ClassifierConfig(const grasp::BenchClassifier& made, const BenchFlags& flags) {
+  if (!made.trained) return {{"source", "file"}, {"path", flags.classifier.path}};
+  std::fprintf(stderr, "classifier: %zu crops from %d generated scenes, trained in %.1f s\n",
+               made.crops, made.scenes, made.train_s);
+  const json config = {
+      {"source", "trained"},
+      {"train_scenes", flags.classifier.train_scenes},
+      {"train_seed", made.train_seed},
+      {"features",
+       flags.classifier.grey_only ? "hog-grey" : "hog-grey+depth+context+size+extents+height"}};
+  if (!flags.save_classifier.empty()) made.classifier.Save(flags.save_classifier);
+  return config;
+}
+
+void RunBenchCommand(BenchFlags* flags) {
+  // Everything that can be refused is checked before the first trial.
+  if (flags->bench.trials_per_object < 1) {
+    throw InputError("", "--trials-per-object", "must be at least 1");
+  }
+  flags->bench.shard = grasp::ParseBenchShard(flags->shard, "--shard");
+  const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
+  flags->bench.trial.camera = flags->classifier.camera = flags->camera;
+  flags->bench.trial.Validate();
+  sim::LoadCameraPreset(flags->camera);
+  for (const std::string& path : {flags->json_out, flags->jsonl_out}) {
+    if (!path.empty() && !fs::path(path).parent_path().empty() &&
+        !fs::is_directory(fs::path(path).parent_path())) {
+      throw InputError(path, "", "the output's directory does not exist");
     }
-    grasp::TrialRunner runner(library, &classifier, flags->trial);
-    std::vector<std::pair<std::string, int>> work;
-    const int n = flags->trials_per_object;
-    for (size_t o = 0; o < library.objects().size(); ++o) {
-      for (int t = 0; t < n; ++t) {
-        if (static_cast<int>(o * n + t) % shard.count == shard.index) {
-          work.emplace_back(library.objects()[o].name, t);
-        }
-      }
-    }
-    ProgressReporter progress("trials");
-    std::vector<json> trials;
-    const auto start = std::chrono::steady_clock::now();
-    for (size_t k = 0; k < work.size(); ++k) {
-      const ObjectModel& model = library.Get(work[k].first, "--object");
-      const grasp::TrialResult result =
-          runner.Run(model.name, TrialSeed(flags->seed, model.class_id, work[k].second));
-      trials.push_back(TrialJson(result, work[k].second, config));
-      if (jsonl.is_open()) jsonl << trials.back().dump() << "\n" << std::flush;
-      progress.Update(static_cast<int>(k + 1), static_cast<int>(work.size()));
-    }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    json table_config = config;
-    if (shard.count > 1) table_config["shard"] = flags->shard;
-    BenchTable table = AggregateTrials(trials, library, table_config);
-    std::printf("meshgrasp bench: %zu trials (seed %llu, %s, renderer %s)\n\n%s", trials.size(),
-                static_cast<unsigned long long>(flags->seed), flags->camera.c_str(),
-                runner.RendererDescription().c_str(), table.text.c_str());
-    std::printf("Trial loop wall time %.1f s (%.2f trials/s)\n", seconds,
-                seconds > 0 ? trials.size() / seconds : 0.0);
-    if (jsonl.is_open()) {
-      jsonl.close();
-      fs::rename(jsonl_partial, flags->jsonl_out);
-    }
-    if (!flags->json_out.empty()) {
-      WriteTextFileAtomically(flags->json_out, table.json.dump(2) + "\n");
-    }
-  });
+  }
+
+  json config = BenchConfig(*flags, library);
+  if (flags->classifier.path.empty() && flags->classifier.train_scenes < 2) {
+    throw InputError("", "--train-scenes", "must be at least 2");
+  }
+  ProgressReporter training("training scenes");
+  const grasp::BenchClassifier classifier = grasp::MakeBenchClassifier(
+      library, flags->classifier, flags->bench.seed,
+      [&training](int done, int total) { training.Update(done, total); });
+  config["classifier"] = ClassifierConfig(classifier, *flags);
+
+  std::ofstream jsonl;
+  std::string jsonl_partial;
+  if (!flags->jsonl_out.empty()) {
+    // Lines are written as trials finish (an interrupted run keeps its finished trials in
+    // the .partial file); the file gets its name when the run completes.
+    jsonl_partial = flags->jsonl_out + ".partial";
+    jsonl.open(jsonl_partial, std::ios::trunc);
+    if (!jsonl) throw InputError(jsonl_partial, "", "cannot write the trials file");
+  }
+  ProgressReporter progress("trials");
+  std::vector<json> trials;
+  const grasp::BenchRun run =
+      grasp::RunBench(library, &classifier.classifier, flags->bench,
+                      [&](const grasp::BenchTrial& trial, int done, int total) {
+                        trials.push_back(TrialJson(trial.result, trial.spec.index, config));
+                        if (jsonl.is_open()) jsonl << trials.back().dump() << "\n" << std::flush;
+                        progress.Update(done, total);
+                      });
+  json table_config = config;
+  if (flags->bench.shard.count > 1) table_config["shard"] = flags->shard;
+  const BenchTable table = AggregateTrials(trials, library, table_config);
+  std::printf("meshgrasp bench: %zu trials (seed %llu, %s, renderer %s)\n\n%s", trials.size(),
+              static_cast<unsigned long long>(flags->bench.seed), flags->camera.c_str(),
+              run.renderer.c_str(), table.text.c_str());
+  std::printf("Trial loop wall time %.1f s (%.2f trials/s)\n", run.loop_s,
+              run.loop_s > 0 ? trials.size() / run.loop_s : 0.0);
+  if (jsonl.is_open()) {
+    jsonl.close();
+    fs::rename(jsonl_partial, flags->jsonl_out);
+  }
+  if (!flags->json_out.empty()) {
+    WriteTextFileAtomically(flags->json_out, table.json.dump(2) + "\n");
+  }
+}
+
+}  // namespace
+
+void RegisterBenchCommand(CLI::App& app) {
+  auto flags = std::make_shared<BenchFlags>();
+  CLI::App* command = app.add_subcommand(
+      "bench",
+      "The main job: randomised grasp trials per object; prints the paper's Table 1 "
+      "with grasp success, pose success and stage timings");
+  AddBenchFlags(command, flags.get());
+  command->callback([flags]() { RunBenchCommand(flags.get()); });
 }
 
 void RegisterTrialCommand(CLI::App& app) {

@@ -36,16 +36,6 @@ void ProgressReporter::Update(int done, int total) {
   }
 }
 
-std::vector<int> ClassIds(const ObjectLibrary& library, std::vector<std::string>* names) {
-  std::vector<int> ids{0};
-  names->assign({"background"});
-  for (const ObjectModel& model : library.objects()) {
-    ids.push_back(model.class_id);
-    names->push_back(model.name);
-  }
-  return ids;
-}
-
 void RegisterDatagenCommand(CLI::App& app) {
   struct Flags {
     sim::DatasetOptions options;

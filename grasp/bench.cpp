@@ -1,0 +1,167 @@
+#include "grasp/bench.h"
+
+#include <stdlib.h>
+
+#include <chrono>
+#include <filesystem>
+#include <regex>
+
+#include "perception/classification/training_crops.h"
+#include "perception/core/error.h"
+#include "sim/dataset/dataset_generation.h"
+
+namespace meshgrasp::grasp {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The bench seed's streams, as SceneSeed indices (SplitMix64 of seed and index): the training
+// scenes', and one per object class, offset far past the small indices.
+constexpr int kTrainingStream = 7;
+constexpr int kObjectStreamBase = 1000003;
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Generates the training scenes into `dir` and trains on their crops.
+BenchClassifier TrainBenchClassifier(const ObjectLibrary& library,
+                                     const BenchClassifierOptions& options,
+                                     std::uint64_t bench_seed, const std::string& dir,
+                                     const BenchProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  sim::DatasetOptions data;
+  data.out = dir;
+  data.scenes = options.train_scenes;
+  data.seed = BenchTrainingSeed(bench_seed);
+  data.camera = options.camera;
+  sim::GenerateDataset(library, data, progress);
+  const TrainingCrops crops = LoadTrainingCrops(dir, TrainingCropOptions{});
+  std::vector<std::string> names;
+  const std::vector<int> ids = ClassIds(library, &names);
+  HogSvmOptions features;
+  if (options.grey_only) {
+    features.use_depth = features.use_size = features.use_context = false;
+    features.use_extents = features.use_height = false;
+  }
+  BenchClassifier out{HogSvmClassifier::Train(crops.crops, ids, names, features)};
+  out.trained = true;
+  out.train_seed = data.seed;
+  out.crops = crops.crops.size();
+  out.scenes = crops.scenes;
+  out.train_s = SecondsSince(start);
+  return out;
+}
+
+}  // namespace
+
+std::uint64_t BenchTrainingSeed(std::uint64_t bench_seed) {
+  return sim::SceneSeed(bench_seed, kTrainingStream);
+}
+
+std::uint64_t BenchTrialSeed(std::uint64_t bench_seed, int class_id, int index) {
+  return sim::SceneSeed(sim::SceneSeed(bench_seed, kObjectStreamBase + class_id), index);
+}
+
+BenchShard ParseBenchShard(const std::string& text, const std::string& field) {
+  static const std::regex pattern(R"((\d+)/(\d+))");
+  std::smatch match;
+  if (!std::regex_match(text, match, pattern)) {
+    throw InputError("", field, "must be I/K with 0 <= I < K, got '" + text + "'");
+  }
+  BenchShard shard{std::stoi(match[1]), std::stoi(match[2])};
+  if (shard.count < 1 || shard.index >= shard.count) {
+    throw InputError("", field, "must be I/K with 0 <= I < K, got '" + text + "'");
+  }
+  return shard;
+}
+
+std::vector<BenchTrialSpec> PlanBenchTrials(const ObjectLibrary& library, int trials_per_object,
+                                            std::uint64_t bench_seed, const BenchShard& shard) {
+  std::vector<BenchTrialSpec> plan;
+  const int n = trials_per_object;
+  for (size_t o = 0; o < library.objects().size(); ++o) {
+    const ObjectModel& model = library.objects()[o];
+    for (int t = 0; t < n; ++t) {
+      if (static_cast<int>(o * n + t) % shard.count != shard.index) continue;
+      plan.push_back(
+          {model.name, model.class_id, t, BenchTrialSeed(bench_seed, model.class_id, t)});
+    }
+  }
+  return plan;
+}
+
+std::vector<int> ClassIds(const ObjectLibrary& library, std::vector<std::string>* names) {
+  std::vector<int> ids{0};
+  names->assign({"background"});
+  for (const ObjectModel& model : library.objects()) {
+    ids.push_back(model.class_id);
+    names->push_back(model.name);
+  }
+  return ids;
+}
+
+void BenchClassifierOptions::Validate() const {
+  if (path.empty() && train_scenes < 2) {
+    throw InputError("", "BenchClassifierOptions.train_scenes", "must be at least 2");
+  }
+}
+
+BenchClassifier MakeBenchClassifier(const ObjectLibrary& library,
+                                    const BenchClassifierOptions& options, std::uint64_t bench_seed,
+                                    const BenchProgress& progress) {
+  options.Validate();
+  if (!options.path.empty()) {
+    BenchClassifier out{HogSvmClassifier::Load(options.path)};
+    out.classifier.CheckClassesMatch(library);
+    return out;
+  }
+  std::string dir = options.train_data;
+  const bool temporary = dir.empty();
+  if (temporary) {
+    std::string pattern = (fs::temp_directory_path() / "meshgrasp-bench-XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) {
+      throw InputError(pattern, "", "cannot create a temporary directory for the training data");
+    }
+    dir = pattern;
+  }
+  try {
+    BenchClassifier out = TrainBenchClassifier(library, options, bench_seed, dir, progress);
+    if (temporary) fs::remove_all(dir);
+    return out;
+  } catch (...) {
+    if (temporary) fs::remove_all(dir);
+    throw;
+  }
+}
+
+void BenchOptions::Validate() const {
+  if (trials_per_object < 1) {
+    throw InputError("", "BenchOptions.trials_per_object", "must be at least 1");
+  }
+  if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count) {
+    throw InputError("", "BenchOptions.shard", "must have 0 <= index < count");
+  }
+  trial.Validate();
+}
+
+BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classifier,
+                  const BenchOptions& options, const BenchTrialDone& trial_done) {
+  options.Validate();
+  TrialRunner runner(library, classifier, options.trial);
+  const std::vector<BenchTrialSpec> plan =
+      PlanBenchTrials(library, options.trials_per_object, options.seed, options.shard);
+  BenchRun run;
+  run.renderer = runner.RendererDescription();
+  const auto start = std::chrono::steady_clock::now();
+  for (size_t k = 0; k < plan.size(); ++k) {
+    run.trials.push_back({plan[k], runner.Run(plan[k].object, plan[k].seed)});
+    if (trial_done) {
+      trial_done(run.trials.back(), static_cast<int>(k + 1), static_cast<int>(plan.size()));
+    }
+  }
+  run.loop_s = SecondsSince(start);
+  return run;
+}
+
+}  // namespace meshgrasp::grasp

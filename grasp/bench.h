@@ -1,0 +1,115 @@
+#pragma once
+// The bench, the testbed's main job (the paper's Table 1 with grasp success), as a library: the
+// seeds it derives from its own, the classifier it classifies with, the share of its trials a
+// shard runs, and the trial loop. `meshgrasp bench` parses flags into these options, calls them
+// and prints or writes what they return; a C++ program can do the same without the command line.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "grasp/grasp_trial.h"
+#include "perception/classification/hog_svm_classifier.h"
+#include "perception/model/object_library.h"
+#include "sim/render/camera_presets.h"
+
+namespace meshgrasp::grasp {
+
+/// The seed of the classifier's training scenes, a stream of the bench seed apart from every
+/// trial's.
+std::uint64_t BenchTrainingSeed(std::uint64_t bench_seed);
+/// The seed of trial `index` (0..N-1) of the object of class `class_id`: the same whatever the
+/// number of trials per object or of shards. `meshgrasp trial --seed` replays it.
+std::uint64_t BenchTrialSeed(std::uint64_t bench_seed, int class_id, int index);
+
+/// Shard `index` of `count` (0 <= index < count) runs every count-th trial of the bench.
+struct BenchShard {
+  int index = 0;
+  int count = 1;
+};
+/// "I/K" with 0 <= I < K. Throws InputError naming `field` otherwise.
+BenchShard ParseBenchShard(const std::string& text, const std::string& field);
+
+/// One trial of a bench.
+struct BenchTrialSpec {
+  std::string object;  ///< a library name
+  int class_id = 0;
+  int index = 0;           ///< the trial's number within its object, 0..trials_per_object-1
+  std::uint64_t seed = 0;  ///< BenchTrialSeed
+};
+/// The trials `shard` runs, in order: the library's objects, each object's trials 0..N-1; trial
+/// t of the o-th object is the bench's (o * N + t)-th, and shard I of K runs those whose number is
+/// I modulo K.
+std::vector<BenchTrialSpec> PlanBenchTrials(const ObjectLibrary& library, int trials_per_object,
+                                            std::uint64_t bench_seed, const BenchShard& shard);
+
+/// The classifier's classes for a library: 0 (background) first, then each object's class id;
+/// `names` receives their names in the same order.
+std::vector<int> ClassIds(const ObjectLibrary& library, std::vector<std::string>* names);
+
+/// Reports `done` of `total` steps of a long run.
+using BenchProgress = std::function<void(int done, int total)>;
+
+/// The bench's classifier: loaded from a model file, or trained on generated scenes that are
+/// disjoint from the trials' (their seed is BenchTrainingSeed).
+struct BenchClassifierOptions {
+  std::string path;        ///< load this model file (from `meshgrasp train`); "" = train one
+  int train_scenes = 400;  ///< generated scenes to train on, at least 2
+  /// Where the training scenes are generated (and reused when complete from an earlier run);
+  /// "" = a temporary directory, removed afterwards.
+  std::string train_data;
+  bool grey_only = false;  ///< the paper's classifier features: HOG of the grey crop only
+  std::string camera = sim::kDefaultCameraPreset;  ///< of the training scenes
+
+  /// Throws InputError naming the field.
+  void Validate() const;
+};
+
+struct BenchClassifier {
+  HogSvmClassifier classifier;
+  bool trained = false;  ///< trained here (else loaded from BenchClassifierOptions::path)
+  // When trained:
+  std::uint64_t train_seed = 0;  ///< of the training dataset (BenchTrainingSeed)
+  size_t crops = 0;              ///< training crops
+  int scenes = 0;                ///< training scenes
+  double train_s = 0.0;          ///< generating the scenes and training, wall time
+};
+
+/// Loads the classifier (checking its classes against the library's) or trains one. `progress`
+/// (may be empty) follows the training scenes' generation. Throws InputError for a bad file or
+/// option.
+BenchClassifier MakeBenchClassifier(const ObjectLibrary& library,
+                                    const BenchClassifierOptions& options, std::uint64_t bench_seed,
+                                    const BenchProgress& progress = {});
+
+struct BenchOptions {
+  int trials_per_object = 10;
+  std::uint64_t seed = 0;  ///< the bench seed every other seed derives from
+  BenchShard shard;
+  TrialOptions trial;
+
+  /// Throws InputError naming the field.
+  void Validate() const;
+};
+
+struct BenchTrial {
+  BenchTrialSpec spec;
+  TrialResult result;
+};
+
+struct BenchRun {
+  std::vector<BenchTrial> trials;  ///< PlanBenchTrials' order
+  double loop_s = 0.0;             ///< the trial loop's wall time
+  std::string renderer;            ///< the renderer's description (SceneRenderer::Description)
+};
+
+/// Called after each trial with it and the count of the shard's trials done and in all.
+using BenchTrialDone = std::function<void(const BenchTrial& trial, int done, int total)>;
+
+/// Runs the trials of `options.shard` (PlanBenchTrials) one after another with one TrialRunner.
+/// `classifier` may be null: the targets' classes are then given. Same options, same results.
+BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classifier,
+                  const BenchOptions& options, const BenchTrialDone& trial_done = {});
+
+}  // namespace meshgrasp::grasp
