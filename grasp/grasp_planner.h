@@ -32,14 +32,13 @@ struct GraspPlannerOptions {
   double camera_side_weight = 0.5;
   /// Minus torsion_weight per 0.1 m of the lever by which gravity twists the object about the
   /// closing axis (the pads' normal), where only the pads' torsional friction holds it: a lying
-  /// bottle held by its neck turned 30-40 degrees out of the grip and dropped below the 10 cm
-  /// success height (4 of 5 lying bottles), held by its body it does not.
+  /// bottle held by its neck turns out of the grip and drops, held by its body it does not.
   double torsion_weight = 1.0;
   /// An object's symmetry carries its grasp frames too, and the estimate cannot tell the turns of
   /// a symmetric object apart: each frame is also tried turned by the symmetry, in this many
   /// steps about a continuous axis (or by each listed rotation of a discrete one). A can lying on
   /// the table, estimated at some turn about its axis, then still has a frame approaching from
-  /// straight above instead of up to 22 degrees off it (which came within the table clearance).
+  /// straight above, not one tilted towards the table by the turn.
   int symmetry_steps = 12;
 
   void Validate() const;

@@ -31,8 +31,8 @@ struct GripperOptions {
   GripperGeometry geometry;
   double hand_mass_kg = 0.9;
   /// Rotational inertia the hand adds about each axis (kg m^2): the wrist and arm behind it. A
-  /// bare 0.9 kg hand (~2e-3 kg m^2) under the servo below yields 0.25 rad to the 0.5 N m that a
-  /// teapot held by its handle exerts; an arm's reflected inertia keeps it within a degree.
+  /// bare 0.9 kg hand (~2e-3 kg m^2) under the servo below yields to the torque that a teapot
+  /// held by its handle exerts; an arm's reflected inertia keeps it steady (DEVELOPERS.md).
   double arm_inertia_kgm2 = 0.05;
   double finger_mass_kg = 0.1;
   double palm_depth_m = 0.03;
@@ -40,9 +40,9 @@ struct GripperOptions {
   double pad_friction = 1.0;
   /// Torsional friction of the soft pads (m: torque per newton of normal force, times the
   /// object's friction; Bullet's spinning friction). A rigid box pad touches a handle at one or
-  /// two points and resists no twist; a real pad squeezed onto it forms a patch that does. A
-  /// handle-held teapot (0.5 N m about the closing axis) turned 60 degrees in the pads without it,
-  /// at 40 N and at 100 N alike. 10 mm is the order of a compressed 2F-85 pad's patch radius.
+  /// two points and resists no twist; a real pad squeezed onto it forms a patch that does, and
+  /// a handle-held teapot turns in the pads without it, whatever the grip force. 10 mm is the
+  /// order of a compressed 2F-85 pad's patch radius.
   double pad_spinning_friction_m = 0.01;
   /// Force limit of each finger motor: the grip force once both pads press on the object. The
   /// 2F-85 grips with 20-235 N; 40 N holds our heaviest object (0.45 kg) with a safety factor of

@@ -63,25 +63,21 @@ struct DetectorOptions {
   /// plane (when one was found), so its fit may not lean more than
   /// RansacOptions::upright_tolerance_rad from the plane's normal (RansacOptions::upright_axis_C).
   /// True of the testbed's scenes, where only symmetric objects lie, but not of real scenes
-  /// where a cup may lie on its side. Off by default: on 60 bench trials per object (seeds 5, 0,
-  /// 7 with 30, 10, 20 trials) it raised the cup's Jaccard (0.51 -> 0.61, 0.57 -> 0.54,
-  /// 0.61 -> 0.68) but not its grasp success (+2, -1, -1 trials), and the teapot's neither.
+  /// where a cup may lie on its side. Off by default: it showed no clear gain on the bench
+  /// (DEVELOPERS.md).
   bool upright_prior = false;
   /// Class verification by model fit (DecideClass). When the classifier's best class is an
   /// object and the next object classes score within verify_margin of it (in SVM decision
   /// units), each of their models (at most verify_classes, the best first) is registered to the
   /// segment by the proposed method and the class whose fit explains the view best
   /// (RegistrationResult::score, at least verify_min_score for a rival) is taken. 0 = the
-  /// classifier alone, as in the paper. On 350
-  /// bench trials (seeds 0, 1, 5, 7 with one 400-scene classifier) the SVM confused two objects
-  /// three times, at margins 0.55 and 0.72 (bottles read as cans; the third was a cup read as
-  /// background, which verification leaves alone), while 13 right answers had margins under 1.
+  /// classifier alone, as in the paper. The margin is wide enough to hold the SVM's confusions
+  /// between objects (a bottle seen end-on read as a can); background is never re-decided.
   double verify_margin = 1.0;
   int verify_classes = 2;
   /// A rival overrules the classifier only with a fit that explains the view: score at least
-  /// this (and above the classifier's class's own). On bench seed 1 a cup whose registration
-  /// failed (fit 0.14) was otherwise handed to the bottle (0.16); the bottles it rescues fit
-  /// at 0.98.
+  /// this (and above the classifier's class's own), so that where no model fits (a failed
+  /// registration) the fits decide nothing.
   double verify_min_score = 0.8;
   /// Segment completion for the proposed method (RegisterProposedCompleted): parts of the object
   /// that Algorithm 1 split into segments of their own join its segment when the joined cloud is
