@@ -80,6 +80,10 @@ endif()
 # grasp
 meshgrasp_add_test(grasp_execution_test SOURCES grasp/grasp_execution_test.cpp
   LIBS meshgrasp_grasp LABELS grasp TIMEOUT 600)
+meshgrasp_add_test(grasp_planner_test SOURCES grasp/grasp_planner_test.cpp
+  LIBS meshgrasp_grasp LABELS grasp)
+meshgrasp_add_test(parallel_jaw_gripper_test SOURCES grasp/parallel_jaw_gripper_test.cpp
+  LIBS meshgrasp_grasp LABELS grasp)
 
 # The main job end to end, with the grasp-success gates: `ctest -L grasp`.
 meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
