@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <utility>
 #include <vector>
 
@@ -58,21 +59,20 @@ ObjectLibrary* DetectionPipelineTest::library_ = nullptr;
 sim::SceneRenderer* DetectionPipelineTest::renderer_ = nullptr;
 ModelDatabase* DetectionPipelineTest::database_ = nullptr;
 
-// The figure: on 20 seeded noisy partial views of each object, the proposed method's
-// ADD-S is under 0.1 x diameter for at least 90%. The three ICP baselines run on the same frames
-// and are reported beside it.
+// The goal: on 20 seeded noisy partial views of each object, the proposed method's ADD-S is
+// under 0.1 x diameter for at least 90%. The three ICP baselines run on the same frames and are
+// reported beside it (PCL's prerejective has no early stop and is left to the benchmark).
 TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews) {
   const int views = 20;
+  const RegistrationMethod methods[] = {
+      RegistrationMethod::kProposed, RegistrationMethod::kIcpClassic,
+      RegistrationMethod::kIcpWithNormals, RegistrationMethod::kIcpNonLinear};
+  constexpr int kMethods = static_cast<int>(std::size(methods));
   for (const ObjectModel& object : library_->objects()) {
-    int passed[5] = {0, 0, 0, 0, 0};
-    const RegistrationMethod methods[5] = {
-        RegistrationMethod::kProposed, RegistrationMethod::kIcpClassic,
-        RegistrationMethod::kIcpWithNormals, RegistrationMethod::kIcpNonLinear,
-        RegistrationMethod::kPrerejective};
-    const int method_count = 4;  // prerejective is slow (no early stop); run in the benchmark
+    int passed[kMethods] = {};
     for (int k = 0; k < views; ++k) {
       const RenderedView view = Render({object.name}, 1000 + k);
-      for (int m = 0; m < method_count; ++m) {
+      for (int m = 0; m < kMethods; ++m) {
         DetectorOptions options;
         options.method = methods[m];
         options.ransac.seed = k;
@@ -85,21 +85,20 @@ TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews)
         passed[m] += error.add_s_pass;
       }
     }
-    std::printf(
-        "[ figures  ] %-7s ADD-S<0.1d in %d views: proposed %d, icp-classic %d, "
-        "icp-withnormals %d, icp-nonlinear %d\n",
-        object.name.c_str(), views, passed[0], passed[1], passed[2], passed[3]);
-    // The goal: 18 of 20 for every object. Measured: cup, can, teapot and bottle 20, box
-    // 18 (it was 16 before turns were settled on the probe and held against the depth image).
+    std::printf("[ figures  ] %-7s ADD-S<0.1d in %d views:", object.name.c_str(), views);
+    for (int m = 0; m < kMethods; ++m) {
+      std::printf("%s %s %d", m == 0 ? "" : ",", ToString(methods[m]), passed[m]);
+    }
+    std::printf("\n");
+    // 18 of 20 for every object.
     EXPECT_GE(passed[0], 18) << object.name;
   }
 }
 
 // The free-space test (RansacOptions::free_space_check) on the objects without a symmetry, whose
 // fits ADD-S forgives when they are turned (a cup's handle on the far side, a teapot's handle and
-// spout swapped): held against the depth image, the right turn wins. Measured on these 12 views
-// each, within 30 degrees: cup 10 with the check and 6 without, teapot 11 and 8. The cup's two
-// misses include a view with its handle hidden, where no single view can tell.
+// spout swapped): held against the depth image, the right turn wins. Two misses in 12 views are
+// allowed: a view with the cup's handle hidden cannot tell its turn.
 TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry) {
   const int views = 12;
   for (const char* name : {"cup", "teapot"}) {
@@ -184,6 +183,44 @@ TEST_F(DetectionPipelineTest, SegmentFeaturesSuitTheMethodThatReadsThem) {
                                              prerejective, &view.frame.frame);
   EXPECT_EQ(a.status, b.status);
   EXPECT_TRUE(a.X_CM.isApprox(b.X_CM, 1e-9));
+}
+
+// DetectInSegment is the step DetectObject takes on each segment (and the trial on its target's):
+// the same registration and regions, and the segments completion joined; with completion off
+// none are.
+TEST_F(DetectionPipelineTest, DetectInSegmentIsThePipelinesStepOnOneSegment) {
+  const RenderedView view = Render({"cup"}, 1001);
+  const RgbdFrame& frame = view.frame.frame;
+  DetectorOptions options;
+  options.ransac.seed = 3;
+  const ObjectModel& cup = *library_->Find("cup");
+  const FrameDetections all = DetectObject(frame, cup, database_, options);
+  ASSERT_FALSE(all.detections.empty());
+  const Detection& best = all.detections.front();
+  ASSERT_EQ(best.registration.status, RegistrationStatus::kOk);
+  const Segment& segment = all.segmentation.segments[best.segment];
+  const SegmentCloud cloud = MakeSegmentCloud(frame, segment, options);
+  const PreparedModel& model = database_->Get(cup);
+  DetectionTiming timing;
+  int merged = -1;
+  const Detection one = DetectInSegment(frame, all.segmentation, best.segment, cloud, model,
+                                        RegistrationMethod::kProposed, options, &timing, &merged);
+  EXPECT_TRUE(one.registration.X_CM.isApprox(best.registration.X_CM, 1e-12));
+  EXPECT_EQ(one.score, best.score);
+  ASSERT_EQ(one.regions.size(), best.regions.size());
+  for (size_t r = 0; r < one.regions.size(); ++r) {
+    EXPECT_EQ(one.regions[r].rect.x, best.regions[r].rect.x) << r;
+    EXPECT_EQ(one.regions[r].rect.w, best.regions[r].rect.w) << r;
+  }
+  EXPECT_GE(merged, 0);
+  EXPECT_GT(timing.register_ms, 0.0);
+
+  DetectorOptions alone = options;
+  alone.complete_segments = false;
+  const Detection plain = DetectInSegment(frame, all.segmentation, best.segment, cloud, model,
+                                          RegistrationMethod::kProposed, alone, nullptr, &merged);
+  EXPECT_EQ(merged, 0);
+  EXPECT_EQ(plain.registration.status == RegistrationStatus::kOk, !plain.regions.empty());
 }
 
 // A classifier that answers a fixed ranking, to drive DecideClass.
