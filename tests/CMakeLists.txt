@@ -84,6 +84,9 @@ meshgrasp_add_test(grasp_planner_test SOURCES grasp/grasp_planner_test.cpp
   LIBS meshgrasp_grasp LABELS grasp)
 meshgrasp_add_test(parallel_jaw_gripper_test SOURCES grasp/parallel_jaw_gripper_test.cpp
   LIBS meshgrasp_grasp LABELS grasp)
+meshgrasp_add_test(grasp_trial_test SOURCES grasp/grasp_trial_test.cpp
+  LIBS meshgrasp_bench LABELS grasp)
+meshgrasp_add_test(bench_test SOURCES grasp/bench_test.cpp LIBS meshgrasp_bench LABELS grasp)
 
 # The main job end to end, with the grasp-success gates: `ctest -L grasp`.
 meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp

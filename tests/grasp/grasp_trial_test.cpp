@@ -1,0 +1,161 @@
+// A real trial through the library, with the target's class given (no classifier): the same
+// seed gives the same trial, another seed another scene, and a trial's outcome fields agree with
+// each other.
+#include "grasp/grasp_trial.h"
+
+#include <gtest/gtest.h>
+
+#include <iterator>
+#include <string>
+#include <utility>
+
+#include "grasp/bench.h"
+#include "perception/core/error.h"
+#include "perception/model/object_library.h"
+
+namespace meshgrasp::grasp {
+namespace {
+
+class GraspTrialTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    library_ = new ObjectLibrary(LoadDefaultObjectLibrary());
+    runner_ = new TrialRunner(*library_, nullptr, TrialOptions{});
+  }
+  static void TearDownTestSuite() {
+    delete runner_;
+    delete library_;
+  }
+
+  // Trial `index` of `object` in a bench seeded with 5.
+  static std::uint64_t Seed(const std::string& object, int index) {
+    return BenchTrialSeed(5, library_->Find(object)->class_id, index);
+  }
+
+  static ObjectLibrary* library_;
+  static TrialRunner* runner_;
+};
+ObjectLibrary* GraspTrialTest::library_ = nullptr;
+TrialRunner* GraspTrialTest::runner_ = nullptr;
+
+void ExpectSameGrasp(const GraspOutcome& a, const GraspOutcome& b, const char* who) {
+  EXPECT_EQ(a.attempted, b.attempted) << who;
+  EXPECT_EQ(a.success, b.success) << who;
+  EXPECT_EQ(a.failure, b.failure) << who;
+  EXPECT_EQ(a.frame, b.frame) << who;
+  EXPECT_EQ(a.feasible_frames, b.feasible_frames) << who;
+  EXPECT_EQ(a.attempt.rise_m, b.attempt.rise_m) << who;
+  EXPECT_EQ(a.attempt.grip_force_n, b.attempt.grip_force_n) << who;
+  EXPECT_EQ(a.attempt.tilt_rad, b.attempt.tilt_rad) << who;
+}
+
+// Everything but the timings, exactly: a trial is a pure function of its seed.
+void ExpectSameTrial(const TrialResult& a, const TrialResult& b) {
+  EXPECT_EQ(a.other_objects, b.other_objects);
+  EXPECT_EQ(a.distractors, b.distractors);
+  EXPECT_EQ(a.camera_distance_m, b.camera_distance_m);
+  EXPECT_EQ(a.visible_pixels, b.visible_pixels);
+  EXPECT_EQ(a.segment, b.segment);
+  EXPECT_EQ(a.segment_pixels, b.segment_pixels);
+  EXPECT_EQ(a.merged_segments, b.merged_segments);
+  EXPECT_EQ(a.predicted_class, b.predicted_class);
+  ASSERT_EQ(a.methods.size(), b.methods.size());
+  for (size_t m = 0; m < a.methods.size(); ++m) {
+    const MethodOutcome &x = a.methods[m], &y = b.methods[m];
+    EXPECT_EQ(x.registration.status, y.registration.status) << m;
+    EXPECT_TRUE(x.registration.X_CM.matrix() == y.registration.X_CM.matrix()) << m;
+    EXPECT_EQ(x.registration.fitness, y.registration.fitness) << m;
+    EXPECT_EQ(x.jaccard, y.jaccard) << m;
+    EXPECT_EQ(x.error.add_s_m, y.error.add_s_m) << m;
+  }
+  ExpectSameGrasp(a.proposed, b.proposed, "proposed");
+  ExpectSameGrasp(a.oracle, b.oracle, "oracle");
+}
+
+TEST_F(GraspTrialTest, TheSameSeedGivesTheSameTrialAndAnotherSeedAnotherScene) {
+  const std::uint64_t seed = Seed("can", 0);
+  const TrialResult first = runner_->Run("can", seed);
+  ASSERT_TRUE(first.segmented) << "a can alone in its segment";
+  ExpectSameTrial(first, runner_->Run("can", seed));
+  // A fresh runner prepares its models anew and still gives the same trial.
+  TrialRunner fresh(*library_, nullptr, TrialOptions{});
+  ExpectSameTrial(first, fresh.Run("can", seed));
+  EXPECT_EQ(first.seed, seed);
+
+  const TrialResult other = runner_->Run("can", Seed("can", 1));
+  EXPECT_NE(other.camera_distance_m, first.camera_distance_m) << "another seed, another camera";
+}
+
+// What a trial reports holds together: success and failure exclude each other, an attempt names
+// its frame, the methods come in kTrialMethods' order and score within [0, 1], and a given class
+// is the target's.
+TEST_F(GraspTrialTest, OutcomeFieldsAgreeWithEachOther) {
+  for (const char* object : {"box", "can"}) {
+    for (int index = 0; index < 2; ++index) {
+      const TrialResult t = runner_->Run(object, Seed(object, index));
+      SCOPED_TRACE(std::string(object) + " trial " + std::to_string(index));
+      EXPECT_EQ(t.object, object);
+      EXPECT_GT(t.visible_pixels, 0);
+      EXPECT_TRUE(t.classified) << "the class is given";
+      EXPECT_TRUE(t.svm_classified);
+      EXPECT_EQ(t.predicted_name, object);
+      EXPECT_TRUE(t.class_ranking.empty());
+      ASSERT_TRUE(t.segmented);
+      EXPECT_GE(t.segment_purity, TrialOptions{}.min_target_fraction);
+      ASSERT_EQ(t.methods.size(), std::size(kTrialMethods));
+      for (size_t m = 0; m < t.methods.size(); ++m) {
+        const MethodOutcome& method = t.methods[m];
+        EXPECT_EQ(method.method, kTrialMethods[m]);
+        const bool ok = method.registration.status == RegistrationStatus::kOk;
+        EXPECT_EQ(method.pose_success, ok && method.error.add_s_pass) << m;
+        EXPECT_EQ(method.regions.empty(), !ok) << m;
+        EXPECT_GE(method.jaccard, 0.0) << m;
+        EXPECT_LE(method.jaccard, 1.0) << m;
+      }
+      for (const GraspOutcome* g : {&t.proposed, &t.oracle}) {
+        EXPECT_EQ(g->success, g->failure == GraspFailure::kNone);
+        EXPECT_EQ(g->attempted, !g->frame.empty());
+        if (g->attempted) {
+          EXPECT_GT(g->feasible_frames, 0);
+          EXPECT_EQ(g->success, g->attempt.success);
+          EXPECT_EQ(g->failure, g->attempt.failure);
+          EXPECT_EQ(g->success, g->attempt.rise_m >= GraspMotion{}.success_height_m &&
+                                    g->attempt.touches_both_at_end);
+        } else {
+          EXPECT_FALSE(g->success);
+        }
+      }
+      // The proposed grasp is attempted exactly when its registration found a pose.
+      const bool registered = t.methods.front().registration.status == RegistrationStatus::kOk;
+      if (!registered) {
+        EXPECT_EQ(t.proposed.failure, RegistrationFailure(t.methods.front().registration.status));
+      } else if (!t.proposed.attempted) {
+        EXPECT_EQ(t.proposed.failure, GraspFailure::kNoFeasibleGrasp);
+      }
+      EXPECT_GE(t.timing.trial_ms, t.timing.render_ms + t.timing.register_ms);
+    }
+  }
+}
+
+TEST(GraspFailureTest, ToStringGivesTheRecordsStrings) {
+  const std::pair<GraspFailure, const char*> expected[] = {
+      {GraspFailure::kNone, ""},
+      {GraspFailure::kNotSegmented, "not_segmented"},
+      {GraspFailure::kMisclassified, "misclassified"},
+      {GraspFailure::kNeedsNewViewpoint, "needs_new_viewpoint"},
+      {GraspFailure::kTooFewPoints, "too_few_points"},
+      {GraspFailure::kDiverged, "diverged"},
+      {GraspFailure::kNoFeasibleGrasp, "no_feasible_grasp"},
+      {GraspFailure::kCollisionOnApproach, "collision_on_approach"},
+      {GraspFailure::kMissed, "missed"},
+      {GraspFailure::kSlipped, "slipped"}};
+  for (const auto& [failure, text] : expected) EXPECT_STREQ(ToString(failure), text);
+  EXPECT_EQ(RegistrationFailure(RegistrationStatus::kNeedsNewViewpoint),
+            GraspFailure::kNeedsNewViewpoint);
+  EXPECT_EQ(RegistrationFailure(RegistrationStatus::kTooFewPoints), GraspFailure::kTooFewPoints);
+  EXPECT_EQ(RegistrationFailure(RegistrationStatus::kDiverged), GraspFailure::kDiverged);
+  EXPECT_THROW(RegistrationFailure(RegistrationStatus::kOk), InternalError);
+}
+
+}  // namespace
+}  // namespace meshgrasp::grasp
