@@ -175,6 +175,52 @@ void RunBenchCommand(BenchFlags* flags) {
   }
 }
 
+// `meshgrasp trial`'s report: the scene, the segment and class, each method's registration and
+// both grasps.
+void PrintTrial(const grasp::TrialResult& result, const json& record) {
+  const auto grasp_line = [](const char* label, const json& g) {
+    std::printf("%-8s grasp: %s", label,
+                g["success"].get<bool>() ? "success" : g["failure"].get<std::string>().c_str());
+    if (g["attempted"].get<bool>()) {
+      std::printf(" (frame %s, %d feasible; rise %.0f mm, grip %.1f N, tilt %.1f deg%s%s)",
+                  g["frame"].get<std::string>().c_str(), g["feasible_frames"].get<int>(),
+                  g["rise_mm"].get<double>(), g["grip_force_n"].get<double>(),
+                  g["tilt_deg"].get<double>(),
+                  g["approach_detail"].get<std::string>().empty() ? "" : "; approach ",
+                  g["approach_detail"].get<std::string>().c_str());
+    } else if (g.contains("first_rejection")) {
+      std::printf(" (best frame: %s)", g["first_rejection"].get<std::string>().c_str());
+    }
+    std::printf("\n");
+  };
+  std::printf(
+      "trial %s seed %llu: %d other objects, %d distractors, %s, camera %.2f m at "
+      "%.0f deg; %d visible pixels\n",
+      result.object.c_str(), static_cast<unsigned long long>(result.seed), result.other_objects,
+      result.distractors, result.lying ? "lying" : "upright", result.camera_distance_m,
+      result.camera_elevation_rad * 180.0 / M_PI, result.visible_pixels);
+  std::printf("segment %d (%d pixels, %.0f%% target); classified as %s (score %.2f)\n",
+              result.segment, result.segment_pixels, 100.0 * result.segment_purity,
+              result.predicted_name.c_str(), result.class_score);
+  if (result.merged_segments > 0) {
+    std::printf("proposed registration joined %d segment(s) split off the target\n",
+                result.merged_segments);
+  }
+  for (const json& m : record["methods"]) {
+    std::printf("  %-16s %-20s fitness %.2f  ADD-S %s  Jaccard %.2f  %.0f ms\n",
+                m["method"].get<std::string>().c_str(), m["status"].get<std::string>().c_str(),
+                m["fitness"].get<double>(),
+                m.contains("add_s_relative")
+                    ? (std::to_string(m["add_s_relative"].get<double>()).substr(0, 5) + " d" +
+                       (m["pose_success"].get<bool>() ? " (pass)" : " (fail)"))
+                          .c_str()
+                    : "-",
+                m["jaccard"].get<double>(), m["register_ms"].get<double>());
+  }
+  grasp_line("proposed", record["grasp"]["proposed"]);
+  grasp_line("oracle", record["grasp"]["oracle"]);
+}
+
 }  // namespace
 
 void RegisterBenchCommand(CLI::App& app) {
@@ -224,47 +270,7 @@ void RegisterTrialCommand(CLI::App& app) {
                    {"classifier", flags->classifier.empty() ? "class given" : flags->classifier}};
     const json record = TrialJson(result, 0, config);
 
-    const auto grasp_line = [](const char* label, const json& g) {
-      std::printf("%-8s grasp: %s", label,
-                  g["success"].get<bool>() ? "success" : g["failure"].get<std::string>().c_str());
-      if (g["attempted"].get<bool>()) {
-        std::printf(" (frame %s, %d feasible; rise %.0f mm, grip %.1f N, tilt %.1f deg%s%s)",
-                    g["frame"].get<std::string>().c_str(), g["feasible_frames"].get<int>(),
-                    g["rise_mm"].get<double>(), g["grip_force_n"].get<double>(),
-                    g["tilt_deg"].get<double>(),
-                    g["approach_detail"].get<std::string>().empty() ? "" : "; approach ",
-                    g["approach_detail"].get<std::string>().c_str());
-      } else if (g.contains("first_rejection")) {
-        std::printf(" (best frame: %s)", g["first_rejection"].get<std::string>().c_str());
-      }
-      std::printf("\n");
-    };
-    std::printf(
-        "trial %s seed %llu: %d other objects, %d distractors, %s, camera %.2f m at "
-        "%.0f deg; %d visible pixels\n",
-        result.object.c_str(), static_cast<unsigned long long>(result.seed), result.other_objects,
-        result.distractors, result.lying ? "lying" : "upright", result.camera_distance_m,
-        result.camera_elevation_rad * 180.0 / M_PI, result.visible_pixels);
-    std::printf("segment %d (%d pixels, %.0f%% target); classified as %s (score %.2f)\n",
-                result.segment, result.segment_pixels, 100.0 * result.segment_purity,
-                result.predicted_name.c_str(), result.class_score);
-    if (result.merged_segments > 0) {
-      std::printf("proposed registration joined %d segment(s) split off the target\n",
-                  result.merged_segments);
-    }
-    for (const json& m : record["methods"]) {
-      std::printf("  %-16s %-20s fitness %.2f  ADD-S %s  Jaccard %.2f  %.0f ms\n",
-                  m["method"].get<std::string>().c_str(), m["status"].get<std::string>().c_str(),
-                  m["fitness"].get<double>(),
-                  m.contains("add_s_relative")
-                      ? (std::to_string(m["add_s_relative"].get<double>()).substr(0, 5) + " d" +
-                         (m["pose_success"].get<bool>() ? " (pass)" : " (fail)"))
-                            .c_str()
-                      : "-",
-                  m["jaccard"].get<double>(), m["register_ms"].get<double>());
-    }
-    grasp_line("proposed", record["grasp"]["proposed"]);
-    grasp_line("oracle", record["grasp"]["oracle"]);
+    PrintTrial(result, record);
     std::printf("%.0f ms\n", result.timing.trial_ms);
 
     if (!flags->save.empty()) {
