@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <string>
 
+#include "grasp/grasp_failure.h"
 #include "grasp/grasp_planner.h"
 #include "grasp/parallel_jaw_gripper.h"
 #include "sim/physics/physics_world.h"
@@ -36,9 +37,9 @@ struct GraspMotion {
 
 struct GraspAttempt {
   bool success = false;
-  /// "" on success, else "collision_on_approach", "missed" (closed without holding the object
-  /// between both fingers) or "slipped" (held, then lost).
-  std::string failure;
+  /// kNone on success, else kCollisionOnApproach, kMissed (closed without holding the object
+  /// between both fingers) or kSlipped (held, then lost).
+  GraspFailure failure = GraspFailure::kNone;
   bool approach_collision = false;
   std::string approach_detail;       ///< what the approach hit, when it did
   double approach_push_m = 0.0;      ///< target displacement during the approach
@@ -53,9 +54,11 @@ struct GraspAttempt {
 };
 
 /// Runs the grasp `candidate` (from PlanGrasp) on scene object `target` of `world`, which holds
-/// the settled scene. Adds the gripper to the world (one attempt per world).
+/// the settled scene, approaching from `pregrasp_distance_m` back along the grasp frame's z (the
+/// planner's GraspPlannerOptions::pregrasp_distance_m, whose approach it checked). Adds the
+/// gripper to the world (one attempt per world).
 GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandidate& candidate,
-                          const GripperOptions& gripper, const GraspPlannerOptions& planner,
+                          double pregrasp_distance_m, const GripperOptions& gripper,
                           const GraspMotion& motion);
 
 }  // namespace meshgrasp::grasp
