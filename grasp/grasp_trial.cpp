@@ -13,9 +13,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Trial seeds feed independent streams: the scene, the choice of other objects, RANSAC.
-constexpr std::uint64_t kCompositionStream = 0x9e3779b97f4a7c15ULL;
-
 // The scene's objects: the target, 0..max other library objects (other classes), distractors.
 sim::SceneRandomization ComposeScene(const ObjectLibrary& library, const ObjectModel& target,
                                      const TrialOptions& options, Random* composition) {
@@ -177,6 +174,16 @@ struct TrialRunner::TargetDetection {
   double cloud_ms = 0.0;
 };
 
+TrialSeeds TrialSeeds::From(std::uint64_t seed) {
+  Random streams(seed);
+  TrialSeeds seeds;
+  seeds.scene = streams.Fork();
+  seeds.composition = streams.Fork();
+  seeds.segmentation = streams.Fork();
+  seeds.registration = streams.Fork();
+  return seeds;
+}
+
 void TrialOptions::Validate() const {
   if (max_other_objects < 0 || max_other_objects > 4) {
     throw InputError("", "TrialOptions.max_other_objects", "must be 0..4");
@@ -212,13 +219,13 @@ ModelDatabase& TrialRunner::database() { return *database_; }
 
 std::string TrialRunner::RendererDescription() const { return renderer_->Description(); }
 
-TrialRunner::StagedScene TrialRunner::StageScene(const ObjectModel& target, std::uint64_t seed,
+TrialRunner::StagedScene TrialRunner::StageScene(const ObjectModel& target, const TrialSeeds& seeds,
                                                  TrialResult* result) {
-  Random composition(seed ^ kCompositionStream);
+  Random composition(seeds.composition);
   const sim::SceneRandomization randomization =
       ComposeScene(library_, target, options_, &composition);
   StagedScene staged;
-  staged.scene = sim::RandomScene(library_, randomization, camera_, seed);
+  staged.scene = sim::RandomScene(library_, randomization, camera_, seeds.scene);
   result->other_objects = static_cast<int>(randomization.objects.size()) - 1;
   result->distractors = randomization.distractors;
   result->camera_distance_m = staged.scene.camera_placement.distance_m;
@@ -240,13 +247,15 @@ TrialRunner::StagedScene TrialRunner::StageScene(const ObjectModel& target, std:
 }
 
 TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target,
-                                                       std::uint64_t seed,
+                                                       const TrialSeeds& seeds,
                                                        const sim::SceneFrame& frame,
                                                        TrialResult* result) {
   const RgbdFrame& rgbd = frame.frame;
   TargetDetection found;
   Clock::time_point start = Clock::now();
-  found.detections.segmentation = SegmentDepth(rgbd, options_.detector.segmentation);
+  SegmentationOptions segmenting = options_.detector.segmentation;
+  segmenting.seed = seeds.segmentation;
+  found.detections.segmentation = SegmentDepth(rgbd, segmenting);
   result->timing.segment_ms = MillisecondsSince(start);
   const SegmentationResult& segmentation = found.detections.segmentation;
   FindTargetSegment(segmentation, frame, options_.min_target_fraction, result);
@@ -255,7 +264,7 @@ TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target
 
   // The target's segment cloud, for verification by model fit and for registration.
   DetectorOptions detector = options_.detector;
-  detector.ransac.seed = seed;
+  detector.ransac.seed = seeds.registration;
   start = Clock::now();
   const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);
   found.cloud_ms = MillisecondsSince(start);
@@ -337,8 +346,9 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   result.class_id = target.class_id;
   result.seed = seed;
 
-  StagedScene staged = StageScene(target, seed, &result);
-  TargetDetection found = DetectTarget(target, seed, staged.frame, &result);
+  const TrialSeeds seeds = TrialSeeds::From(seed);
+  StagedScene staged = StageScene(target, seeds, &result);
+  TargetDetection found = DetectTarget(target, seeds, staged.frame, &result);
   if (result.segmented) {
     const PreparedModel& prepared = database_->Get(target);
     for (size_t m = 0; m < found.methods.size(); ++m) {

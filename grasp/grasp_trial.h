@@ -34,6 +34,8 @@ struct TrialOptions {
   int max_other_objects = 2;              ///< other library objects in the scene: 0..max
   int max_distractors = 2;                ///< distractor primitives: 0..max
   sim::PhysicsOptions physics;
+  /// Its segmentation and RANSAC seeds are each trial's own (TrialSeeds); DetectorOptions::seed
+  /// draws the models' samples once for all trials.
   DetectorOptions detector;
   GripperOptions gripper;
   GraspPlannerOptions planner;
@@ -133,6 +135,23 @@ struct TrialArtifacts {
   FrameDetections detections;  ///< the segmentation and the target's proposed detection
 };
 
+/// Every random stream of one trial, each forked (Random::Fork) from the trial's seed, so that
+/// the streams are independent of each other and of how many draws each makes. The models'
+/// surface samples are not a trial's: TrialRunner's ModelDatabase draws them once, from
+/// DetectorOptions::seed, for all its trials.
+struct TrialSeeds {
+  std::uint64_t scene = 0;  ///< sim::RandomScene: poses, colours, light, camera (and sensor noise)
+  std::uint64_t composition = 0;   ///< how many and which other objects, how many distractors
+  std::uint64_t segmentation = 0;  ///< Algorithm 1's plane RANSAC (SegmentationOptions::seed)
+  /// Registration (RansacOptions::seed): the segment's thinning, Algorithm 2's draws, class
+  /// verification by model fit.
+  std::uint64_t registration = 0;
+
+  /// The streams of trial seed `seed`, forked in the order above (a stream added later goes
+  /// last, so that the others stay).
+  static TrialSeeds From(std::uint64_t seed);
+};
+
 /// Runs trials one after another, keeping the renderer, the objects' collision geometry, the
 /// prepared models and the classifier.
 class TrialRunner {
@@ -142,7 +161,8 @@ class TrialRunner {
               const TrialOptions& options);
   ~TrialRunner();
 
-  /// One trial of `object` (a library name) from `seed`. Same seed, same result.
+  /// One trial of `object` (a library name) from `seed` (every stream: TrialSeeds::From). Same
+  /// seed, same result.
   TrialResult Run(const std::string& object, std::uint64_t seed,
                   TrialArtifacts* artifacts = nullptr);
 
@@ -155,8 +175,8 @@ class TrialRunner {
   // The trial's steps, in order: the scene (composed, settled, rendered); the target detected
   // (segmented, classified, registered by every method); then, in Run, each method scored; and
   // the grasp planned and executed on the estimate and on the truth.
-  StagedScene StageScene(const ObjectModel& target, std::uint64_t seed, TrialResult* result);
-  TargetDetection DetectTarget(const ObjectModel& target, std::uint64_t seed,
+  StagedScene StageScene(const ObjectModel& target, const TrialSeeds& seeds, TrialResult* result);
+  TargetDetection DetectTarget(const ObjectModel& target, const TrialSeeds& seeds,
                                const sim::SceneFrame& frame, TrialResult* result);
   void ClassifyTarget(const ObjectModel& target, const RgbdFrame& frame,
                       const SegmentationResult& segmentation, const SegmentCloud& cloud,

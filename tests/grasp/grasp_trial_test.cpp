@@ -11,6 +11,7 @@
 
 #include "grasp/bench.h"
 #include "perception/core/error.h"
+#include "perception/core/random.h"
 #include "perception/model/object_library.h"
 
 namespace meshgrasp::grasp {
@@ -133,6 +134,34 @@ TEST_F(GraspTrialTest, OutcomeFieldsAgreeWithEachOther) {
         EXPECT_EQ(t.proposed.failure, GraspFailure::kNoFeasibleGrasp);
       }
       EXPECT_GE(t.timing.trial_ms, t.timing.render_ms + t.timing.register_ms);
+    }
+  }
+}
+
+// Every stream is forked from the trial's seed in the documented order: the same seed gives the
+// same streams, no two streams share a seed, and a neighbouring trial seed shares none of them.
+TEST(TrialSeedsTest, EveryStreamIsForkedFromTheTrialSeed) {
+  const std::uint64_t seed = 13310672014091455266ULL;
+  const TrialSeeds seeds = TrialSeeds::From(seed);
+  Random streams(seed);
+  EXPECT_EQ(seeds.scene, streams.Fork());
+  EXPECT_EQ(seeds.composition, streams.Fork());
+  EXPECT_EQ(seeds.segmentation, streams.Fork());
+  EXPECT_EQ(seeds.registration, streams.Fork());
+  const TrialSeeds again = TrialSeeds::From(seed), next = TrialSeeds::From(seed + 1);
+  const std::uint64_t all[] = {seeds.scene, seeds.composition, seeds.segmentation,
+                               seeds.registration};
+  const std::uint64_t all_again[] = {again.scene, again.composition, again.segmentation,
+                                     again.registration};
+  const std::uint64_t all_next[] = {next.scene, next.composition, next.segmentation,
+                                    next.registration};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(all[i], all_again[i]) << i;
+    for (int j = 0; j < 4; ++j) {
+      if (j != i) {
+        EXPECT_NE(all[i], all[j]) << i << " " << j;
+      }
+      EXPECT_NE(all[i], all_next[j]) << i << " " << j;
     }
   }
 }
