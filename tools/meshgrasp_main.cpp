@@ -10,8 +10,8 @@
 int main(int argc, char** argv) {
   // llvmpipe allocates and frees ~4.5 MB per frame; with glibc's default thresholds that memory
   // goes back to the kernel after every frame and faulting it in again costs more than rendering
-  // (measured: 57 vs 120 frames/s). Keeping it in the heap is a process-wide choice, so the tool
-  // makes it, not the library.
+  // (DEVELOPERS.md). Keeping it in the heap is a process-wide choice, so the tool makes it, not
+  // the library.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
   CLI::App app{"meshgrasp: model-based robotic grasping testbed (RGB-D + 3D meshes)"};

@@ -21,7 +21,7 @@
 namespace meshgrasp::sim {
 namespace {
 
-constexpr double kTolerance = 0.002;  // penetration and contact tolerance of the brief, m
+constexpr double kTolerance = 0.002;  // the testbed's penetration and contact tolerance, m
 
 const std::vector<ObjectModel>& Objects() {
   // The committed library (objects_test checks it equals the generator's output).
