@@ -47,6 +47,19 @@ inline SceneFeatures ViewWithFeatures(const PointCloud& view) {
 }
 
 /// A random pose 0.5-0.8 m in front of the camera: rotation by up to pi about a random axis.
+/// 3,000 uniform points in a 20 cm box 0.5-0.7 m in front of the camera (seeded), down-sampled,
+/// with normals: a cloud no model explains.
+inline PointCloud NoiseCloud(std::uint64_t seed) {
+  Random random(seed);
+  PointCloud noise;
+  for (int i = 0; i < 3000; ++i) {
+    noise.points.emplace_back(random.Uniform(-0.1, 0.1), random.Uniform(-0.1, 0.1),
+                              random.Uniform(0.5, 0.7));
+  }
+  const CloudOptions cloud_options;
+  return EstimateNormals(VoxelDownsample(noise, cloud_options.voxel_size_m), cloud_options);
+}
+
 inline Eigen::Isometry3d RandomPose(std::uint64_t seed) {
   Random random(seed);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

@@ -18,6 +18,7 @@ namespace {
 
 using testing::ErrorPoints;
 using testing::MakeModelFeatures;
+using testing::NoiseCloud;
 using testing::PartialView;
 using testing::RandomPose;
 using testing::ViewWithFeatures;
@@ -202,15 +203,7 @@ TEST_F(FastRegistrationTest, UprightPriorRulesOutLeaningPoses) {
 TEST_F(FastRegistrationTest, PureNoiseNeedsANewViewpoint) {
   const ObjectModel& object = *library_->Find("can");
   const ModelFeatures model = MakeModelFeatures(object);
-  Random random(77);
-  PointCloud noise;
-  for (int i = 0; i < 3000; ++i) {
-    noise.points.emplace_back(random.Uniform(-0.1, 0.1), random.Uniform(-0.1, 0.1),
-                              random.Uniform(0.5, 0.7));
-  }
-  const CloudOptions cloud_options;
-  const PointCloud cloud =
-      EstimateNormals(VoxelDownsample(noise, cloud_options.voxel_size_m), cloud_options);
+  const PointCloud cloud = NoiseCloud(77);
   ASSERT_GT(cloud.size(), 30u);
   FastRansacOptions options;
   options.mi = 2000;

@@ -98,15 +98,7 @@ TEST_F(PaperRansacTest, StopsAtTheAcceptableNumber) {
 TEST(PaperRansacNoiseTest, PureNoiseNeedsANewViewpoint) {
   const ObjectLibrary library = LoadDefaultObjectLibrary();
   const ModelFeatures model = testing::MakeModelFeatures(*library.Find("can"));
-  Random random(77);
-  PointCloud noise;
-  for (int i = 0; i < 3000; ++i) {
-    noise.points.emplace_back(random.Uniform(-0.1, 0.1), random.Uniform(-0.1, 0.1),
-                              random.Uniform(0.5, 0.7));
-  }
-  const CloudOptions cloud_options;
-  const PointCloud cloud =
-      EstimateNormals(VoxelDownsample(noise, cloud_options.voxel_size_m), cloud_options);
+  const PointCloud cloud = testing::NoiseCloud(77);
   ASSERT_GT(cloud.size(), 30u);
   PaperRansacOptions options;
   options.mi = 2000;
