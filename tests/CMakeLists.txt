@@ -1,5 +1,16 @@
 # Tests mirror the source tree: tests/<module>/<stage>_test.cpp for <module>/<stage>.cpp.
 
+# The precompiled header every test reuses (meshgrasp_add_test): built once, with the tests' own
+# flags and definitions, so that each test's compile skips GoogleTest, Eigen and nlohmann's JSON.
+add_library(meshgrasp_test_pch OBJECT support/pch.cpp)
+target_link_libraries(meshgrasp_test_pch PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json
+  GTest::gtest)
+target_include_directories(meshgrasp_test_pch PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(meshgrasp_test_pch PRIVATE MESHGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+meshgrasp_set_warnings(meshgrasp_test_pch)
+target_precompile_headers(meshgrasp_test_pch PRIVATE <gtest/gtest.h> <Eigen/Core>
+  <Eigen/Geometry> <nlohmann/json.hpp> <string> <vector>)
+
 meshgrasp_add_test(json_file_test SOURCES perception/core/json_file_test.cpp
   LIBS meshgrasp_core)
 meshgrasp_add_test(atomic_file_test SOURCES perception/core/atomic_file_test.cpp
@@ -76,7 +87,8 @@ add_dependencies(cli_objects_test meshgrasp)
 # Every third-party library of the stack compiles, links and does one real thing.
 meshgrasp_add_test(dependency_stack_test SOURCES dependency_stack_test.cpp
   LIBS PkgConfig::BULLET ${PCL_LIBRARIES} opencv_core opencv_imgcodecs OpenGL::EGL
-       assimp::assimp)
+       assimp::assimp
+  NO_PCH)
 target_include_directories(dependency_stack_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 # sim
