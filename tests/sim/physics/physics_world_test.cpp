@@ -16,6 +16,7 @@
 #include "perception/core/error.h"
 #include "perception/model/object_library.h"
 #include "sim/physics/collision_geometry_cache.h"
+#include "tests/support/object_poses.h"
 #include "tools/objectgen/objects.h"
 
 namespace meshgrasp::sim {
@@ -44,21 +45,8 @@ CollisionGeometryCache* Geometry() {
   return cache;
 }
 
-double MinZ(const ObjectModel& model, const Eigen::Isometry3d& X_WO) {
-  double z = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& p_O : model.mesh.vertices_O) z = std::min(z, (X_WO * p_O).z());
-  return z;
-}
-
-// Orientation R_WO, then lifted so that the lowest vertex is `height_m` above the table top.
-Eigen::Isometry3d Above(const ObjectModel& model, const Eigen::Matrix3d& R_WO,
-                        const Eigen::Vector2d& xy_m, double height_m, double table_top_z_m = 0.0) {
-  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
-  X_WO.linear() = R_WO;
-  X_WO.translation() << xy_m, 0.0;
-  X_WO.translation().z() = table_top_z_m + height_m - MinZ(model, X_WO);
-  return X_WO;
-}
+using testing::Above;
+using testing::MinZ;
 
 double AngleDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
