@@ -29,6 +29,18 @@ find_package(PkgConfig REQUIRED)
 # (BT_USE_DOUBLE_PRECISION) from the same .pc file, so headers and library always agree.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 
+# Links go through LLVM's lld where the compiler takes it (Debian's `lld`, which setup.sh
+# installs): the programs and the dozens of test executables link against PCL, VTK and OpenCV,
+# and lld links them several times faster than GNU ld (DEVELOPERS.md).
+option(MESHGRASP_USE_LLD "Link with lld when the compiler supports -fuse-ld=lld" ON)
+if(MESHGRASP_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" MESHGRASP_HAVE_LLD)
+  if(MESHGRASP_HAVE_LLD)
+    add_link_options("-fuse-ld=lld")
+  endif()
+endif()
+
 include(cmake/MeshgraspHelpers.cmake)
 
 # ---- Modules: perception <- sim <- grasp <- tools ---------------------------------------------

@@ -17,7 +17,7 @@ BUILD_DIR="${BUILD_DIR:-build}"
 JOBS="${JOBS:-$(nproc)}"
 
 PACKAGES=(
-  cmake make g++ pkg-config
+  cmake make g++ pkg-config lld
   libeigen3-dev libassimp-dev nlohmann-json3-dev libcli11-dev
   libbullet-dev libbullet-extras-dev
   libpcl-dev libopencv-dev

@@ -6,14 +6,22 @@ file(GLOB_RECURSE files RELATIVE "${SOURCE_DIR}"
   "${SOURCE_DIR}/grasp/*.h" "${SOURCE_DIR}/grasp/*.cpp"
   "${SOURCE_DIR}/tools/*.h" "${SOURCE_DIR}/tools/*.cpp" "${SOURCE_DIR}/tools/*.inc"
   "${SOURCE_DIR}/tests/*.h" "${SOURCE_DIR}/tests/*.cpp")
+# One clang-format process for every file (a process per file cost most of the check's time);
+# it names each file that differs in its diagnostics ("FILE:LINE:COL: error: ...").
+execute_process(COMMAND "${CLANG_FORMAT}" --dry-run --Werror ${files}
+  WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE result OUTPUT_QUIET ERROR_VARIABLE diagnostics)
 set(unformatted "")
-foreach(file IN LISTS files)
-  execute_process(COMMAND "${CLANG_FORMAT}" --dry-run --Werror "${file}"
-    WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE result OUTPUT_QUIET ERROR_QUIET)
-  if(NOT result EQUAL 0)
+if(NOT result EQUAL 0)
+  string(REGEX MATCHALL "[^\n]+:[0-9]+:[0-9]+: error:" violations "${diagnostics}")
+  foreach(violation IN LISTS violations)
+    string(REGEX REPLACE ":[0-9]+:[0-9]+: error:$" "" file "${violation}")
     list(APPEND unformatted "${file}")
+  endforeach()
+  list(REMOVE_DUPLICATES unformatted)
+  if(NOT unformatted)
+    message(FATAL_ERROR "clang-format failed (exit ${result}):\n${diagnostics}")
   endif()
-endforeach()
+endif()
 list(LENGTH files checked)
 if(unformatted)
   list(JOIN unformatted "\n  " listing)

@@ -15,10 +15,10 @@ function(meshgrasp_add_library name)
   meshgrasp_set_warnings(${name})
 endfunction()
 
-# meshgrasp_add_test(NAME SOURCES ... LIBS ... [LABELS ...] [TIMEOUT seconds] [NO_PCH])
+# meshgrasp_add_test(NAME SOURCES ... LIBS ... [LABELS ...] [TIMEOUT seconds] [COST seconds] [NO_PCH])
 # One GoogleTest executable per test file pair, registered with CTest under its labels.
 function(meshgrasp_add_test name)
-  cmake_parse_arguments(ARG "NO_PCH" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_PCH" "TIMEOUT;COST" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -37,6 +37,11 @@ function(meshgrasp_add_test name)
   endif()
   set(labels unit ${ARG_LABELS})
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT})
+  # COST: the test's rough seconds, so that `ctest -j` starts the long ones first on a build
+  # that has no timings of its own yet (a clean clone in CI); later runs use the measured ones.
+  if(ARG_COST)
+    set_tests_properties(${name} PROPERTIES COST ${ARG_COST})
+  endif()
 endfunction()
 
 # meshgrasp_add_benchmark(NAME SOURCES ... LIBS ...): a Google Benchmark program in bench/,

@@ -103,12 +103,12 @@ meshgrasp_add_test(collision_shapes_test SOURCES sim/physics/collision_shapes_te
 meshgrasp_add_test(physics_world_test SOURCES sim/physics/physics_world_test.cpp
   LIBS meshgrasp_sim meshgrasp_objectgen)
 meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset/dataset_generation_test.cpp
-  LIBS meshgrasp_sim nlohmann_json::nlohmann_json)
+  LIBS meshgrasp_sim nlohmann_json::nlohmann_json COST 17)
 meshgrasp_add_test(training_crops_test SOURCES perception/classification/training_crops_test.cpp
-  LIBS meshgrasp_sim meshgrasp_perception TIMEOUT 900)
+  LIBS meshgrasp_sim meshgrasp_perception TIMEOUT 900 COST 20)
 meshgrasp_add_test(scene_simulation_test SOURCES sim/scene/scene_simulation_test.cpp LIBS meshgrasp_sim)
 meshgrasp_add_test(detection_pipeline_test SOURCES perception/pipeline/detection_pipeline_test.cpp
-  LIBS meshgrasp_perception meshgrasp_sim TIMEOUT 900)
+  LIBS meshgrasp_perception meshgrasp_sim TIMEOUT 900 COST 60)
 meshgrasp_add_test(cli_render_test SOURCES tools/cli_render_test.cpp
   LIBS meshgrasp_perception nlohmann_json::nlohmann_json LABELS cli)
 target_compile_definitions(cli_render_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
@@ -120,7 +120,7 @@ target_compile_definitions(cli_detect_test PRIVATE MESHGRASP_BINARY="$<TARGET_FI
 add_dependencies(cli_detect_test meshgrasp)
 
 meshgrasp_add_test(cli_classifier_test SOURCES tools/cli_classifier_test.cpp
-  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 900)
+  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 900 COST 10)
 target_compile_definitions(cli_classifier_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_classifier_test meshgrasp)
 
@@ -148,9 +148,16 @@ meshgrasp_add_test(bench_test SOURCES grasp/bench_test.cpp LIBS meshgrasp_bench 
 
 # The main job end to end, with the grasp-success gates: `ctest -L grasp`.
 meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
-  LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600)
+  LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600 COST 180)
 target_compile_definitions(cli_bench_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_test meshgrasp)
+# The gates' long run and the rest of the file as two CTest entries, which `ctest -j` runs side by
+# side.
+set_tests_properties(cli_bench_test PROPERTIES
+  ENVIRONMENT "GTEST_FILTER=CliBenchTest.TenTrialsPerObjectReachTheGraspSuccessGates")
+add_test(NAME cli_bench_shards_test COMMAND cli_bench_test)
+set_tests_properties(cli_bench_shards_test PROPERTIES LABELS "unit;cli;grasp" TIMEOUT 600 COST 40
+  ENVIRONMENT "GTEST_FILTER=-CliBenchTest.TenTrialsPerObjectReachTheGraspSuccessGates")
 
 # Every C++ file is formatted as .clang-format says (Debian's clang-format, installed by setup.sh).
 find_program(MESHGRASP_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)

@@ -11,3 +11,7 @@ add_executable(meshgrasp meshgrasp_main.cpp commands_objects.cpp commands_render
 target_link_libraries(meshgrasp PRIVATE meshgrasp_objectgen meshgrasp_perception
   meshgrasp_sim meshgrasp_grasp meshgrasp_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 meshgrasp_set_warnings(meshgrasp)
+# The subcommands' files share one precompiled header: CLI11 and nlohmann's JSON, header-only,
+# are most of each file's compile.
+target_precompile_headers(meshgrasp PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Core>
+  <Eigen/Geometry> <iostream> <string> <vector>)

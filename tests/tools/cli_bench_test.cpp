@@ -1,5 +1,5 @@
 // The main job end to end: `meshgrasp bench` trains its classifier, runs ten randomised trials per
-// object and must reach the grasp-success gates (CTest label `grasp`); its shards merge into the
+// object and must reach the grasp-success gates (CTest label `grasp`); shards merge into the
 // table one run gives; `trial` replays and saves one trial; bad input is refused.
 #include <gtest/gtest.h>
 
@@ -80,6 +80,18 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   }
   EXPECT_EQ(seeds.size(), 50u) << "every trial has its own scene";
   EXPECT_FALSE(std::filesystem::exists(dir.File("trials.jsonl.partial")));
+  EXPECT_TRUE(std::filesystem::exists(dir.File("classifier.yml")));
+}
+
+// Its own CTest entry (cli_bench_shards_test), so that it runs beside the gates: a classifier
+// trained on few scenes is enough to show that shards, merge and replay agree with one run.
+TEST(CliBenchTest, ShardsMergeAndReplayAgreeWithOneRun) {
+  const testing::TempDir dir;
+  const auto train = RunMeshgrasp(
+      "bench --trials-per-object 1 --seed 2 --train-scenes 40 "
+      "--save-classifier " +
+      dir.File("classifier.yml"));
+  ASSERT_EQ(train.exit_code, 0) << train.output;
 
   // Shards run disjoint trials and merge into the table one run gives; the same seed gives the
   // same table.
@@ -109,6 +121,8 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   EXPECT_NE(twice.output.find("appears twice"), std::string::npos) << twice.output;
 
   // `trial` replays one trial of the bench and saves its frame, overlay and outcome.
+  const std::vector<json> trials = ReadLines(dir.File("shard0.jsonl"));
+  ASSERT_FALSE(trials.empty());
   const json& first = trials.front();
   const auto replay =
       RunMeshgrasp("trial --object " + first["object"].get<std::string>() + " --seed " +
