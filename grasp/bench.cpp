@@ -41,13 +41,22 @@ BenchClassifier TrainBenchClassifier(const ObjectLibrary& library,
   const std::vector<int> ids = ClassIds(library, &names);
   HogSvmOptions features;
   if (options.grey_only) features.features = ClassifierFeatures::Paper();
-  BenchClassifier out{HogSvmClassifier::Train(crops.crops, ids, names, features)};
+  BenchClassifier out{HogSvmClassifier::Train(crops.crops, ids, names, features), std::nullopt};
+  if (options.paper && !options.grey_only) {  // the paper's SVM on the same crops
+    HogSvmOptions paper;
+    paper.features = ClassifierFeatures::Paper();
+    out.paper_classifier = HogSvmClassifier::Train(crops.crops, ids, names, paper);
+  }
   out.trained = true;
   out.train_seed = data.seed;
   out.crops = crops.crops.size();
   out.scenes = crops.scenes;
   out.train_s = SecondsSince(start);
   return out;
+}
+
+bool IsPaperClassifier(const HogSvmClassifier& classifier) {
+  return classifier.features().Describe() == ClassifierFeatures::Paper().Describe();
 }
 
 }  // namespace
@@ -109,8 +118,26 @@ BenchClassifier MakeBenchClassifier(const ObjectLibrary& library,
                                     const BenchProgress& progress) {
   options.Validate();
   if (!options.path.empty()) {
-    BenchClassifier out{HogSvmClassifier::Load(options.path)};
+    BenchClassifier out{HogSvmClassifier::Load(options.path), std::nullopt};
     out.classifier.CheckClassesMatch(library);
+    if (!options.paper_path.empty()) {
+      out.paper_classifier = HogSvmClassifier::Load(options.paper_path);
+      out.paper_classifier->CheckClassesMatch(library);
+      if (!IsPaperClassifier(*out.paper_classifier)) {
+        throw InputError(options.paper_path, "features",
+                         "the paper's pipeline classifies with HOG of the grey crop only, this "
+                         "classifier sees " +
+                             out.paper_classifier->features().Describe() +
+                             " (train it with --grey-only)");
+      }
+    } else if (options.paper && !IsPaperClassifier(out.classifier)) {
+      throw InputError(options.path, "features",
+                       "the paper's pipeline needs the paper's grey-HOG classifier and this one "
+                       "sees " +
+                           out.classifier.features().Describe() +
+                           ": give it with --paper-classifier (train --grey-only), or leave "
+                           "paper out of --methods");
+    }
     return out;
   }
   std::string dir = options.train_data;
@@ -143,9 +170,10 @@ void BenchOptions::Validate() const {
 }
 
 BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classifier,
-                  const BenchOptions& options, const BenchTrialDone& trial_done) {
+                  const BenchOptions& options, const BenchTrialDone& trial_done,
+                  const SegmentClassifier* paper_classifier) {
   options.Validate();
-  TrialRunner runner(library, classifier, options.trial);
+  TrialRunner runner(library, classifier, options.trial, paper_classifier);
   const std::vector<BenchTrialSpec> plan =
       PlanBenchTrials(library, options.trials_per_object, options.seed, options.shard);
   BenchRun run;

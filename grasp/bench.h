@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,11 @@ struct BenchClassifierOptions {
   std::string train_data;
   bool grey_only = false;  ///< the paper's classifier features: HOG of the grey crop only
   std::string camera = sim::kDefaultCameraPreset;  ///< of the training scenes
+  /// The paper's pipeline (RegistrationMethod::kPaper) runs and needs its grey-HOG SVM: trained
+  /// beside the classifier on the same crops, or loaded from paper_path; a loaded classifier
+  /// with the paper's features (ClassifierFeatures::Paper()) serves both.
+  bool paper = false;
+  std::string paper_path;  ///< load the paper's classifier from this file
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -68,17 +74,26 @@ struct BenchClassifierOptions {
 
 struct BenchClassifier {
   HogSvmClassifier classifier;
+  /// The paper's grey-HOG SVM, when BenchClassifierOptions::paper asked for it and `classifier`
+  /// is not one (see paper()).
+  std::optional<HogSvmClassifier> paper_classifier;
   bool trained = false;  ///< trained here (else loaded from BenchClassifierOptions::path)
   // When trained:
   std::uint64_t train_seed = 0;  ///< of the training dataset (BenchTrainingSeed)
   size_t crops = 0;              ///< training crops
   int scenes = 0;                ///< training scenes
   double train_s = 0.0;          ///< generating the scenes and training, wall time
+
+  /// The classifier the paper's pipeline uses: paper_classifier, else `classifier`.
+  const HogSvmClassifier& paper() const {
+    return paper_classifier ? *paper_classifier : classifier;
+  }
 };
 
-/// Loads the classifier (checking its classes against the library's) or trains one. `progress`
-/// (may be empty) follows the training scenes' generation. Throws InputError for a bad file or
-/// option.
+/// Loads the classifier (checking its classes against the library's) or trains one, and the
+/// paper's when asked for (BenchClassifierOptions::paper). `progress` (may be empty) follows the
+/// training scenes' generation. Throws InputError for a bad file or option, and for a loaded
+/// classifier that is not the paper's when the paper's is needed and paper_path is empty.
 BenchClassifier MakeBenchClassifier(const ObjectLibrary& library,
                                     const BenchClassifierOptions& options, std::uint64_t bench_seed,
                                     const BenchProgress& progress = {});
@@ -108,8 +123,10 @@ struct BenchRun {
 using BenchTrialDone = std::function<void(const BenchTrial& trial, int done, int total)>;
 
 /// Runs the trials of `options.shard` (PlanBenchTrials) one after another with one TrialRunner.
-/// `classifier` may be null: the targets' classes are then given. Same options, same results.
+/// `classifier` may be null: the targets' classes are then given; `paper_classifier` is the
+/// paper's pipeline's (null = `classifier`). Same options, same results.
 BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classifier,
-                  const BenchOptions& options, const BenchTrialDone& trial_done = {});
+                  const BenchOptions& options, const BenchTrialDone& trial_done = {},
+                  const SegmentClassifier* paper_classifier = nullptr);
 
 }  // namespace meshgrasp::grasp

@@ -52,6 +52,14 @@ std::vector<FrameCopy> SymmetricFrames(const ObjectModel& model, int continuous_
       turns.emplace_back(Eigen::AngleAxisd(angle, symmetry.axis_O).toRotationMatrix(),
                          angle * 180.0 / M_PI);
     }
+    if (symmetry.flip) {  // each turn also end for end
+      const Eigen::Matrix3d flip = symmetry.FlipRotation();
+      const size_t unflipped = turns.size();
+      for (size_t k = 0; k < unflipped; ++k) {
+        turns.emplace_back(turns[k].first * flip,
+                           Eigen::AngleAxisd(turns[k].first * flip).angle() * 180.0 / M_PI);
+      }
+    }
   } else if (symmetry.type == Symmetry::Type::kDiscrete) {
     for (const Eigen::Matrix3d& R : symmetry.rotations) {
       turns.emplace_back(R, Eigen::AngleAxisd(R).angle() * 180.0 / M_PI);

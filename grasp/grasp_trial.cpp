@@ -35,8 +35,15 @@ sim::SceneRandomization ComposeScene(const ObjectLibrary& library, const ObjectM
 
 // The target's segment: the main segment holding most of its visible pixels (instance 1, with
 // depth), and whether the target makes up at least `min_target_fraction` of it.
-void FindTargetSegment(const SegmentationResult& segmentation, const sim::SceneFrame& frame,
-                       double min_target_fraction, TrialResult* result) {
+struct TargetSegment {
+  int segment = -1;
+  int pixels = 0;
+  double purity = 0.0;
+  bool segmented = false;
+};
+TargetSegment FindTargetSegment(const SegmentationResult& segmentation,
+                                const sim::SceneFrame& frame, double min_target_fraction) {
+  TargetSegment found;
   int best_count = 0;
   for (size_t s = 0; s < segmentation.segments.size(); ++s) {
     const Segment& segment = segmentation.segments[s];
@@ -46,70 +53,83 @@ void FindTargetSegment(const SegmentationResult& segmentation, const sim::SceneF
     }
     if (count > best_count) {
       best_count = count;
-      result->segment = static_cast<int>(s);
+      found.segment = static_cast<int>(s);
     }
   }
-  if (result->segment < 0) return;
-  const Segment& segment = segmentation.segments[result->segment];
-  result->segment_pixels = segment.pixel_count;
-  result->segment_purity =
+  if (found.segment < 0) return found;
+  const Segment& segment = segmentation.segments[found.segment];
+  found.pixels = segment.pixel_count;
+  found.purity =
       segment.pixel_count > 0 ? static_cast<double>(best_count) / segment.pixel_count : 0.0;
-  result->segmented = result->segment_purity >= min_target_fraction;
+  found.segmented = found.purity >= min_target_fraction;
+  return found;
 }
 
-double MeanJaccard(const std::vector<RegionScore>& regions) {
-  if (regions.empty()) return 0.0;
-  double sum = 0.0;
-  for (const RegionScore& r : regions) sum += r.jaccard;
-  return sum / static_cast<double>(regions.size());
-}
-
-// Each transferred region against the rendered truth of the target's (instance 1) region.
-std::vector<RegionScore> ScoreRegions(const std::vector<TransferredRegion>& transferred,
-                                      const PreparedModel& prepared, const sim::SceneFrame& frame,
+// The rendered truth of each of the target's (instance 1) grasp regions: its rectangle, or
+// hidden.
+struct TruthRegion {
+  PixelRect rect;
+  bool hidden = false;
+};
+std::vector<TruthRegion> TruthRegions(const PreparedModel& prepared, const sim::SceneFrame& frame,
                                       int min_truth_pixels) {
-  const Eigen::Isometry3d& X_CO_true = frame.X_CO.front();
-  const CameraIntrinsics& intrinsics = frame.frame.intrinsics;
+  std::vector<TruthRegion> truth(prepared.regions.size());
+  for (size_t r = 0; r < truth.size(); ++r) {
+    truth[r].rect =
+        GroundTruthRegionRect(frame.region, frame.instance, 1, static_cast<int>(r),
+                              frame.frame.intrinsics.width_px, min_truth_pixels, &truth[r].hidden);
+  }
+  return truth;
+}
+
+// The mean over the regions the truth shows; 0 when it shows none.
+double MeanJaccard(const std::vector<RegionScore>& regions) {
+  double sum = 0.0;
+  int scored = 0;
+  for (const RegionScore& r : regions) {
+    if (r.truth_hidden) continue;
+    sum += r.jaccard;
+    ++scored;
+  }
+  return scored > 0 ? sum / scored : 0.0;
+}
+
+// Each transferred region against the rendered truth. A region the truth does not show is left
+// out (not scored): the camera gives no rectangle to compare with. Where the truth shows a
+// region the estimate finds no scene support for, the estimate's own rectangle (its visible
+// projection, TransferGraspRegions) is judged against it.
+std::vector<RegionScore> ScoreRegions(const std::vector<TransferredRegion>& transferred,
+                                      const std::vector<TruthRegion>& truth) {
+  MESHGRASP_DEMAND(transferred.size() == truth.size());
   std::vector<RegionScore> scores;
   for (size_t r = 0; r < transferred.size(); ++r) {
     RegionScore score;
     score.region = transferred[r].region;
     score.predicted = transferred[r].rect;
     score.predicted_hidden = transferred[r].hidden;
-    score.truth = GroundTruthRegionRect(frame.region, frame.instance, 1, static_cast<int>(r),
-                                        prepared.regions[r], X_CO_true, intrinsics,
-                                        min_truth_pixels, &score.truth_hidden);
-    // The hidden-region rule. The truth is judged on its own: its visible pixels, or, when the
-    // region is hidden, its samples projected under the true pose (and then the prediction's
-    // projected samples too, since a hidden region has no scene points). An estimate that finds
-    // no scene support for a region the camera does see is judged by its projection
-    // (TransferGraspRegions' rect) against the visible truth: it cannot turn the truth into a
-    // projection as well, which would reward a pose that misses the object.
-    if (score.truth_hidden) {
-      score.predicted = ProjectedBoundingRect(transferred[r].points_C, intrinsics);
-    }
-    score.jaccard = Jaccard(score.predicted, score.truth);
+    score.truth = truth[r].rect;
+    score.truth_hidden = truth[r].hidden;
+    score.jaccard = score.truth_hidden ? 0.0 : Jaccard(score.predicted, score.truth);
     scores.push_back(score);
   }
   return scores;
 }
 
-// One method's registration of the target scored against the truth: pose error and ADD-S, and
-// Jaccard per grasp region.
-MethodOutcome ScoreMethod(RegistrationMethod method, const Detection& detection, double register_ms,
-                          const ObjectModel& target, const PreparedModel& prepared,
-                          const sim::SceneFrame& frame, int min_truth_pixels) {
-  MethodOutcome outcome;
-  outcome.method = method;
-  outcome.registration = detection.registration;
-  outcome.register_ms = register_ms;
-  if (outcome.registration.status != RegistrationStatus::kOk) return outcome;
-  outcome.error = ComputePoseError(target, prepared.error_points_O, outcome.registration.X_CM,
-                                   frame.X_CO.front());
-  outcome.pose_success = outcome.error.add_s_pass;
-  outcome.regions = ScoreRegions(detection.regions, prepared, frame, min_truth_pixels);
-  outcome.jaccard = MeanJaccard(outcome.regions);
-  return outcome;
+// One method's registration of the target scored against the truth: pose errors, and Jaccard
+// per grasp region, scored 0 when the method's class (outcome->classified) is wrong.
+void ScoreMethod(const Detection& detection, double register_ms, const ObjectModel& target,
+                 const PreparedModel& prepared, const sim::SceneFrame& frame,
+                 const std::vector<TruthRegion>& truth, MethodOutcome* outcome) {
+  outcome->registration = detection.registration;
+  outcome->register_ms = register_ms;
+  if (outcome->registration.status != RegistrationStatus::kOk) return;
+  outcome->error = ComputePoseError(target, prepared.error_points_O, outcome->registration.X_CM,
+                                    frame.X_CO.front());
+  outcome->pose_success = outcome->error.add_s_pass;
+  outcome->strict_pose_success = outcome->error.strict_pass;
+  outcome->regions = ScoreRegions(detection.regions, truth);
+  outcome->pose_jaccard = MeanJaccard(outcome->regions);
+  outcome->jaccard = outcome->classified ? outcome->pose_jaccard : 0.0;
 }
 
 // Depth points above the table, in the world frame, for the planner's swept-volume check.
@@ -166,11 +186,13 @@ struct TrialRunner::StagedScene {
 };
 
 // What the trial's perception found of the target: the frame's segmentation (and, for the
-// artifacts, the proposed detection), and the true class's model registered by every method.
+// artifacts, the proposed detection), and the true class's model registered by every method
+// (TrialOptions::methods' order; kPaper's by its own pipeline).
 struct TrialRunner::TargetDetection {
   FrameDetections detections;
-  std::vector<Detection> methods;  ///< kTrialMethods' order
-  std::vector<double> register_ms;
+  std::vector<MethodOutcome> outcomes;  ///< segmented, class and timing filled; scored in Run
+  std::vector<Detection> methods;
+  std::vector<std::uint8_t> paper_mask;  ///< the paper's pipeline's target segment, when found
   double cloud_ms = 0.0;
 };
 
@@ -184,6 +206,36 @@ TrialSeeds TrialSeeds::From(std::uint64_t seed) {
   return seeds;
 }
 
+std::vector<RegistrationMethod> ParseTrialMethods(const std::string& list,
+                                                  const std::string& field) {
+  if (list == "all") return {std::begin(kTrialMethods), std::end(kTrialMethods)};
+  std::vector<bool> chosen(std::size(kRegistrationMethodNames), false);
+  size_t begin = 0;
+  while (begin <= list.size()) {
+    const size_t end = std::min(list.find(',', begin), list.size());
+    const std::string name = list.substr(begin, end - begin);
+    if (name.empty()) throw InputError("", field, "an empty name in '" + list + "'");
+    const RegistrationMethod method = ParseRegistrationMethod(name, field);
+    if (chosen[static_cast<size_t>(method)]) {
+      throw InputError("", field, "'" + name + "' is listed twice");
+    }
+    chosen[static_cast<size_t>(method)] = true;
+    begin = end + 1;
+  }
+  std::vector<RegistrationMethod> methods;
+  for (const RegistrationMethod method : kTrialMethods) {
+    if (chosen[static_cast<size_t>(method)]) methods.push_back(method);
+  }
+  for (const RegistrationMethodName& entry : kRegistrationMethodNames) {  // not Table 1's
+    const bool in_table = std::find(std::begin(kTrialMethods), std::end(kTrialMethods),
+                                    entry.method) != std::end(kTrialMethods);
+    if (chosen[static_cast<size_t>(entry.method)] && !in_table) methods.push_back(entry.method);
+  }
+  return methods;
+}
+
+TrialOptions::TrialOptions() : methods(std::begin(kTrialMethods), std::end(kTrialMethods)) {}
+
 void TrialOptions::Validate() const {
   if (max_other_objects < 0 || max_other_objects > 4) {
     throw InputError("", "TrialOptions.max_other_objects", "must be 0..4");
@@ -196,6 +248,13 @@ void TrialOptions::Validate() const {
   }
   if (seen_point_stride < 1) throw InputError("", "TrialOptions.seen_point_stride", "must be >= 1");
   if (min_truth_pixels < 1) throw InputError("", "TrialOptions.min_truth_pixels", "must be >= 1");
+  if (methods.empty()) throw InputError("", "TrialOptions.methods", "must name a method");
+  for (size_t m = 0; m < methods.size(); ++m) {
+    if (std::count(methods.begin(), methods.end(), methods[m]) > 1) {
+      throw InputError("", "TrialOptions.methods",
+                       std::string("lists '") + ToString(methods[m]) + "' twice");
+    }
+  }
   physics.Validate();
   detector.Validate();
   gripper.Validate();
@@ -204,8 +263,11 @@ void TrialOptions::Validate() const {
 }
 
 TrialRunner::TrialRunner(const ObjectLibrary& library, const SegmentClassifier* classifier,
-                         const TrialOptions& options)
-    : library_(library), classifier_(classifier), options_(options) {
+                         const TrialOptions& options, const SegmentClassifier* paper_classifier)
+    : library_(library),
+      classifier_(classifier),
+      paper_classifier_(paper_classifier != nullptr ? paper_classifier : classifier),
+      options_(options) {
   options_.Validate();
   camera_ = sim::LoadCameraPreset(options_.camera);
   renderer_ = std::make_unique<sim::SceneRenderer>();
@@ -258,32 +320,95 @@ TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target
   found.detections.segmentation = SegmentDepth(rgbd, segmenting);
   result->timing.segment_ms = MillisecondsSince(start);
   const SegmentationResult& segmentation = found.detections.segmentation;
-  FindTargetSegment(segmentation, frame, options_.min_target_fraction, result);
-  if (!result->segmented) return found;
-  const Segment& segment = segmentation.segments[result->segment];
+  const TargetSegment target_segment =
+      FindTargetSegment(segmentation, frame, options_.min_target_fraction);
+  result->segment = target_segment.segment;
+  result->segment_pixels = target_segment.pixels;
+  result->segment_purity = target_segment.purity;
+  result->segmented = target_segment.segmented;
 
-  // The target's segment cloud, for verification by model fit and for registration.
   DetectorOptions detector = options_.detector;
   detector.ransac.seed = seeds.registration;
-  start = Clock::now();
-  const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, detector);
-  found.cloud_ms = MillisecondsSince(start);
-
-  start = Clock::now();
-  ClassifyTarget(target, rgbd, segmentation, cloud, detector, result);
-  result->timing.classify_ms = MillisecondsSince(start);
-
-  // The true class's model by every method on the same segment cloud, so that the methods'
-  // scores compare registration alone.
   const PreparedModel& prepared = database_->Get(target);
-  for (const RegistrationMethod method : kTrialMethods) {
-    DetectionTiming timing;
-    found.methods.push_back(DetectInSegment(
-        rgbd, segmentation, result->segment, cloud, prepared, method, detector, &timing,
-        method == RegistrationMethod::kProposed ? &result->merged_segments : nullptr));
-    found.register_ms.push_back(timing.register_ms);
+  SegmentCloud cloud;
+  if (result->segmented) {
+    // The target's segment cloud, for verification by model fit and for registration.
+    start = Clock::now();
+    cloud = MakeSegmentCloud(rgbd, segmentation.segments[result->segment], detector);
+    found.cloud_ms = MillisecondsSince(start);
+    start = Clock::now();
+    ClassifyTarget(target, rgbd, segmentation, cloud, detector, result);
+    result->timing.classify_ms = MillisecondsSince(start);
+  }
+
+  // The true class's model by every method, so that the methods' scores compare registration
+  // alone: the proposed method first, and the others on the segment it registered to (joined
+  // with split-off parts when segment completion joined them), so that every method sees the
+  // same points.
+  SegmentCloud joined;
+  const SegmentCloud* shared = &cloud;
+  for (const RegistrationMethod method : options_.methods) {
+    MethodOutcome outcome;
+    outcome.method = method;
+    Detection detection;
+    if (method == RegistrationMethod::kPaper) {
+      outcome = DetectTargetAsPaper(target, seeds, frame, &detection, &found.paper_mask);
+    } else if (result->segmented) {
+      outcome.segmented = true;
+      outcome.segment_purity = result->segment_purity;
+      outcome.predicted_class = result->predicted_class;
+      outcome.classified = result->classified;
+      DetectionTiming timing;
+      std::vector<int> merged;
+      detection = DetectInSegment(rgbd, segmentation, result->segment, *shared, prepared, method,
+                                  detector, &timing, &merged);
+      outcome.register_ms = timing.register_ms;
+      if (method == RegistrationMethod::kProposed && !merged.empty()) {
+        result->merged_segments = static_cast<int>(merged.size());
+        joined =
+            MakeSegmentCloud(rgbd, JoinSegments(segmentation, result->segment, merged), detector);
+        shared = &joined;
+      }
+    } else {
+      continue;  // not segmented: nothing to register
+    }
+    found.outcomes.push_back(std::move(outcome));
+    found.methods.push_back(std::move(detection));
   }
   return found;
+}
+
+MethodOutcome TrialRunner::DetectTargetAsPaper(const ObjectModel& target, const TrialSeeds& seeds,
+                                               const sim::SceneFrame& frame, Detection* detection,
+                                               std::vector<std::uint8_t>* segment_mask) {
+  const RgbdFrame& rgbd = frame.frame;
+  DetectorOptions paper = PaperPipelineOptions(options_.detector);
+  paper.segmentation.seed = seeds.segmentation;
+  paper.ransac.seed = seeds.registration;
+  MethodOutcome outcome;
+  outcome.method = RegistrationMethod::kPaper;
+  const Clock::time_point start = Clock::now();
+  const SegmentationResult segmentation = SegmentDepth(rgbd, paper.segmentation);
+  const TargetSegment found = FindTargetSegment(segmentation, frame, options_.min_target_fraction);
+  outcome.segmented = found.segmented;
+  outcome.segment_purity = found.purity;
+  if (!found.segmented) return outcome;
+  const Segment& segment = segmentation.segments[found.segment];
+  if (paper_classifier_ != nullptr) {
+    const std::vector<ClassScore> ranking = paper_classifier_->Rank(rgbd, segment);
+    MESHGRASP_DEMAND(!ranking.empty());
+    outcome.predicted_class = ranking.front().class_id;
+  } else {
+    outcome.predicted_class = target.class_id;
+  }
+  outcome.classified = outcome.predicted_class == target.class_id;
+  const SegmentCloud cloud = MakeSegmentCloud(rgbd, segment, paper);
+  *detection = DetectInSegment(rgbd, segmentation, found.segment, cloud, database_->Get(target),
+                               RegistrationMethod::kPaper, paper);
+  detection->segment = found.segment;
+  *segment_mask = segment.mask;
+  outcome.register_ms = MillisecondsSince(start);
+  return outcome;
 }
 
 void TrialRunner::ClassifyTarget(const ObjectModel& target, const RgbdFrame& frame,
@@ -309,32 +434,81 @@ void TrialRunner::ClassifyTarget(const ObjectModel& target, const RgbdFrame& fra
   result->predicted_name = predicted != nullptr ? predicted->name : "background";
 }
 
-void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
-                              const Segment& segment, TrialResult* result) {
-  GraspScene grasp_scene;
-  grasp_scene.table_top_z_m = staged->scene.table.top_z_m;
-  grasp_scene.camera_position_W = staged->frame.X_WC.translation();
-  grasp_scene.seen_points_W =
-      SeenPoints(staged->frame.frame, staged->frame.X_WC, staged->scene.table.top_z_m,
-                 options_.seen_point_stride, segment.mask);
+namespace {
 
-  // The proposed grasp: the decided class and Algorithm 2's pose, in the settled world.
-  const MethodOutcome& proposed = result->methods.front();
-  if (!result->classified) {
-    result->proposed.failure = GraspFailure::kMisclassified;
-  } else if (proposed.registration.status != RegistrationStatus::kOk) {
-    result->proposed.failure = RegistrationFailure(proposed.registration.status);
-  } else {
-    result->proposed = AttemptGrasp(target, staged->frame.X_WC * proposed.registration.X_CM,
-                                    grasp_scene, staged->world.get(), options_);
+// The planner's view of the scene: the table, the camera, and the depth points off the target's
+// segment (`target_mask`).
+GraspScene MakeGraspScene(const sim::SceneDescription& scene, const sim::SceneFrame& frame,
+                          const std::vector<std::uint8_t>& target_mask, int stride) {
+  GraspScene grasp_scene;
+  grasp_scene.table_top_z_m = scene.table.top_z_m;
+  grasp_scene.camera_position_W = frame.X_WC.translation();
+  grasp_scene.seen_points_W =
+      SeenPoints(frame.frame, frame.X_WC, scene.table.top_z_m, stride, target_mask);
+  return grasp_scene;
+}
+
+// Why a pipeline's estimate is not grasped, or kNone when it is to be.
+GraspFailure PerceptionFailure(const MethodOutcome& outcome) {
+  if (!outcome.segmented) return GraspFailure::kNotSegmented;
+  if (!outcome.classified) return GraspFailure::kMisclassified;
+  if (outcome.registration.status != RegistrationStatus::kOk) {
+    return RegistrationFailure(outcome.registration.status);
+  }
+  return GraspFailure::kNone;
+}
+
+const MethodOutcome* FindMethod(const std::vector<MethodOutcome>& methods,
+                                RegistrationMethod method) {
+  for (const MethodOutcome& m : methods) {
+    if (m.method == method) return &m;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
+                              const std::vector<std::uint8_t>* target_mask,
+                              const std::vector<std::uint8_t>& paper_mask, TrialResult* result) {
+  const auto fresh_world = [&]() {
+    auto world = std::make_unique<sim::PhysicsWorld>(staged->scene.table, options_.physics,
+                                                     collision_geometry_.get());
+    sim::SettleSceneInto(staged->scene, library_, world.get());
+    return world;
+  };
+  const std::vector<std::uint8_t> no_mask(staged->frame.frame.depth_m.size(), 0);
+  const GraspScene grasp_scene =
+      MakeGraspScene(staged->scene, staged->frame, target_mask != nullptr ? *target_mask : no_mask,
+                     options_.seen_point_stride);
+
+  // The proposed grasp: the decided class and the proposed pose, in the settled world.
+  if (const MethodOutcome* proposed = FindMethod(result->methods, RegistrationMethod::kProposed)) {
+    result->proposed.failure = PerceptionFailure(*proposed);
+    if (result->proposed.failure == GraspFailure::kNone) {
+      result->proposed = AttemptGrasp(target, staged->frame.X_WC * proposed->registration.X_CM,
+                                      grasp_scene, staged->world.get(), options_);
+    }
   }
   result->timing.grasp_ms = result->proposed.wall_ms;
 
+  // The paper's grasp: its class and pose, with its own segment off the planner's points, in a
+  // fresh settled world.
+  if (const MethodOutcome* paper = FindMethod(result->methods, RegistrationMethod::kPaper)) {
+    result->paper.failure = PerceptionFailure(*paper);
+    if (result->paper.failure == GraspFailure::kNone) {
+      const auto world = fresh_world();
+      result->paper = AttemptGrasp(
+          target, staged->frame.X_WC * paper->registration.X_CM,
+          MakeGraspScene(staged->scene, staged->frame, paper_mask, options_.seen_point_stride),
+          world.get(), options_);
+    }
+  }
+
   // The oracle: the same choice and execution on the true pose, in a fresh settled world.
-  sim::PhysicsWorld oracle_world(staged->scene.table, options_.physics, collision_geometry_.get());
-  sim::SettleSceneInto(staged->scene, library_, &oracle_world);
+  const auto oracle_world = fresh_world();
   result->oracle =
-      AttemptGrasp(target, staged->settled.X_WO.front(), grasp_scene, &oracle_world, options_);
+      AttemptGrasp(target, staged->settled.X_WO.front(), grasp_scene, oracle_world.get(), options_);
 }
 
 TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
@@ -348,23 +522,47 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
 
   const TrialSeeds seeds = TrialSeeds::From(seed);
   StagedScene staged = StageScene(target, seeds, &result);
+  const PreparedModel& prepared = database_->Get(target);
+  const std::vector<TruthRegion> truth =
+      TruthRegions(prepared, staged.frame, options_.min_truth_pixels);
+  result.regions = static_cast<int>(truth.size());
+  for (const TruthRegion& r : truth) result.visible_regions += !r.hidden;
+
   TargetDetection found = DetectTarget(target, seeds, staged.frame, &result);
-  if (result.segmented) {
-    const PreparedModel& prepared = database_->Get(target);
+  for (size_t m = 0; m < found.outcomes.size(); ++m) {
+    MethodOutcome& outcome = found.outcomes[m];
+    ScoreMethod(found.methods[m], outcome.register_ms, target, prepared, staged.frame, truth,
+                &outcome);
+    result.methods.push_back(std::move(outcome));
+  }
+  if (const MethodOutcome* proposed = FindMethod(result.methods, RegistrationMethod::kProposed)) {
+    result.timing.register_ms = found.cloud_ms + proposed->register_ms;
+  }
+  const std::vector<std::uint8_t>* target_mask =
+      result.segmented ? &found.detections.segmentation.segments[result.segment].mask : nullptr;
+  if (result.segmented || !found.paper_mask.empty()) {
+    GraspTarget(target, &staged, target_mask, found.paper_mask, &result);
+  }
+  if (!result.segmented) {
+    if (std::count(options_.methods.begin(), options_.methods.end(),
+                   RegistrationMethod::kProposed) > 0) {
+      result.proposed.failure = GraspFailure::kNotSegmented;
+    }
+    result.oracle.failure = GraspFailure::kNotSegmented;
+  }
+  if (FindMethod(result.methods, RegistrationMethod::kPaper) != nullptr &&
+      found.paper_mask.empty()) {
+    result.paper.failure = GraspFailure::kNotSegmented;
+  }
+  if (artifacts != nullptr) {
     for (size_t m = 0; m < found.methods.size(); ++m) {
-      result.methods.push_back(ScoreMethod(kTrialMethods[m], found.methods[m], found.register_ms[m],
-                                           target, prepared, staged.frame,
-                                           options_.min_truth_pixels));
+      Detection& detection = found.methods[m];
+      if (result.methods[m].method == RegistrationMethod::kProposed &&
+          detection.registration.status == RegistrationStatus::kOk) {
+        detection.score = result.class_score;
+        found.detections.detections.push_back(std::move(detection));
+      }
     }
-    result.timing.register_ms = found.cloud_ms + result.methods.front().register_ms;
-    Detection& proposed = found.methods.front();
-    if (artifacts != nullptr && proposed.registration.status == RegistrationStatus::kOk) {
-      proposed.score = result.class_score;
-      found.detections.detections.push_back(std::move(proposed));
-    }
-    GraspTarget(target, &staged, found.detections.segmentation.segments[result.segment], &result);
-  } else {
-    result.proposed.failure = result.oracle.failure = GraspFailure::kNotSegmented;
   }
 
   result.timing.trial_ms = MillisecondsSince(trial_start);

@@ -1,16 +1,18 @@
 #pragma once
 // One grasp trial, the testbed's unit of work: a randomised scene is settled and rendered, the
 // perception pipeline finds the target (Algorithm 1 segments, the classifier names the target's
-// segment, Algorithm 2 + ICP registers its model, and the three ICP baselines register it on the
-// same segment for Table 1), a grasp is chosen on the estimated pose and executed by the
-// simulated gripper; then the same grasp choice and execution on the true pose (the oracle), so
-// that perception failures and gripper or annotation failures can be told apart.
+// segment, Algorithm 2 + ICP registers its model, and the ICP baselines register it on the same
+// segment for Table 1; the paper's pipeline as written runs beside them from the same frame), a
+// grasp is chosen on each pipeline's estimated pose and executed by the simulated gripper; then
+// the same grasp choice and execution on the true pose (the oracle), so that perception failures
+// and gripper or annotation failures can be told apart.
 //
-// Scoring: Jaccard (Eq. 4) per grasp region between the predicted rectangle (Eq. 3 + Fig. 4d)
-// and the rendered ground truth, averaged over the object's regions; pose success is ADD-S under
-// 0.1 x diameter. Both are measured with the target's true class, so that Table 1's registration
-// columns compare registration alone; the grasp uses the class the classifier gave, and a
-// misclassified target is a failed grasp ("misclassified").
+// Scoring (README, "How Table 1 is scored"): Jaccard (Eq. 4) per grasp region between the
+// predicted rectangle (Eq. 3 + Fig. 4d) and the rendered ground truth, averaged over the regions
+// the truth shows (a hidden one is left out and counted), and 0 for a sample whose decided class
+// is wrong (the paper's rule; pose_jaccard keeps the pose's own figure). Every method registers
+// the true class's model, so that pose_jaccard and the pose errors compare registration alone;
+// the grasp uses the decided class, and a misclassified target is a failed grasp.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -44,31 +46,54 @@ struct TrialOptions {
   /// target must make up at least this fraction.
   double min_target_fraction = 0.5;
   int seen_point_stride = 2;  ///< every n-th pixel in each direction feeds the planner's check
-  /// A grasp region with fewer visible pixels in the rendered truth is hidden (Jaccard's rule).
+  /// A grasp region with fewer visible pixels in the rendered truth is hidden: left out of the
+  /// Jaccard mean (the project's rule: the paper's truth is marked by hand on what it sees).
   int min_truth_pixels = 20;
+  /// The columns a trial scores, each at most once; kProposed and kPaper also grasp.
+  std::vector<RegistrationMethod> methods;
 
+  TrialOptions();
   void Validate() const;
 };
 
-/// The registration methods a trial scores, Table 1's order.
+/// Every method a trial scores by default, Table 1's order.
 inline constexpr RegistrationMethod kTrialMethods[] = {
-    RegistrationMethod::kProposed, RegistrationMethod::kIcpClassic,
+    RegistrationMethod::kProposed, RegistrationMethod::kPaper, RegistrationMethod::kIcpClassic,
     RegistrationMethod::kIcpWithNormals, RegistrationMethod::kIcpNonLinear};
+
+/// A comma-separated list of method names ("proposed,icp-classic"; "all" = kTrialMethods), in
+/// Table 1's order whatever the list's. Throws InputError naming `field` for an unknown or
+/// repeated name, or an empty list.
+std::vector<RegistrationMethod> ParseTrialMethods(const std::string& list,
+                                                  const std::string& field);
 
 struct RegionScore {
   std::string region;
   PixelRect predicted, truth;
-  bool predicted_hidden = false, truth_hidden = false;
-  double jaccard = 0.0;
+  bool predicted_hidden = false;
+  bool truth_hidden = false;  ///< left out of the mean (TrialOptions::min_truth_pixels)
+  double jaccard = 0.0;       ///< 0 when the truth is hidden (not scored)
 };
 
 struct MethodOutcome {
   RegistrationMethod method = RegistrationMethod::kProposed;
+  /// The pipeline found the target's segment: the trial's own segmentation for every method
+  /// but kPaper, whose Algorithm 1 as written runs apart (TrialResult::segmented for the rest).
+  bool segmented = false;
+  double segment_purity = 0.0;  ///< kPaper: its segment's share of target pixels
+  /// The class this column is scored with: the trial's decided class (TrialResult::
+  /// predicted_class), or for kPaper its grey-HOG SVM's; `classified` when it is the target's.
+  int predicted_class = -1;
+  bool classified = false;
   RegistrationResult registration;
-  PoseError error;            ///< against the true pose; meaningful when status is ok
-  bool pose_success = false;  ///< status ok and ADD-S under 0.1 x diameter
+  PoseError error;                   ///< against the true pose; meaningful when status is ok
+  bool pose_success = false;         ///< status ok and ADD-S under 0.1 x diameter
+  bool strict_pose_success = false;  ///< status ok, 5 degrees and 1 cm (PoseError::strict_pass)
   std::vector<RegionScore> regions;
-  double jaccard = 0.0;  ///< mean over the regions (0 for a failed registration)
+  /// Mean Jaccard over the regions the truth shows (0 for a failed registration, and when no
+  /// region is shown: TrialResult::visible_regions is then 0 and the sample is counted apart).
+  double pose_jaccard = 0.0;
+  double jaccard = 0.0;  ///< the scored figure: pose_jaccard when `classified`, else 0
   double register_ms = 0.0;
 };
 
@@ -105,13 +130,17 @@ struct TrialResult {
   double camera_distance_m = 0.0;
   double camera_elevation_rad = 0.0;
   int visible_pixels = 0;  ///< of the target, with depth
+  int regions = 0;         ///< the target's grasp regions
+  int visible_regions =
+      0;  ///< of them, those the rendered truth shows (TrialOptions::min_truth_pixels)
   // Perception.
   bool segmented = false;
   int segment = -1;
   int segment_pixels = 0;
   double segment_purity = 0.0;  ///< share of the segment's pixels that are the target's
   /// Segments split off the target that the proposed registration joined to it
-  /// (DetectorOptions::complete_segments); 0 when its segment alone stood.
+  /// (DetectorOptions::complete_segments), which every other method then registers to as well;
+  /// 0 when its segment alone stood.
   int merged_segments = 0;
   int predicted_class = -1;
   std::string predicted_name;
@@ -120,10 +149,13 @@ struct TrialResult {
   std::vector<ClassScore> class_ranking;
   /// The classes whose models were registered to decide (DecideClass), with their fit scores.
   std::vector<std::pair<int, double>> class_fits;
-  bool classified = false;             ///< the decided class (predicted_class) is the target's
-  bool svm_classified = false;         ///< the classifier's own answer is (before verification)
-  std::vector<MethodOutcome> methods;  ///< kTrialMethods' order; empty when not segmented
-  GraspOutcome proposed, oracle;
+  bool classified = false;      ///< the decided class (predicted_class) is the target's
+  bool svm_classified = false;  ///< the classifier's own answer is (before verification)
+  /// TrialOptions::methods' order; when not segmented only kPaper's (its segmentation is its own)
+  std::vector<MethodOutcome> methods;
+  /// The grasps on the proposed and the paper's estimates (when those methods ran), and on the
+  /// truth.
+  GraspOutcome proposed, paper, oracle;
   TrialTiming timing;
 };
 
@@ -157,8 +189,10 @@ struct TrialSeeds {
 class TrialRunner {
  public:
   /// `classifier` may be null: the target's class is then taken as known (no classification).
+  /// `paper_classifier` classifies for the paper's pipeline (the paper's grey-HOG SVM); null =
+  /// `classifier`.
   TrialRunner(const ObjectLibrary& library, const SegmentClassifier* classifier,
-              const TrialOptions& options);
+              const TrialOptions& options, const SegmentClassifier* paper_classifier = nullptr);
   ~TrialRunner();
 
   /// One trial of `object` (a library name) from `seed` (every stream: TrialSeeds::From). Same
@@ -181,11 +215,21 @@ class TrialRunner {
   void ClassifyTarget(const ObjectModel& target, const RgbdFrame& frame,
                       const SegmentationResult& segmentation, const SegmentCloud& cloud,
                       const DetectorOptions& detector, TrialResult* result);
-  void GraspTarget(const ObjectModel& target, StagedScene* staged, const Segment& segment,
-                   TrialResult* result);
+  /// The paper's pipeline on the frame, apart from the trial's own: its segmentation, its
+  /// classifier's class, its registration of the true class's model (into `detection`), and its
+  /// target segment's mask (into `segment_mask`, when found).
+  MethodOutcome DetectTargetAsPaper(const ObjectModel& target, const TrialSeeds& seeds,
+                                    const sim::SceneFrame& frame, Detection* detection,
+                                    std::vector<std::uint8_t>* segment_mask);
+  /// `target_mask`: the trial's target segment (null when not segmented); `paper_mask`: the
+  /// paper pipeline's (empty when it found none).
+  void GraspTarget(const ObjectModel& target, StagedScene* staged,
+                   const std::vector<std::uint8_t>* target_mask,
+                   const std::vector<std::uint8_t>& paper_mask, TrialResult* result);
 
   const ObjectLibrary& library_;
   const SegmentClassifier* classifier_;
+  const SegmentClassifier* paper_classifier_;
   TrialOptions options_;
   sim::CameraPreset camera_;
   std::unique_ptr<sim::SceneRenderer> renderer_;

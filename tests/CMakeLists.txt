@@ -151,13 +151,6 @@ meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600 COST 180)
 target_compile_definitions(cli_bench_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_test meshgrasp)
-# The gates' long run and the rest of the file as two CTest entries, which `ctest -j` runs side by
-# side.
-set_tests_properties(cli_bench_test PROPERTIES
-  ENVIRONMENT "GTEST_FILTER=CliBenchTest.TenTrialsPerObjectReachTheGraspSuccessGates")
-add_test(NAME cli_bench_shards_test COMMAND cli_bench_test)
-set_tests_properties(cli_bench_shards_test PROPERTIES LABELS "unit;cli;grasp" TIMEOUT 600 COST 40
-  ENVIRONMENT "GTEST_FILTER=-CliBenchTest.TenTrialsPerObjectReachTheGraspSuccessGates")
 
 # Every C++ file is formatted as .clang-format says (Debian's clang-format, installed by setup.sh).
 find_program(MESHGRASP_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)

@@ -93,7 +93,6 @@ struct ClassSummary {
   int samples = 0;
   json entry;
   std::string failures;  ///< "proposed <reason> <count>, ...; oracle ..."
-  double svm_accuracy = 0.0;
 };
 
 std::string FailureList(const std::map<std::string, int>& counts) {
@@ -104,11 +103,28 @@ std::string FailureList(const std::map<std::string, int>& counts) {
   return text.empty() ? std::string("none") : text;
 }
 
-ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& trials) {
+// The pipelines that grasp: those of `methods` that have a grasp record, then the oracle.
+std::vector<std::string> GraspKeys(const std::vector<std::string>& methods) {
+  std::vector<std::string> keys;
+  for (const char* key : {"proposed", "paper"}) {
+    if (std::find(methods.begin(), methods.end(), key) != methods.end()) keys.push_back(key);
+  }
+  keys.push_back("oracle");
+  return keys;
+}
+
+// The scoring rules (README, "How Table 1 is scored"): Jaccard is the mean of the methods'
+// scored `jaccard` over the samples whose truth shows a region (0 for a sample the pipeline did
+// not segment); the others are counted apart, and the hidden regions of the scored ones are
+// counted as left out. Pose and grasp success are over every sample.
+ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& trials,
+                            const std::vector<std::string>& methods) {
   ClassSummary summary;
-  int classified = 0, svm_classified = 0, grasped = 0, oracle = 0;
-  std::map<std::string, double> jaccard, pose;
-  std::map<std::string, int> proposed_failures, oracle_failures;
+  int classified = 0, svm_classified = 0, scored = 0, without_region = 0, left_out = 0;
+  const std::vector<std::string> graspers = GraspKeys(methods);
+  std::map<std::string, double> jaccard, pose_jaccard, pose, strict, grasped;
+  std::map<std::string, std::map<std::string, int>> failures;
+  int paper_segmented = 0, paper_classified = 0;
   for (const json& t : trials) {
     if (t["object"] != model.name) continue;
     ++summary.samples;
@@ -116,39 +132,65 @@ ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& t
     svm_classified +=
         t["classification"].value("svm_correct", t["classification"]["correct"].get<bool>());
     const json& g = t["grasp"];
-    grasped += g["proposed"]["success"].get<bool>();
-    oracle += g["oracle"]["success"].get<bool>();
-    if (!g["proposed"]["success"].get<bool>()) {
-      ++proposed_failures[g["proposed"]["failure"].get<std::string>()];
+    for (const std::string& who : graspers) {
+      if (!g.contains(who)) continue;
+      grasped[who] += g[who]["success"].get<bool>();
+      if (!g[who]["success"].get<bool>()) ++failures[who][g[who]["failure"].get<std::string>()];
     }
-    if (!g["oracle"]["success"].get<bool>()) {
-      ++oracle_failures[g["oracle"]["failure"].get<std::string>()];
+    const int visible = t["truth"]["visible_regions"].get<int>();
+    const bool has_region = visible > 0;
+    if (has_region) {
+      ++scored;
+      left_out += t["truth"]["regions"].get<int>() - visible;
+    } else {
+      ++without_region;
     }
     for (const json& m : t["methods"]) {
       const std::string key = m["method"];
-      jaccard[key] += m["jaccard"].get<double>();
+      if (has_region) {
+        jaccard[key] += m["jaccard"].get<double>();
+        pose_jaccard[key] += m["pose_jaccard"].get<double>();
+      }
       pose[key] += m["pose_success"].get<bool>();
+      strict[key] += m["strict_pose_success"].get<bool>();
+      if (key == "paper") {
+        paper_segmented += m["segmented"].get<bool>();
+        paper_classified += m["classified"].get<bool>();
+      }
     }
   }
   const int samples = summary.samples;
   if (samples == 0) return summary;
-  json jaccard_json, pose_json;
-  for (const RegistrationMethod method : grasp::kTrialMethods) {
-    const char* key = MethodKey(method);
-    jaccard_json[key] = jaccard[key] / samples;
-    pose_json[key] = pose[key] / samples;
+  const auto share = [](double count, int of) { return of > 0 ? count / of : 0.0; };
+  json jaccard_json, pose_jaccard_json, pose_json, strict_json, grasp_json;
+  for (const std::string& key : methods) {
+    jaccard_json[key] = share(jaccard[key], scored);
+    pose_jaccard_json[key] = share(pose_jaccard[key], scored);
+    pose_json[key] = share(pose[key], samples);
+    strict_json[key] = share(strict[key], samples);
   }
+  for (const std::string& who : graspers) grasp_json[who] = share(grasped[who], samples);
   summary.entry = {{"name", model.name},
                    {"samples", samples},
-                   {"classification_accuracy", static_cast<double>(classified) / samples},
+                   {"classification_accuracy", share(classified, samples)},
+                   {"svm_accuracy", share(svm_classified, samples)},
                    {"jaccard", jaccard_json},
-                   {"grasp_success",
-                    {{"proposed", static_cast<double>(grasped) / samples},
-                     {"oracle", static_cast<double>(oracle) / samples}}},
-                   {"pose_success", pose_json}};
-  summary.failures =
-      "proposed " + FailureList(proposed_failures) + "; oracle " + FailureList(oracle_failures);
-  summary.svm_accuracy = static_cast<double>(svm_classified) / samples;
+                   {"pose_jaccard", pose_jaccard_json},
+                   {"samples_scored", scored},
+                   {"samples_without_visible_region", without_region},
+                   {"regions_left_out", left_out},
+                   {"grasp_success", grasp_json},
+                   {"pose_success", pose_json},
+                   {"strict_pose_success", strict_json}};
+  if (std::find(methods.begin(), methods.end(), "paper") != methods.end()) {
+    summary.entry["paper_pipeline"] = {
+        {"segmentation_accuracy", share(paper_segmented, samples)},
+        {"classification_accuracy", share(paper_classified, samples)}};
+  }
+  for (const std::string& who : graspers) {
+    summary.failures +=
+        (summary.failures.empty() ? "" : "; ") + who + " " + FailureList(failures[who]);
+  }
   return summary;
 }
 
@@ -173,43 +215,81 @@ void StageTimings(const std::vector<json>& trials, json* timing, double* trials_
       trial_ms_sum > 0.0 ? static_cast<double>(trials.size()) / (trial_ms_sum / 1000.0) : 0.0;
 }
 
-// The paper's Table 1 layout, then grasp and pose success; the classifier's own accuracy, the
+// Table 1's printed names of the method keys.
+std::string ColumnName(const std::string& key) {
+  static const std::map<std::string, std::string> names = {{"proposed", "Proposed"},
+                                                           {"paper", "Paper"},
+                                                           {"prerejective", "Prerej."},
+                                                           {"icp_classic", "ICP-class"},
+                                                           {"icp_withnormals", "ICP-wnorm"},
+                                                           {"icp_nonlinear", "ICP-nonl"},
+                                                           {"oracle", "oracle"}};
+  const auto found = names.find(key);
+  return found != names.end() ? found->second : key;
+}
+
+// The paper's Table 1 layout (classification accuracy, then Jaccard per method), then grasp,
+// pose and strict pose success; the SVM's own accuracy, the counts the scoring leaves out, the
 // failures and the stage timings below it.
-std::string FormatTable(const json& table, const std::string& svm_text,
+std::string FormatTable(const json& table, const std::vector<std::string>& methods,
                         const std::string& failures_text) {
+  const std::vector<std::string> graspers = GraspKeys(methods);
   std::string text;
-  char line[512];
-  std::snprintf(line, sizeof(line), "%-8s %7s %9s | %-41s | %-15s | %s\n", "", "Test", "Classif.",
-                "Jaccard (Eq. 4)", "Grasp success", "Pose success (ADD-S < 0.1 d)");
-  text += line;
-  std::snprintf(line, sizeof(line),
-                "%-8s %7s %9s | %8s %10s %10s %9s | %7s %7s | %8s %8s %8s %8s\n", "Category",
-                "samples", "accuracy", "Proposed", "ICP-classic", "ICP-wnorm", "ICP-nonl",
-                "propos.", "oracle", "propos.", "classic", "wnormals", "nonlin.");
-  text += line;
-  const char* proposed = MethodKey(grasp::kTrialMethods[0]);
-  const char* classic = MethodKey(grasp::kTrialMethods[1]);
-  const char* normals = MethodKey(grasp::kTrialMethods[2]);
-  const char* nonlinear = MethodKey(grasp::kTrialMethods[3]);
+  char cell[64];
+  const auto row = [&text, &cell](const char* format, const auto& value, int width) {
+    std::snprintf(cell, sizeof(cell), format, width, value);
+    text += cell;
+  };
+  const auto section = [&](const std::string& title, const std::vector<std::string>& keys) {
+    const int width = static_cast<int>(keys.size()) * 10;
+    std::snprintf(cell, sizeof(cell), " | %-*s", width - 1, title.c_str());
+    text += cell;
+  };
+  // Header: sections, then columns.
+  std::snprintf(cell, sizeof(cell), "%-8s %7s %9s", "", "Test", "Classif.");
+  text += cell;
+  section("Jaccard (Eq. 4)", methods);
+  section("Grasp success", graspers);
+  section("Pose success (strict)", methods);
+  text += "\n";
+  std::snprintf(cell, sizeof(cell), "%-8s %7s %9s", "Category", "samples", "accuracy");
+  text += cell;
+  for (const auto* keys : {&methods, &graspers, &methods}) {
+    text += " |";
+    for (const std::string& key : *keys) row("%*s", ColumnName(key).c_str(), 10);
+  }
+  text += "\n";
+  std::string counts;
   for (const json& c : table["classes"]) {
-    std::snprintf(
-        line, sizeof(line),
-        "%-8s %7d %9s | %8.2f %10.2f %10.2f %9.2f | %7s %7s | %8s %8s %8s %8s\n",
-        c["name"].get<std::string>().c_str(), c["samples"].get<int>(),
-        Percent(c["classification_accuracy"]).c_str(), c["jaccard"][proposed].get<double>(),
-        c["jaccard"][classic].get<double>(), c["jaccard"][normals].get<double>(),
-        c["jaccard"][nonlinear].get<double>(), Percent(c["grasp_success"]["proposed"]).c_str(),
-        Percent(c["grasp_success"]["oracle"]).c_str(), Percent(c["pose_success"][proposed]).c_str(),
-        Percent(c["pose_success"][classic]).c_str(), Percent(c["pose_success"][normals]).c_str(),
-        Percent(c["pose_success"][nonlinear]).c_str());
-    text += line;
+    std::snprintf(cell, sizeof(cell), "%-8s %7d %9s", c["name"].get<std::string>().c_str(),
+                  c["samples"].get<int>(), Percent(c["classification_accuracy"]).c_str());
+    text += cell;
+    text += " |";
+    for (const std::string& key : methods) row("%*.2f", c["jaccard"][key].get<double>(), 10);
+    text += " |";
+    for (const std::string& key : graspers) {
+      row("%*s", Percent(c["grasp_success"][key]).c_str(), 10);
+    }
+    text += " |";
+    for (const std::string& key : methods) {
+      row("%*s", Percent(c["strict_pose_success"][key]).c_str(), 10);
+    }
+    text += "\n";
+    std::snprintf(cell, sizeof(cell), "  %-8s %9s %14d %16d\n",
+                  c["name"].get<std::string>().c_str(), Percent(c["svm_accuracy"]).c_str(),
+                  c["regions_left_out"].get<int>(), c["samples_without_visible_region"].get<int>());
+    counts += cell;
   }
   text +=
-      "\nClassification is the SVM's class, re-decided by model fit where it hesitates between "
-      "objects\n(DetectorOptions::verify_margin). The SVM alone: " +
-      svm_text + "\n";
+      "\nJaccard is 0 for a misclassified or unsegmented sample, over the regions the truth shows "
+      "(README, \"How Table 1 is scored\").\nClassification is the SVM's class, re-decided by "
+      "model fit where it hesitates (DetectorOptions::verify_margin); the paper column's is its "
+      "grey-HOG SVM's. Strict pose: 5 degrees and 1 cm, symmetry-aware.\n\n"
+      "  class    SVM alone  regions hidden  samples without\n" +
+      counts;
   text += "\nFailures:\n" + failures_text;
   const json& timing = table["timing_ms"];
+  char line[512];
   std::snprintf(line, sizeof(line),
                 "\nMedian ms per trial: render %.1f, segment %.1f, classify %.1f, register %.1f, "
                 "grasp %.1f, trial %.1f; %.2f trials/s (single thread)\n",
@@ -236,11 +316,16 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
                          {"jaccard", r.jaccard}});
     }
     json method = {{"method", MethodKey(m.method)},
+                   {"segmented", m.segmented},
+                   {"predicted_class_id", m.predicted_class},
+                   {"classified", m.classified},
                    {"status", ToString(m.registration.status)},
                    {"fitness", m.registration.fitness},
                    {"rmse_mm", m.registration.inlier_rmse_m * 1000.0},
                    {"pose_success", m.pose_success},
+                   {"strict_pose_success", m.strict_pose_success},
                    {"jaccard", m.jaccard},
+                   {"pose_jaccard", m.pose_jaccard},
                    {"regions", regions},
                    {"register_ms", m.register_ms}};
     if (m.registration.status == RegistrationStatus::kOk) {
@@ -260,6 +345,13 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
   for (const auto& [class_id, score] : t.class_fits) {
     fits.push_back({{"class_id", class_id}, {"fit", score}});
   }
+  // The grasps of the pipelines the configuration ran (config["methods"]), and the oracle's.
+  json grasp = {{"oracle", GraspJson(t.oracle)}};
+  const json& run = config.at("methods");
+  if (std::find(run.begin(), run.end(), "proposed") != run.end()) {
+    grasp["proposed"] = GraspJson(t.proposed);
+  }
+  if (std::find(run.begin(), run.end(), "paper") != run.end()) grasp["paper"] = GraspJson(t.paper);
   return {{"object", t.object},
           {"class_id", t.class_id},
           {"index", index},
@@ -286,8 +378,9 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
             {"verified", fits},
             {"svm_correct", t.svm_classified},
             {"correct", t.classified}}},
+          {"truth", {{"regions", t.regions}, {"visible_regions", t.visible_regions}}},
           {"methods", methods},
-          {"grasp", {{"proposed", GraspJson(t.proposed)}, {"oracle", GraspJson(t.oracle)}}},
+          {"grasp", grasp},
           {"timing_ms",
            {{"render", t.timing.render_ms},
             {"segment", t.timing.segment_ms},
@@ -297,9 +390,9 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
             {"trial", t.timing.trial_ms}}}};
 }
 
-json TrialMethodKeys() {
+json TrialMethodKeys(const std::vector<RegistrationMethod>& methods) {
   json keys = json::array();
-  for (const RegistrationMethod method : grasp::kTrialMethods) keys.push_back(MethodKey(method));
+  for (const RegistrationMethod method : methods) keys.push_back(MethodKey(method));
   return keys;
 }
 
@@ -323,7 +416,7 @@ std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
         throw InputError(path, where, std::string("not JSON: ") + error.what());
       }
       for (const char* key : {"object", "index", "seed", "config", "methods", "grasp",
-                              "classification", "timing_ms"}) {
+                              "classification", "truth", "timing_ms"}) {
         if (!record.is_object() || !record.contains(key)) {
           throw InputError(path, where + ": " + key, "missing: not a bench trial record");
         }
@@ -346,14 +439,18 @@ std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
 BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& library,
                            const json& config) {
   SortTrials(library, &trials);
+  std::vector<std::string> methods;
+  if (!config.contains("methods") || !config["methods"].is_array()) {
+    throw InputError("", "config.methods", "missing: not a bench configuration");
+  }
+  for (const json& key : config["methods"]) methods.push_back(key.get<std::string>());
   json classes = json::array();
-  std::string failures_text, svm_text;
+  std::string failures_text;
   for (const ObjectModel& model : library.objects()) {
-    const ClassSummary summary = SummariseClass(model, trials);
+    const ClassSummary summary = SummariseClass(model, trials, methods);
     if (summary.samples == 0) continue;
     classes.push_back(summary.entry);
     failures_text += "  " + model.name + ": " + summary.failures + "\n";
-    svm_text += (svm_text.empty() ? "" : ", ") + model.name + " " + Percent(summary.svm_accuracy);
   }
   json timing;
   double trials_per_second = 0.0;
@@ -364,7 +461,7 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
                 {"classes", classes},
                 {"timing_ms", timing},
                 {"trials_per_second", trials_per_second}};
-  table.text = FormatTable(table.json, svm_text, failures_text);
+  table.text = FormatTable(table.json, methods, failures_text);
   return table;
 }
 

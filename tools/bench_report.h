@@ -14,13 +14,14 @@
 namespace meshgrasp::tools {
 
 /// One trial as a JSONL record. `config` is the bench configuration (without the shard), copied
-/// into every line so that merge can check that shards belong together; `index` is the trial's
-/// number within its object (0..N-1).
+/// into every line so that merge can check that shards belong together; its "methods"
+/// (TrialMethodKeys) say which pipelines' grasps the record holds. `index` is the trial's number
+/// within its object (0..N-1).
 nlohmann::json TrialJson(const grasp::TrialResult& trial, int index, const nlohmann::json& config);
 
-/// The keys of the methods a trial scores (grasp::kTrialMethods, MethodKey), for the bench's
-/// configuration.
-nlohmann::json TrialMethodKeys();
+/// The keys of the methods a trial scores (TrialOptions::methods, MethodKey), for the bench's
+/// configuration: its "methods", which the table's columns follow.
+nlohmann::json TrialMethodKeys(const std::vector<RegistrationMethod>& methods);
 
 /// Reads JSONL files of trials (from `bench --jsonl`). Throws InputError naming the file and line
 /// for a line that is not a trial record, and for records of different configurations.

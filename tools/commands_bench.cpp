@@ -37,6 +37,35 @@ void AddClassifierFlags(CLI::App* command, grasp::BenchClassifierOptions* option
                       "Write the trained classifier here (for `trial` and reruns)");
   command->add_flag("--grey-only", options->grey_only,
                     "The paper's classifier features: HOG of the grey crop only");
+  command->add_option("--paper-classifier", options->paper_path,
+                      "The paper column's grey-HOG classifier (train --grey-only), with "
+                      "--classifier");
+}
+
+// --methods and --baseline-start, shared by bench and trial.
+void AddMethodFlags(CLI::App* command, std::string* methods, std::string* baseline_start) {
+  command
+      ->add_option("--methods", *methods,
+                   "Table 1's columns, comma-separated: proposed, paper, icp-classic, "
+                   "icp-withnormals, icp-nonlinear, prerejective (all = the first five)")
+      ->capture_default_str();
+  command
+      ->add_option("--baseline-start", *baseline_start,
+                   "The ICP baselines' start: upright (the model standing or lying on the "
+                   "support plane, turned about it, best fit kept) or centroid (identity "
+                   "rotation, centroids matched)")
+      ->capture_default_str();
+}
+
+// Applies --methods and --baseline-start to `trial`.
+void ApplyMethodFlags(const std::string& methods, const std::string& baseline_start,
+                      grasp::TrialOptions* trial) {
+  trial->methods = grasp::ParseTrialMethods(methods, "--methods");
+  trial->detector.baseline_start = ParseBaselineStart(baseline_start, "--baseline-start");
+}
+
+bool Runs(const grasp::TrialOptions& trial, RegistrationMethod method) {
+  return std::find(trial.methods.begin(), trial.methods.end(), method) != trial.methods.end();
 }
 
 struct BenchFlags {
@@ -45,7 +74,8 @@ struct BenchFlags {
   std::vector<std::string> objects_dirs;
   std::string json_out, jsonl_out, shard = "0/1";
   grasp::BenchClassifierOptions classifier;
-  std::string save_classifier;
+  std::string save_classifier, save_paper_classifier;
+  std::string methods = "all", baseline_start = "upright";
 };
 
 void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
@@ -72,12 +102,15 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
   command
       ->add_option("--transfer-d", trial.detector.transfer.d_m,
                    "Grasp-region transfer: scene points within this distance (m) of the "
-                   "transferred region belong to it (the paper's d)")
+                   "transferred region belong to it (the project's rule; the paper projects)")
       ->capture_default_str();
   command->add_flag("--upright-prior", trial.detector.upright_prior,
                     "The proposed method fits objects without a symmetry standing upright on the "
                     "support plane only (DetectorOptions::upright_prior)");
   AddClassifierFlags(command, &flags->classifier, &flags->save_classifier);
+  command->add_option("--save-paper-classifier", flags->save_paper_classifier,
+                      "Write the paper column's trained grey-HOG classifier here");
+  AddMethodFlags(command, &flags->methods, &flags->baseline_start);
 }
 
 // The bench's configuration, copied into every trial record (without the shard).
@@ -91,7 +124,8 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
                  {"grip_force_n", trial.gripper.grip_force_n},
                  {"transfer_d_m", trial.detector.transfer.d_m},
                  {"upright_prior", trial.detector.upright_prior},
-                 {"methods", TrialMethodKeys()}};
+                 {"baseline_start", ToString(trial.detector.baseline_start)},
+                 {"methods", TrialMethodKeys(trial.methods)}};
   json objects = json::array();
   for (const ObjectModel& model : library.objects()) objects.push_back(model.name);
   config["objects"] = objects;
@@ -101,14 +135,21 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
 // The classifier's part of the configuration; reports a trained one on stderr and saves it
 // where --save-classifier asks.
 json ClassifierConfig(const grasp::BenchClassifier& made, const BenchFlags& flags) {
-  if (!made.trained) return {{"source", "file"}, {"path", flags.classifier.path}};
+  json config;
+  if (!made.trained) {
+    config = {{"source", "file"}, {"path", flags.classifier.path}};
+    if (!flags.classifier.paper_path.empty()) config["paper_path"] = flags.classifier.paper_path;
+    return config;
+  }
   std::fprintf(stderr, "classifier: %zu crops from %d generated scenes, trained in %.1f s\n",
                made.crops, made.scenes, made.train_s);
-  const json config = {{"source", "trained"},
-                       {"train_scenes", flags.classifier.train_scenes},
-                       {"train_seed", made.train_seed},
-                       {"features", made.classifier.features().Describe()}};
+  config = {{"source", "trained"},
+            {"train_scenes", flags.classifier.train_scenes},
+            {"train_seed", made.train_seed},
+            {"features", made.classifier.features().Describe()}};
+  if (flags.classifier.paper) config["paper_features"] = made.paper().features().Describe();
   if (!flags.save_classifier.empty()) made.classifier.Save(flags.save_classifier);
+  if (!flags.save_paper_classifier.empty()) made.paper().Save(flags.save_paper_classifier);
   return config;
 }
 
@@ -118,6 +159,8 @@ void RunBenchCommand(BenchFlags* flags) {
     throw InputError("", "--trials-per-object", "must be at least 1");
   }
   flags->bench.shard = grasp::ParseBenchShard(flags->shard, "--shard");
+  ApplyMethodFlags(flags->methods, flags->baseline_start, &flags->bench.trial);
+  flags->classifier.paper = Runs(flags->bench.trial, RegistrationMethod::kPaper);
   const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
   flags->bench.trial.camera = flags->classifier.camera = flags->camera;
   flags->bench.trial.Validate();
@@ -150,13 +193,14 @@ void RunBenchCommand(BenchFlags* flags) {
   }
   ProgressReporter progress("trials");
   std::vector<json> trials;
-  const grasp::BenchRun run =
-      grasp::RunBench(library, &classifier.classifier, flags->bench,
-                      [&](const grasp::BenchTrial& trial, int done, int total) {
-                        trials.push_back(TrialJson(trial.result, trial.spec.index, config));
-                        if (jsonl.is_open()) jsonl << trials.back().dump() << "\n" << std::flush;
-                        progress.Update(done, total);
-                      });
+  const grasp::BenchRun run = grasp::RunBench(
+      library, &classifier.classifier, flags->bench,
+      [&](const grasp::BenchTrial& trial, int done, int total) {
+        trials.push_back(TrialJson(trial.result, trial.spec.index, config));
+        if (jsonl.is_open()) jsonl << trials.back().dump() << "\n" << std::flush;
+        progress.Update(done, total);
+      },
+      &classifier.paper());
   json table_config = config;
   if (flags->bench.shard.count > 1) table_config["shard"] = flags->shard;
   const BenchTable table = AggregateTrials(trials, library, table_config);
@@ -216,8 +260,9 @@ void PrintTrial(const grasp::TrialResult& result, const json& record) {
                     : "-",
                 m["jaccard"].get<double>(), m["register_ms"].get<double>());
   }
-  grasp_line("proposed", record["grasp"]["proposed"]);
-  grasp_line("oracle", record["grasp"]["oracle"]);
+  for (const char* who : {"proposed", "paper", "oracle"}) {
+    if (record["grasp"].contains(who)) grasp_line(who, record["grasp"][who]);
+  }
 }
 
 }  // namespace
@@ -234,7 +279,8 @@ void RegisterBenchCommand(CLI::App& app) {
 
 void RegisterTrialCommand(CLI::App& app) {
   struct Flags {
-    std::string object, save, classifier, camera = sim::kDefaultCameraPreset;
+    std::string object, save, classifier, paper_classifier, camera = sim::kDefaultCameraPreset;
+    std::string methods = "all", baseline_start = "upright";
     std::uint64_t seed = 0;
     std::vector<std::string> objects_dirs;
     grasp::TrialOptions trial;
@@ -249,6 +295,10 @@ void RegisterTrialCommand(CLI::App& app) {
   command->add_option("--classifier", flags->classifier,
                       "Classify with this model (bench --save-classifier); without it the "
                       "target's class is given");
+  command->add_option("--paper-classifier", flags->paper_classifier,
+                      "The paper column's grey-HOG classifier (bench --save-paper-classifier); "
+                      "without it the paper column uses --classifier");
+  AddMethodFlags(command, &flags->methods, &flags->baseline_start);
   command->add_option("--camera", flags->camera, "Camera preset or FILE.json")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
@@ -256,17 +306,24 @@ void RegisterTrialCommand(CLI::App& app) {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
     library.Get(flags->object, "--object");
     flags->trial.camera = flags->camera;
-    std::optional<HogSvmClassifier> classifier;
+    ApplyMethodFlags(flags->methods, flags->baseline_start, &flags->trial);
+    std::optional<HogSvmClassifier> classifier, paper_classifier;
     if (!flags->classifier.empty()) {
       classifier.emplace(HogSvmClassifier::Load(flags->classifier));
       classifier->CheckClassesMatch(library);
     }
-    grasp::TrialRunner runner(library, classifier ? &*classifier : nullptr, flags->trial);
+    if (!flags->paper_classifier.empty()) {
+      paper_classifier.emplace(HogSvmClassifier::Load(flags->paper_classifier));
+      paper_classifier->CheckClassesMatch(library);
+    }
+    grasp::TrialRunner runner(library, classifier ? &*classifier : nullptr, flags->trial,
+                              paper_classifier ? &*paper_classifier : nullptr);
     grasp::TrialArtifacts artifacts;
     const grasp::TrialResult result = runner.Run(flags->object, flags->seed, &artifacts);
     json config = {{"trial", true},
                    {"camera", flags->camera},
-                   {"classifier", flags->classifier.empty() ? "class given" : flags->classifier}};
+                   {"classifier", flags->classifier.empty() ? "class given" : flags->classifier},
+                   {"methods", TrialMethodKeys(flags->trial.methods)}};
     const json record = TrialJson(result, 0, config);
 
     PrintTrial(result, record);

@@ -57,6 +57,12 @@ std::string JsonObjectReader::String(const std::string& key) const {
   return value.get<std::string>();
 }
 
+bool JsonObjectReader::Bool(const std::string& key) const {
+  const json& value = Get(key);
+  if (!value.is_boolean()) Fail(key, "expected true or false, got " + value.dump());
+  return value.get<bool>();
+}
+
 double JsonObjectReader::Number(const std::string& key) const {
   const json& value = Get(key);
   if (!value.is_number()) Fail(key, "expected a number, got " + value.dump());

@@ -28,6 +28,7 @@ class JsonObjectReader {
   /// The field's value, of any type.
   const nlohmann::json& Get(const std::string& key) const;
   std::string String(const std::string& key) const;
+  bool Bool(const std::string& key) const;
   /// A finite number (integer or not).
   double Number(const std::string& key) const;
   /// An integer that fits an int.

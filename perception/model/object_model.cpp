@@ -39,6 +39,7 @@ Symmetry ParseSymmetry(const std::string& file, const json& value) {
       reader.Fail("axis", "not a unit vector: " + FormatVector(symmetry.axis_O));
     }
     if (reader.Has("point")) symmetry.point_O = reader.Vector3("point");
+    if (reader.Has("flip")) symmetry.flip = reader.Bool("flip");
   } else if (type == "discrete") {
     symmetry.type = Symmetry::Type::kDiscrete;
     if (reader.Has("point")) symmetry.point_O = reader.Vector3("point");
@@ -144,6 +145,14 @@ json VectorJson(const Eigen::Vector3d& v) {
 }
 
 }  // namespace
+
+Eigen::Matrix3d Symmetry::FlipRotation() const {
+  // Any axis perpendicular to axis_O will do: the turns about axis_O give the others.
+  const Eigen::Vector3d helper =
+      std::abs(axis_O.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d perpendicular = axis_O.cross(helper).normalized();
+  return Eigen::AngleAxisd(M_PI, perpendicular).toRotationMatrix();
+}
 
 Eigen::Isometry3d GraspFrame::X_OG() const {
   Eigen::Matrix3d R_OG;
@@ -258,6 +267,7 @@ void SaveObjectAnnotation(const ObjectModel& model, const std::string& mesh_file
       symmetry["type"] = "continuous";
       symmetry["axis"] = VectorJson(model.symmetry.axis_O);
       symmetry["point"] = VectorJson(model.symmetry.point_O);
+      if (model.symmetry.flip) symmetry["flip"] = true;
       break;
     case Symmetry::Type::kDiscrete: {
       symmetry["type"] = "discrete";

@@ -6,7 +6,8 @@
 // also scales the mesh file):
 //   {"name": "cup", "class_id": 1, "mesh": "cup.ply", "units": "m", "mass_kg": 0.3,
 //    "friction": 0.8,
-//    "symmetry": {"type": "none"} | {"type": "continuous", "axis": [0,0,1], "point": [0,0,0]}
+//    "symmetry": {"type": "none"} | {"type": "continuous", "axis": [0,0,1], "point": [0,0,0],
+//                                    "flip": false}
 //               | {"type": "discrete", "point": [x,y,z], "rotations": [[r00,...,r22], ...]},
 //    "grasp_regions": [{"name": "handle", "faces": [3, 4, 5], "face_ranges": [[10, 20]]}],
 //    "grasp_frames": [{"name": "handle_top", "region": "handle", "position": [x,y,z],
@@ -34,6 +35,12 @@ struct Symmetry {
   /// (kDiscrete). A symmetry maps p to R (p - point_O) + point_O.
   Eigen::Vector3d point_O = Eigen::Vector3d::Zero();
   std::vector<Eigen::Matrix3d> rotations;  ///< kDiscrete: R_OO' besides the identity
+  /// kContinuous: the shape is also the same end for end (a can, not a bottle): a half turn about
+  /// an axis perpendicular to axis_O through point_O, which must then be the shape's centre.
+  bool flip = false;
+
+  /// The rotation of the end-for-end half turn (about an axis perpendicular to axis_O).
+  Eigen::Matrix3d FlipRotation() const;
 };
 
 /// A named set of mesh triangles where the object may be grasped (the paper's gp_i).

@@ -19,10 +19,37 @@ std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation) {
 }
 RegistrationView WithUprightPrior(RegistrationView view, const ObjectModel& model,
                                   const SegmentationResult& segmentation, bool upright_prior) {
-  if (upright_prior && segmentation.plane_found && model.symmetry.type == Symmetry::Type::kNone) {
-    view.upright_axis_C = segmentation.plane.head<3>();
+  if (!segmentation.plane_found) return view;
+  view.support_normal_C = segmentation.plane.head<3>();
+  if (upright_prior && model.symmetry.type == Symmetry::Type::kNone) {
+    view.upright_axis_C = view.support_normal_C;
   }
   return view;
+}
+
+DetectorOptions::BaselineStart ParseBaselineStart(const std::string& name,
+                                                  const std::string& field) {
+  if (name == "centroid") return DetectorOptions::BaselineStart::kCentroid;
+  if (name == "upright") return DetectorOptions::BaselineStart::kUpright;
+  throw InputError("", field, "unknown start '" + name + "' (known: centroid, upright)");
+}
+
+const char* ToString(DetectorOptions::BaselineStart start) {
+  return start == DetectorOptions::BaselineStart::kCentroid ? "centroid" : "upright";
+}
+
+DetectorOptions PaperPipelineOptions(DetectorOptions options) {
+  options.method = RegistrationMethod::kPaper;
+  options.segmentation.remove_support_plane = false;
+  options.segmentation.min_region_pixels = 1;
+  options.verify_margin = 0.0;
+  options.ransac.variant = RansacOptions::Variant::kPaper;
+  options.ransac.paper.min_fitness = 0.0;
+  options.icp.variant = IcpOptions::Variant::kClassic;
+  options.complete_segments = false;
+  options.upright_prior = false;
+  options.transfer.rule = RegionTransferOptions::Rule::kProjection;
+  return options;
 }
 
 namespace {
@@ -75,6 +102,7 @@ void DetectorOptions::Validate() const {
     throw InputError("", "DetectorOptions.verify_margin", "must be finite and non-negative");
   }
   if (verify_classes < 2) throw InputError("", "DetectorOptions.verify_classes", "at least 2");
+  if (baseline_turns < 1) throw InputError("", "DetectorOptions.baseline_turns", "at least 1");
   if (!(verify_min_score >= 0.0 && verify_min_score <= 1.0)) {
     throw InputError("", "DetectorOptions.verify_min_score", "must be in [0, 1]");
   }
@@ -129,6 +157,33 @@ RegistrationResult WithFitnessScore(RegistrationResult result) {
   return result;
 }
 
+// The ICP baselines' starts (DetectorOptions::baseline_start), centroids matched.
+std::vector<Eigen::Isometry3d> BaselineStarts(const PointCloud& model, const PointCloud& scene,
+                                              const RegistrationView& view,
+                                              const DetectorOptions& options) {
+  if (options.baseline_start == DetectorOptions::BaselineStart::kCentroid) {
+    return {CentroidInitialGuess(model, scene)};
+  }
+  const Eigen::Vector3d up_C = view.support_normal_C.squaredNorm() > 0.0
+                                   ? view.support_normal_C.normalized()
+                                   : Eigen::Vector3d(0.0, -1.0, 0.0);
+  // R_up takes the model's z to up_C; lying turns the model's z across it first.
+  const Eigen::Matrix3d R_up =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), up_C).toRotationMatrix();
+  const Eigen::Matrix3d R_lying =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d orientations[] = {Eigen::Matrix3d::Identity(), R_lying};
+  std::vector<Eigen::Isometry3d> starts;
+  for (const Eigen::Matrix3d& R_O : orientations) {
+    for (int k = 0; k < options.baseline_turns; ++k) {
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(2.0 * M_PI * k / options.baseline_turns, up_C).toRotationMatrix();
+      starts.push_back(CentroidInitialGuess(model, scene, turn * R_up * R_O));
+    }
+  }
+  return starts;
+}
+
 // The segment as a feature-based `method` reads it: as it is for the fast form and for a segment
 // with every point; else (a thinned segment, a method that reads every point) its cloud with
 // features at every point, computed into `storage`.
@@ -164,6 +219,12 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
       return WithFitnessScore(RegisterFpfhRansac(model.features,
                                                  SceneFor(segment, method, options, &computed),
                                                  options.ransac, icp, view));
+    case RegistrationMethod::kPaper: {
+      RansacOptions paper = options.ransac;
+      paper.variant = RansacOptions::Variant::kPaper;
+      return WithFitnessScore(RegisterFpfhRansac(
+          model.features, SceneFor(segment, method, options, &computed), paper, icp, view));
+    }
     case RegistrationMethod::kPrerejective:
       return WithFitnessScore(
           RegisterPrerejective(model.features, SceneFor(segment, method, options, &computed),
@@ -178,13 +239,36 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
       icp.variant = IcpOptions::Variant::kNonLinear;
       break;
   }
-  // The baselines of Table 1 start from the documented initial guess (identity rotation, model
-  // centroid on segment centroid) with a correspondence distance large enough to pull in from it.
-  icp.max_correspondence_distance_m =
-      std::max(icp.max_correspondence_distance_m, kBaselineCorrespondenceDistance);
-  return WithFitnessScore(RefineIcp(model.features.cloud, segment.cloud,
-                                    CentroidInitialGuess(model.features.cloud, segment.cloud),
-                                    icp));
+  // The baselines of Table 1: ICP alone from each start (DetectorOptions::baseline_start) with
+  // the proposed method's correspondence distance, the best fit kept and judged by the proposed
+  // method's fitness rule (FastRansacOptions::min_fitness), so that every column is judged alike.
+  const CloudKdTree model_tree(model.features.cloud);
+  // With several starts, each gets a short ICP (kCoarseIterations) and the best of them the full
+  // one.
+  constexpr int kCoarseIterations = 8;
+  const std::vector<Eigen::Isometry3d> starts =
+      BaselineStarts(model.features.cloud, segment.cloud, view, options);
+  IcpOptions coarse = icp;
+  if (starts.size() > 1) coarse.max_iterations = std::min(icp.max_iterations, kCoarseIterations);
+  RegistrationResult best;
+  double icp_ms = 0.0;
+  for (size_t k = 0; k < starts.size(); ++k) {
+    RegistrationResult fit = RefineIcpWithTree(model_tree, segment.cloud, starts[k], coarse);
+    icp_ms += fit.icp_ms;
+    const bool ok = fit.status == RegistrationStatus::kOk;
+    if (k == 0 || (ok && (best.status != RegistrationStatus::kOk || fit.fitness > best.fitness))) {
+      best = std::move(fit);
+    }
+  }
+  if (starts.size() > 1 && best.status == RegistrationStatus::kOk) {
+    best = RefineIcpWithTree(model_tree, segment.cloud, best.X_CM, icp);
+    icp_ms += best.icp_ms;
+  }
+  best.icp_ms = icp_ms;
+  if (best.status == RegistrationStatus::kOk && best.fitness < options.ransac.fast.min_fitness) {
+    best.status = RegistrationStatus::kNeedsNewViewpoint;
+  }
+  return WithFitnessScore(best);
 }
 
 std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
@@ -245,18 +329,8 @@ std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResu
   return out;
 }
 
-RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const SegmentCloud& cloud,
-                                             const RgbdFrame& frame,
-                                             const SegmentationResult& segmentation, int segment,
-                                             const DetectorOptions& options, int* merged) {
-  if (merged != nullptr) *merged = 0;
-  const RegistrationView view =
-      WithUprightPrior({&frame}, *model.model, segmentation, options.upright_prior);
-  RegistrationResult first =
-      RegisterModel(model, cloud, RegistrationMethod::kProposed, options, view);
-  if (!options.complete_segments || first.status != RegistrationStatus::kOk) return first;
-  const std::vector<int> parts = SplitOffSegments(frame, segmentation, segment, model, first.X_CM);
-  if (parts.empty()) return first;
+Segment JoinSegments(const SegmentationResult& segmentation, int segment,
+                     const std::vector<int>& parts) {
   Segment joined = segmentation.segments[segment];
   int x1 = joined.x + joined.w - 1, y1 = joined.y + joined.h - 1;
   for (int t : parts) {
@@ -267,7 +341,24 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
     joined.x = std::min(joined.x, part.x), joined.y = std::min(joined.y, part.y);
   }
   joined.w = x1 - joined.x + 1, joined.h = y1 - joined.y + 1;
-  const SegmentCloud joined_cloud = MakeSegmentCloud(frame, joined, options);
+  return joined;
+}
+
+RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const SegmentCloud& cloud,
+                                             const RgbdFrame& frame,
+                                             const SegmentationResult& segmentation, int segment,
+                                             const DetectorOptions& options,
+                                             std::vector<int>* merged) {
+  if (merged != nullptr) merged->clear();
+  const RegistrationView view =
+      WithUprightPrior({&frame}, *model.model, segmentation, options.upright_prior);
+  RegistrationResult first =
+      RegisterModel(model, cloud, RegistrationMethod::kProposed, options, view);
+  if (!options.complete_segments || first.status != RegistrationStatus::kOk) return first;
+  const std::vector<int> parts = SplitOffSegments(frame, segmentation, segment, model, first.X_CM);
+  if (parts.empty()) return first;
+  const SegmentCloud joined_cloud =
+      MakeSegmentCloud(frame, JoinSegments(segmentation, segment, parts), options);
   RegistrationResult second =
       RegisterModel(model, joined_cloud, RegistrationMethod::kProposed, options, view);
   second.ransac_ms += first.ransac_ms;
@@ -281,15 +372,15 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
   const double first_joined =
       first.fitness > 0.0 ? first.score / first.fitness * fitness_joined : 0.0;
   if (second.score <= first_joined) return first;
-  if (merged != nullptr) *merged = static_cast<int>(parts.size());
+  if (merged != nullptr) *merged = parts;
   return second;
 }
 
 Detection DetectInSegment(const RgbdFrame& frame, const SegmentationResult& segmentation,
                           int segment, const SegmentCloud& cloud, const PreparedModel& model,
                           RegistrationMethod method, const DetectorOptions& options,
-                          DetectionTiming* timing, int* merged) {
-  if (merged != nullptr) *merged = 0;
+                          DetectionTiming* timing, std::vector<int>* merged) {
+  if (merged != nullptr) merged->clear();
   Detection detection;
   detection.class_id = model.model->class_id;
   detection.class_name = model.model->name;
@@ -316,7 +407,9 @@ Detection DetectInSegment(const RgbdFrame& frame, const SegmentationResult& segm
 }
 
 FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
-                             ModelDatabase* database, const DetectorOptions& options) {
+                             ModelDatabase* database, const DetectorOptions& given) {
+  const DetectorOptions options =
+      given.method == RegistrationMethod::kPaper ? PaperPipelineOptions(given) : given;
   options.Validate();
   const auto start = std::chrono::steady_clock::now();
   FrameDetections out;
@@ -379,7 +472,9 @@ ClassDecision DecideClass(const std::vector<ClassScore>& ranking, const RgbdFram
 
 FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary& library,
                                      const SegmentClassifier& classifier, ModelDatabase* database,
-                                     const DetectorOptions& options) {
+                                     const DetectorOptions& given) {
+  const DetectorOptions options =
+      given.method == RegistrationMethod::kPaper ? PaperPipelineOptions(given) : given;
   options.Validate();
   const auto start = std::chrono::steady_clock::now();
   FrameDetections out;

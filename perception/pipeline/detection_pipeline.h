@@ -17,8 +17,12 @@
 
 namespace meshgrasp {
 
+/// kProposed: this project's pipeline (Algorithm 2's fast form, with its extensions). kPaper: the
+/// paper's pipeline as written (PaperPipelineOptions). kPrerejective: PCL's
+/// SampleConsensusPrerejective. The three ICP baselines of Table 1.
 enum class RegistrationMethod {
   kProposed,
+  kPaper,
   kPrerejective,
   kIcpClassic,
   kIcpWithNormals,
@@ -34,14 +38,15 @@ struct RegistrationMethodName {
 /// Every method's names, in the enum's order: the one table both spellings come from.
 inline constexpr RegistrationMethodName kRegistrationMethodNames[] = {
     {RegistrationMethod::kProposed, "proposed", "proposed"},
+    {RegistrationMethod::kPaper, "paper", "paper"},
     {RegistrationMethod::kPrerejective, "prerejective", "prerejective"},
     {RegistrationMethod::kIcpClassic, "icp-classic", "icp_classic"},
     {RegistrationMethod::kIcpWithNormals, "icp-withnormals", "icp_withnormals"},
     {RegistrationMethod::kIcpNonLinear, "icp-nonlinear", "icp_nonlinear"}};
-/// The command line's name: "proposed", "prerejective", "icp-classic", "icp-withnormals",
-/// "icp-nonlinear".
+/// The command line's name: "proposed", "paper", "prerejective", "icp-classic",
+/// "icp-withnormals", "icp-nonlinear".
 const char* ToString(RegistrationMethod method);
-/// The records' key: "proposed", "prerejective", "icp_classic", "icp_withnormals",
+/// The records' key: "proposed", "paper", "prerejective", "icp_classic", "icp_withnormals",
 /// "icp_nonlinear".
 const char* MethodKey(RegistrationMethod method);
 /// The method of a command-line name; throws InputError naming `field` for an unknown name.
@@ -83,10 +88,34 @@ struct DetectorOptions {
   /// that Algorithm 1 split into segments of their own join its segment when the joined cloud is
   /// better explained. false: the segment alone, as in the paper.
   bool complete_segments = true;
+  /// The ICP baselines' start, on which the paper is silent. kCentroid: identity rotation in C,
+  /// the model's centroid on the segment's (CentroidInitialGuess). kUpright: the best start the
+  /// paper allows without features: the model's up axis (z) along the support plane's normal
+  /// (-y of the camera when no plane was found), and also lying across it, each at
+  /// baseline_turns turns about the normal, centroids matched; ICP refines every start and the
+  /// fit with the highest fitness is kept.
+  enum class BaselineStart { kCentroid, kUpright };
+  BaselineStart baseline_start = BaselineStart::kUpright;
+  int baseline_turns = 8;  ///< kUpright's turns about the normal, >= 1
 
   /// Throws InputError naming the field.
   void Validate() const;
 };
+
+/// "centroid" or "upright"; throws InputError naming `field` for another name.
+DetectorOptions::BaselineStart ParseBaselineStart(const std::string& name,
+                                                  const std::string& field);
+const char* ToString(DetectorOptions::BaselineStart start);
+
+/// The paper's pipeline as written, from `options` (its model, cloud and FPFH settings kept):
+/// Algorithm 1 without the support-plane extension and without a smallest main segment
+/// (min_region_pixels 1), the classifier's class without model-fit verification
+/// (verify_margin 0), Algorithm 2 as written (RansacOptions::Variant::kPaper, without the
+/// fitness gate) and its classic ICP, no segment completion and no upright prior, and Eq. 3's
+/// transfer by projection (RegionTransferOptions::Rule::kProjection). `method` becomes kPaper.
+/// The classifier it needs is the paper's grey-HOG SVM (ClassifierFeatures::Paper()): that one
+/// is the caller's to give.
+DetectorOptions PaperPipelineOptions(DetectorOptions options);
 
 /// What the pipeline needs of a model, prepared once: cloud with normals, FPFH, region samples
 /// and the points pose errors are measured on.
@@ -123,12 +152,13 @@ void ComputeSegmentFeatures(SegmentCloud* segment, const DetectorOptions& option
 /// The pixels grasp-region transfer (Fig. 4d) may claim: every scene point off the support
 /// plane (all pixels when no plane was found). Not only the segment's: Algorithm 1 leaves a
 /// handle that its hull does not contain (a teapot's, seen through its loop) out of the body's
-/// segment, and the paper's rule is "the scene points within d of the transferred region".
+/// segment, and the transfer claims the scene points within d of the moved region wherever
+/// they are (RegionTransferOptions::Rule::kSceneSupport).
 std::vector<std::uint8_t> TransferMask(const SegmentationResult& segmentation);
 
-/// `view` with the upright axis set for `model` from `segmentation`'s plane normal when
-/// `upright_prior` (DetectorOptions::upright_prior) holds, the plane was found and the model has
-/// no symmetry; else `view` as it is.
+/// `view` with the support plane's normal from `segmentation` (when found) and the upright axis
+/// set for `model` from it when `upright_prior` (DetectorOptions::upright_prior) holds and the
+/// model has no symmetry.
 RegistrationView WithUprightPrior(RegistrationView view, const ObjectModel& model,
                                   const SegmentationResult& segmentation, bool upright_prior);
 
@@ -151,15 +181,21 @@ std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResu
                                   int segment, const PreparedModel& model,
                                   const Eigen::Isometry3d& X_CM);
 
+/// Segment `segment` of `segmentation` with the segments `parts` joined to it (mask, pixel count
+/// and bounding box).
+Segment JoinSegments(const SegmentationResult& segmentation, int segment,
+                     const std::vector<int>& parts);
+
 /// The proposed method with segment completion (DetectorOptions::complete_segments): registers
 /// the model to the segment, then, when SplitOffSegments finds parts beside it, again to the
 /// segment with those parts; the second pose is kept when it explains the joined cloud better
 /// (its score, against the first pose's agreement times its fitness on the joined cloud).
-/// `merged` (may be null) is set to the number of segments joined (0 when the first pose stands).
+/// `merged` (may be null) is set to the segments joined (empty when the first pose stands).
 RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const SegmentCloud& cloud,
                                              const RgbdFrame& frame,
                                              const SegmentationResult& segmentation, int segment,
-                                             const DetectorOptions& options, int* merged);
+                                             const DetectorOptions& options,
+                                             std::vector<int>* merged);
 
 /// A segment's class: the classifier's answer, re-decided by model fit where the classifier
 /// hesitates between objects (DetectorOptions::verify_margin).
@@ -209,14 +245,15 @@ struct FrameDetections {
 /// options.complete_segments holds, and on success carries the grasp regions into the image
 /// (TransferGraspRegions on TransferMask). Detection::score is the registration's score.
 /// `timing` (may be null) gains the registration and transfer times; `merged` (may be null) is
-/// set to the number of segments the completion joined.
+/// set to the segments the completion joined.
 Detection DetectInSegment(const RgbdFrame& frame, const SegmentationResult& segmentation,
                           int segment, const SegmentCloud& cloud, const PreparedModel& model,
                           RegistrationMethod method, const DetectorOptions& options,
-                          DetectionTiming* timing = nullptr, int* merged = nullptr);
+                          DetectionTiming* timing = nullptr, std::vector<int>* merged = nullptr);
 
 /// With the class known (`--object`): registers `model` to every main segment and reports each,
-/// best first. An empty or all-black depth image gives no detections.
+/// best first. An empty or all-black depth image gives no detections. options.method kPaper runs
+/// the paper's pipeline (PaperPipelineOptions), here and in DetectWithClassifier.
 FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
                              ModelDatabase* database, const DetectorOptions& options);
 

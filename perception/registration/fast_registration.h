@@ -26,7 +26,8 @@ struct FastRansacOptions {
   /// the correspondences (at least 3).
   int an = 0;
   /// After ICP, a fitness below this (in [0, 1]) means the model does not explain the segment:
-  /// the result is kNeedsNewViewpoint (the paper's identity case), with the estimate kept.
+  /// the result is kNeedsNewViewpoint (the project's gate, not the paper's), with the estimate
+  /// kept. The ICP baselines are judged by the same value (RegisterModel).
   double min_fitness = 0.3;
 
   // ---- The scene (fast_problem).

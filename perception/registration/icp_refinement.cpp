@@ -259,7 +259,8 @@ RegistrationResult RefineIcp(const PointCloud& model, const PointCloud& scene,
   return RefineIcpWithTree(CloudKdTree(model), scene, X_CM_initial, options);
 }
 
-Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud& scene) {
+Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud& scene,
+                                       const Eigen::Matrix3d& R_CM) {
   const auto centroid = [](const PointCloud& cloud) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int count = 0;
@@ -271,7 +272,8 @@ Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud
     return count > 0 ? Eigen::Vector3d(sum / count) : Eigen::Vector3d::Zero();
   };
   Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
-  X_CM.translation() = centroid(scene) - centroid(model);
+  X_CM.linear() = R_CM;
+  X_CM.translation() = centroid(scene) - R_CM * centroid(model);
   return X_CM;
 }
 

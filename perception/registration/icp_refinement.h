@@ -25,10 +25,6 @@ struct IcpOptions {
   void Validate() const;
 };
 
-/// The ICP correspondence distance the Table 1 baselines use from their centroid start (a start
-/// centimetres off needs more than IcpOptions' default 2 cm to pull in).
-constexpr double kBaselineCorrespondenceDistance = 0.05;
-
 /// ICP alone from `X_CM_initial` (PCL's IterativeClosestPoint, ...WithNormals, ...NonLinear).
 /// Fills status, X_CM, fitness, inlier_rmse_m, icp_iterations and icp_ms; leaves the RANSAC
 /// fields and score at their defaults. Statuses: kTooFewPoints (< kMinRegistrationPoints finite
@@ -45,8 +41,9 @@ RegistrationResult RefineIcpWithTree(const CloudKdTree& model_tree_M, const Poin
                                      const Eigen::Isometry3d& X_CM_initial,
                                      const IcpOptions& options);
 
-/// The baselines' initial guess: identity rotation, model centroid on the segment centroid
-/// (finite points only).
-Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud& scene);
+/// The baselines' initial guess: rotation R_CM (identity by default: the classic start), model
+/// centroid on the segment centroid (finite points only).
+Eigen::Isometry3d CentroidInitialGuess(const PointCloud& model, const PointCloud& scene,
+                                       const Eigen::Matrix3d& R_CM = Eigen::Matrix3d::Identity());
 
 }  // namespace meshgrasp

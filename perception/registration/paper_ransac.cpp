@@ -56,30 +56,36 @@ RegistrationResult RegisterPaperRansac(const ModelFeatures& model, const SceneFe
   Random random(seed);
   Hypothesis best;
   int iteration = 0;
-  std::vector<int> mrs(subset), pcrs(subset);
+  // Random-Select without replacement: the first `subset` entries of a permutation shuffled
+  // that far (a partial Fisher-Yates), anew each iteration.
+  std::vector<int> model_order(n_model), scene_order(n_scene);
+  for (int i = 0; i < n_model; ++i) model_order[i] = i;
+  for (int i = 0; i < n_scene; ++i) scene_order[i] = i;
+  const auto draw = [&random, subset](std::vector<int>* order) {
+    const int n = static_cast<int>(order->size());
+    for (int i = 0; i < subset; ++i) std::swap((*order)[i], (*order)[i + random.Index(n - i)]);
+  };
+  const float sim = static_cast<float>(options.sim);
   std::vector<Eigen::Vector3d> from, to;
+  std::vector<char> paired(subset, 0);
   for (; iteration < options.mi; ++iteration) {
     // mrs <- Random-Select(Model); pcrs <- Random-Select(PointCloud).
-    for (int& index : mrs) index = random.Index(n_model);
-    for (int& index : pcrs) index = random.Index(n_scene);
-    // similar-pairs: each model point with its most similar scene point, if above sim.
+    draw(&model_order);
+    draw(&scene_order);
+    const int* mrs = model_order.data();
+    const int* pcrs = scene_order.data();
+    // similar-pairs: every model-scene pair whose similarity exceeds sim; inliers: the model
+    // points in a pair.
     from.clear();
     to.clear();
-    std::vector<char> paired(subset, 0);
+    std::fill(paired.begin(), paired.end(), 0);
     for (int a = 0; a < subset; ++a) {
-      float best_similarity = static_cast<float>(options.sim);
-      int best_b = -1;
       for (int b = 0; b < subset; ++b) {
-        const float similarity = model_f.col(mrs[a]).dot(scene_f.col(pcrs[b]));
-        if (similarity > best_similarity) {
-          best_similarity = similarity;
-          best_b = b;
-        }
+        if (model_f.col(mrs[a]).dot(scene_f.col(pcrs[b])) <= sim) continue;
+        paired[a] = 1;
+        from.push_back(model.cloud.points[mrs[a]]);
+        to.push_back(scene_point(pcrs[b]));
       }
-      if (best_b < 0) continue;
-      paired[a] = 1;
-      from.push_back(model.cloud.points[mrs[a]]);
-      to.push_back(scene_point(pcrs[best_b]));
     }
     if (from.size() < 3) continue;
     const Eigen::Isometry3d X_CM = EstimateRigidTransform(from, to);

@@ -7,7 +7,8 @@ RegistrationResult RefineHypothesis(const CloudKdTree& model_tree_M, const Point
                                     double min_fitness, bool point_to_plane) {
   RegistrationResult result;
   if (hypothesis.also_inliers < 3) {
-    // No transform found: the paper's identity case, reported as such.
+    // No transform found (fewer than 3 also-inliers is the project's bar): the paper's identity
+    // case, reported as such.
     result.status = RegistrationStatus::kNeedsNewViewpoint;
     return result;
   }

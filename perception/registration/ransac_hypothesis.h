@@ -20,8 +20,9 @@ struct Hypothesis {
 /// Algorithm 2's last line, Classic-ICP(R * Model, PointCloud): refines `hypothesis` by ICP
 /// (classic point-to-point, or point-to-plane when `point_to_plane`; `icp`'s own variant is not
 /// read) and judges the result. R <- R_icp R, t <- R_icp t + t_icp is the composition ICP returns.
-/// A hypothesis with fewer than 3 also-inliers is no transform (the paper's identity case) and
-/// a refined fitness under `min_fitness` does not explain the segment: both kNeedsNewViewpoint,
+/// A hypothesis with fewer than 3 also-inliers is no transform (the project's bar for the
+/// paper's identity case) and a refined fitness under `min_fitness` does not explain the segment
+/// (the project's gate): both kNeedsNewViewpoint,
 /// the refined estimate kept for inspection. Fills what RefineIcpWithTree fills; the RANSAC
 /// fields are the caller's.
 RegistrationResult RefineHypothesis(const CloudKdTree& model_tree_M, const PointCloud& scene_C,

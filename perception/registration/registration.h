@@ -18,9 +18,11 @@ namespace meshgrasp {
 
 enum class RegistrationStatus {
   kOk,
-  kNeedsNewViewpoint,  ///< no transform found (the paper's identity case): move the camera
-  kTooFewPoints,       ///< the segment or model has too few points to register
-  kDiverged,           ///< the estimate became non-finite (kept as a result, not a crash)
+  /// No acceptable transform: none found (the paper's identity case, R = I and t = 0), or a fit
+  /// under the fitness gate (the project's). The paper's answer: move the camera.
+  kNeedsNewViewpoint,
+  kTooFewPoints,  ///< the segment or model has too few points to register
+  kDiverged,      ///< the estimate became non-finite (kept as a result, not a crash)
 };
 const char* ToString(RegistrationStatus status);  ///< "ok", "needs_new_viewpoint", ...
 
@@ -92,6 +94,9 @@ struct RegistrationView {
   /// FastRansacOptions::upright_tolerance_rad from it score nothing, so an upside-down or toppled
   /// fit cannot win. Zero = no prior.
   Eigen::Vector3d upright_axis_C = Eigen::Vector3d::Zero();
+  /// The support plane's normal in C (towards the camera) when one was found, whatever the
+  /// prior: the ICP baselines' upright starts stand the model on it. Zero = none.
+  Eigen::Vector3d support_normal_C = Eigen::Vector3d::Zero();
 };
 
 }  // namespace meshgrasp

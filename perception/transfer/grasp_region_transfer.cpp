@@ -363,6 +363,12 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
     transferred.region = region.name;
     std::vector<Eigen::Vector3d> facing_C, rest_facing_C;
     PoseRegionSamples(region, X_CO, options, &transferred, &facing_C, &rest_facing_C);
+    if (options.rule == RegionTransferOptions::Rule::kProjection) {
+      transferred.rect = ProjectedBoundingRect(facing_C, k);
+      transferred.hidden = transferred.rect.Empty();
+      out.push_back(std::move(transferred));
+      continue;
+    }
     if (options.self_occlusion && !rest_facing_C.empty() && !facing_C.empty()) {
       facing_C = UnoccludedByModel(facing_C, rest_facing_C, k, options.self_occlusion_m);
     }
@@ -371,8 +377,6 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
       transferred.hidden = true;
       transferred.rect =
           options.visible_fallback ? VisibleProjectionRect(facing_C, frame, options) : PixelRect();
-      if (transferred.rect.Empty())
-        transferred.rect = ProjectedBoundingRect(transferred.points_C, k);
     }
     out.push_back(std::move(transferred));
   }
@@ -381,13 +385,11 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
 
 PixelRect GroundTruthRegionRect(const std::vector<std::uint16_t>& region_mask,
                                 const std::vector<std::uint16_t>& instance_mask,
-                                std::uint16_t instance, int region_index,
-                                const RegionSamples& samples, const Eigen::Isometry3d& X_CO_true,
-                                const CameraIntrinsics& intrinsics, int min_visible_pixels,
-                                bool* hidden) {
-  const int width = intrinsics.width_px, height = intrinsics.height_px;
-  MESHGRASP_DEMAND(region_mask.size() == static_cast<size_t>(width) * height &&
+                                std::uint16_t instance, int region_index, int width,
+                                int min_visible_pixels, bool* hidden) {
+  MESHGRASP_DEMAND(width > 0 && region_mask.size() % width == 0 &&
                    instance_mask.size() == region_mask.size());
+  const int height = static_cast<int>(region_mask.size() / width);
   PixelBounds bounds;
   int visible = 0;
   const std::uint16_t label = static_cast<std::uint16_t>(region_index + 1);
@@ -400,11 +402,7 @@ PixelRect GroundTruthRegionRect(const std::vector<std::uint16_t>& region_mask,
     }
   }
   *hidden = visible < min_visible_pixels;
-  if (!*hidden) return bounds.Rect();
-  std::vector<Eigen::Vector3d> points_C;
-  points_C.reserve(samples.points_O.size());
-  for (const Eigen::Vector3d& p_O : samples.points_O) points_C.push_back(X_CO_true * p_O);
-  return ProjectedBoundingRect(points_C, intrinsics);
+  return *hidden ? PixelRect() : bounds.Rect();
 }
 
 }  // namespace meshgrasp

@@ -36,25 +36,29 @@ std::vector<RegionSamples> SampleGraspRegions(const ObjectModel& model, int coun
                                               std::uint64_t seed);
 
 struct RegionTransferOptions {
-  /// A scene point within d of the transferred region belongs to it (m, > 0). Kept small: a
-  /// larger d grows a rectangle by the surface beside the region, most for small regions.
+  /// How a transferred region becomes a rectangle. kSceneSupport (the project's): the segment's
+  /// scene points near the moved region, as the options below refine it. kProjection (the
+  /// paper's Eq. 3 and Fig. 4d: the moved region's bounding box in the image): the bounding box
+  /// of the projections of the moved samples that face the camera (the paper is silent on the
+  /// far side; leaving it out is the project's choice). The options below are kSceneSupport's.
+  enum class Rule { kSceneSupport, kProjection };
+  Rule rule = Rule::kSceneSupport;
+  /// A scene point within d of the transferred region belongs to it (m, > 0): the project's
+  /// rule (the paper has no d). Kept small: a larger d grows a rectangle by the surface beside
+  /// the region, most for small regions.
   double d_m = 0.004;
   int min_scene_pixels = 10;  ///< fewer supporting pixels: the region is hidden from the camera
   /// A scene point within d of the region is claimed only when no camera-facing sample of the
   /// rest of the surface is nearer (the renderer's truth labels each pixel by its triangle the
-  /// same way). Without it (the paper's rule), a cup's body beside the roots of its handle joins
-  /// the handle.
+  /// same way). Without it, a cup's body beside the roots of its handle joins the handle.
   bool nearest_surface = true;
   /// For a region with too few supporting scene points (`hidden`): its rectangle bounds the
   /// projections of its camera-facing samples that the depth image does not put behind
-  /// something (a reading more than occlusion_m in front; a pixel without a reading does not
-  /// hide). Without it, the projection of all its samples, which is far larger than the truth
-  /// for a thin arc the sensor drops at a grazing angle (a bottle's body seen from the side).
+  /// hide). Without it the region has no rectangle (scores 0 where the truth shows it).
   bool visible_fallback = true;
   /// For a region with scene support: pixels without a depth reading onto which its
   /// camera-facing samples project join its rectangle. The sensor drops what the image still
-  /// shows (the projector's shadow band beside an object, grazing and thin surfaces). Off, with
-  /// nearest_surface and visible_fallback off: the paper's rule.
+  /// shows (the projector's shadow band beside an object, grazing and thin surfaces).
   bool unread_pixels_join = true;
   double occlusion_m = 0.01;  ///< m, > 0: a depth reading this far in front hides a sample
   /// Only the region's samples the rest of the posed model leaves in view take part (a z-buffer
@@ -73,10 +77,9 @@ struct TransferredRegion {
   std::vector<Eigen::Vector3d> points_C;  ///< Eq. 3: the region's samples moved by X_CO
   PixelRect rect;                         ///< the predicted rectangle
   int supporting_pixels = 0;
-  /// The region is hidden (fewer than min_scene_pixels scene points near it): `rect` is then the
-  /// bounding box of the projections of its visible samples (RegionTransferOptions::
-  /// visible_fallback), or of all of them when none is visible (the rule for hidden regions;
-  /// GroundTruthRegionRect applies that rule to the truth, on its own visible pixels).
+  /// The region is hidden (fewer than min_scene_pixels scene points near it, or, by kProjection,
+  /// no facing sample in the image): `rect` is then the bounding box of the projections of its
+  /// visible samples (RegionTransferOptions::visible_fallback), and empty when none is visible.
   bool hidden = false;
 };
 
@@ -94,15 +97,14 @@ std::vector<TransferredRegion> TransferGraspRegions(const std::vector<RegionSamp
                                                     const RegionTransferOptions& options);
 
 /// The true rectangle of region `region_index` of an object: the bounding box of its visible
-/// pixels in the renderer's grasp-region mask (label region_index + 1, on that object's instance).
-/// A region with fewer than `min_visible_pixels` visible is hidden: its rectangle is then the
-/// bounding box of its samples projected under the true pose, and `hidden` is set.
+/// pixels in the renderer's grasp-region mask (label region_index + 1, on that object's instance;
+/// both masks `width` pixels wide). A region with fewer than `min_visible_pixels` visible is
+/// hidden: `hidden` is set and the rectangle is empty (the camera does not show it: nothing to
+/// score).
 PixelRect GroundTruthRegionRect(const std::vector<std::uint16_t>& region_mask,
                                 const std::vector<std::uint16_t>& instance_mask,
-                                std::uint16_t instance, int region_index,
-                                const RegionSamples& samples, const Eigen::Isometry3d& X_CO_true,
-                                const CameraIntrinsics& intrinsics, int min_visible_pixels,
-                                bool* hidden);
+                                std::uint16_t instance, int region_index, int width,
+                                int min_visible_pixels, bool* hidden);
 
 /// Bounding box of the projections of points in C (those in front of the camera), clipped to the
 /// image.

@@ -44,7 +44,9 @@ PoseError ComputePoseError(const ObjectModel& model, const std::vector<Eigen::Ve
       // Rotations about the axis are invisible: compare where the axis and its point go.
       const Eigen::Vector3d axis_est = R_est * symmetry.axis_O;
       const Eigen::Vector3d axis_true = R_true * symmetry.axis_O;
-      error.rotation_rad = std::acos(std::clamp(axis_est.dot(axis_true), -1.0, 1.0));
+      const double cosine = axis_est.dot(axis_true);
+      error.rotation_rad =
+          std::acos(std::clamp(symmetry.flip ? std::abs(cosine) : cosine, -1.0, 1.0));
       error.translation_m =
           (X_CO_estimate * symmetry.point_O - X_CO_true * symmetry.point_O).norm();
       break;
@@ -69,6 +71,8 @@ PoseError ComputePoseError(const ObjectModel& model, const std::vector<Eigen::Ve
   MESHGRASP_DEMAND(model.diameter_m > 0.0);
   error.add_s_relative = error.add_s_m / model.diameter_m;
   error.add_s_pass = error.add_s_relative < 0.1;
+  error.strict_pass =
+      error.rotation_rad < kStrictRotationRad && error.translation_m < kStrictTranslationM;
   return error;
 }
 

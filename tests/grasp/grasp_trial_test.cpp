@@ -67,9 +67,13 @@ void ExpectSameTrial(const TrialResult& a, const TrialResult& b) {
     EXPECT_TRUE(x.registration.X_CM.matrix() == y.registration.X_CM.matrix()) << m;
     EXPECT_EQ(x.registration.fitness, y.registration.fitness) << m;
     EXPECT_EQ(x.jaccard, y.jaccard) << m;
+    EXPECT_EQ(x.pose_jaccard, y.pose_jaccard) << m;
+    EXPECT_EQ(x.segmented, y.segmented) << m;
     EXPECT_EQ(x.error.add_s_m, y.error.add_s_m) << m;
   }
+  EXPECT_EQ(a.visible_regions, b.visible_regions);
   ExpectSameGrasp(a.proposed, b.proposed, "proposed");
+  ExpectSameGrasp(a.paper, b.paper, "paper");
   ExpectSameGrasp(a.oracle, b.oracle, "oracle");
 }
 
@@ -103,17 +107,36 @@ TEST_F(GraspTrialTest, OutcomeFieldsAgreeWithEachOther) {
       EXPECT_TRUE(t.class_ranking.empty());
       ASSERT_TRUE(t.segmented);
       EXPECT_GE(t.segment_purity, TrialOptions{}.min_target_fraction);
+      EXPECT_EQ(t.regions, static_cast<int>(library_->Find(object)->grasp_regions.size()));
+      EXPECT_LE(t.visible_regions, t.regions);
       ASSERT_EQ(t.methods.size(), std::size(kTrialMethods));
       for (size_t m = 0; m < t.methods.size(); ++m) {
         const MethodOutcome& method = t.methods[m];
         EXPECT_EQ(method.method, kTrialMethods[m]);
         const bool ok = method.registration.status == RegistrationStatus::kOk;
         EXPECT_EQ(method.pose_success, ok && method.error.add_s_pass) << m;
+        EXPECT_EQ(method.strict_pose_success, ok && method.error.strict_pass) << m;
         EXPECT_EQ(method.regions.empty(), !ok) << m;
-        EXPECT_GE(method.jaccard, 0.0) << m;
-        EXPECT_LE(method.jaccard, 1.0) << m;
+        EXPECT_GE(method.pose_jaccard, 0.0) << m;
+        EXPECT_LE(method.pose_jaccard, 1.0) << m;
+        // The paper's rule: a wrong class scores 0, a right one the pose's figure.
+        EXPECT_EQ(method.jaccard, method.classified ? method.pose_jaccard : 0.0) << m;
+        int shown = 0;
+        for (const RegionScore& r : method.regions) {
+          shown += !r.truth_hidden;
+          if (r.truth_hidden) {
+            EXPECT_EQ(r.jaccard, 0.0) << "a hidden region is not scored";
+          }
+        }
+        if (ok) {
+          EXPECT_EQ(shown, t.visible_regions) << m;
+        }
+        if (method.method != RegistrationMethod::kPaper) {
+          EXPECT_TRUE(method.segmented) << m;
+          EXPECT_TRUE(method.classified) << "the class is given";
+        }
       }
-      for (const GraspOutcome* g : {&t.proposed, &t.oracle}) {
+      for (const GraspOutcome* g : {&t.proposed, &t.paper, &t.oracle}) {
         EXPECT_EQ(g->success, g->failure == GraspFailure::kNone);
         EXPECT_EQ(g->attempted, !g->frame.empty());
         if (g->attempted) {
@@ -140,6 +163,42 @@ TEST_F(GraspTrialTest, OutcomeFieldsAgreeWithEachOther) {
 
 // Every stream is forked from the trial's seed in the documented order: the same seed gives the
 // same streams, no two streams share a seed, and a neighbouring trial seed shares none of them.
+// --methods: any subset, in Table 1's order whatever the list's; unknown, repeated and empty names
+// are refused naming the flag.
+TEST(TrialMethodsTest, ParsedInTableOrder) {
+  using M = RegistrationMethod;
+  EXPECT_EQ(ParseTrialMethods("all", "--methods"),
+            std::vector<M>(std::begin(kTrialMethods), std::end(kTrialMethods)));
+  EXPECT_EQ(ParseTrialMethods("icp-classic,proposed", "--methods"),
+            (std::vector<M>{M::kProposed, M::kIcpClassic}));
+  EXPECT_EQ(ParseTrialMethods("prerejective,paper", "--methods"),
+            (std::vector<M>{M::kPaper, M::kPrerejective}));
+  for (const char* bad : {"proposed,proposed", "", "proposed,,paper", "icp"}) {
+    try {
+      ParseTrialMethods(bad, "--methods");
+      FAIL() << bad;
+    } catch (const InputError& error) {
+      EXPECT_EQ(error.field(), "--methods") << bad;
+    }
+  }
+  TrialOptions options;
+  options.methods.clear();
+  EXPECT_THROW(options.Validate(), InputError);
+}
+
+// A trial runs only the methods it is given: the proposed alone grasps, the rest are not run.
+TEST_F(GraspTrialTest, OnlyTheChosenMethodsRun) {
+  TrialOptions options;
+  options.methods = {RegistrationMethod::kProposed};
+  TrialRunner runner(*library_, nullptr, options);
+  const TrialResult t = runner.Run("box", Seed("box", 0));
+  ASSERT_EQ(t.methods.size(), 1u);
+  EXPECT_EQ(t.methods[0].method, RegistrationMethod::kProposed);
+  EXPECT_FALSE(t.paper.attempted);
+  EXPECT_EQ(t.paper.failure, GraspFailure::kNone) << "not run, not failed";
+  EXPECT_TRUE(t.proposed.attempted || t.proposed.failure != GraspFailure::kNone);
+}
+
 TEST(TrialSeedsTest, EveryStreamIsForkedFromTheTrialSeed) {
   const std::uint64_t seed = 13310672014091455266ULL;
   const TrialSeeds seeds = TrialSeeds::From(seed);

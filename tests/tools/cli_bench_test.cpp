@@ -1,5 +1,5 @@
 // The main job end to end: `meshgrasp bench` trains its classifier, runs ten randomised trials per
-// object and must reach the grasp-success gates (CTest label `grasp`); shards merge into the
+// object and must reach the grasp-success gates (CTest label `grasp`); its shards merge into the
 // table one run gives; `trial` replays and saves one trial; bad input is refused.
 #include <gtest/gtest.h>
 
@@ -38,7 +38,8 @@ json Classes(const json& table) { return table.at("classes"); }
 
 TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   const testing::TempDir dir;
-  const auto run = RunMeshgrasp("bench --trials-per-object 10 --seed 1 --json " +
+  // The gates are the proposed pipeline's: its column alone runs at full speed.
+  const auto run = RunMeshgrasp("bench --trials-per-object 10 --seed 1 --methods proposed --json " +
                                 dir.File("table.json") + " --jsonl " + dir.File("trials.jsonl") +
                                 " --save-classifier " + dir.File("classifier.yml"));
   std::printf("%s\n", run.output.c_str());
@@ -57,10 +58,9 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   for (const json& c : table["classes"]) {
     const std::string name = c.at("name");
     EXPECT_EQ(c.at("samples").get<int>(), 10) << name;
-    for (const char* key : {"proposed", "icp_classic", "icp_withnormals", "icp_nonlinear"}) {
-      EXPECT_TRUE(c.at("jaccard").contains(key)) << name << " " << key;
-      EXPECT_TRUE(c.at("pose_success").contains(key)) << name << " " << key;
-    }
+    EXPECT_EQ(c.at("jaccard").size(), 1u) << "the columns run, no more";
+    EXPECT_TRUE(c.at("jaccard").contains("proposed")) << name;
+    EXPECT_FALSE(c.at("grasp_success").contains("paper")) << name;
     EXPECT_TRUE(c.at("classification_accuracy").is_number()) << name;
     // The CI gates (its goals are 90% and 95%).
     EXPECT_GE(c["grasp_success"]["proposed"].get<double>(), 0.8) << name;
@@ -79,24 +79,17 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
     }
   }
   EXPECT_EQ(seeds.size(), 50u) << "every trial has its own scene";
+  for (const json& t : trials) {
+    EXPECT_FALSE(t["grasp"].contains("paper")) << "not run";
+    EXPECT_EQ(t["methods"].size(), 1u);
+  }
   EXPECT_FALSE(std::filesystem::exists(dir.File("trials.jsonl.partial")));
-  EXPECT_TRUE(std::filesystem::exists(dir.File("classifier.yml")));
-}
-
-// Its own CTest entry (cli_bench_shards_test), so that it runs beside the gates: a classifier
-// trained on few scenes is enough to show that shards, merge and replay agree with one run.
-TEST(CliBenchTest, ShardsMergeAndReplayAgreeWithOneRun) {
-  const testing::TempDir dir;
-  const auto train = RunMeshgrasp(
-      "bench --trials-per-object 1 --seed 2 --train-scenes 40 "
-      "--save-classifier " +
-      dir.File("classifier.yml"));
-  ASSERT_EQ(train.exit_code, 0) << train.output;
 
   // Shards run disjoint trials and merge into the table one run gives; the same seed gives the
   // same table.
   const std::string common =
-      "bench --trials-per-object 2 --seed 3 --classifier " + dir.File("classifier.yml");
+      "bench --trials-per-object 2 --seed 3 --methods icp-classic,proposed --classifier " +
+      dir.File("classifier.yml");
   ASSERT_EQ(RunMeshgrasp(common + " --json " + dir.File("whole.json")).exit_code, 0);
   ASSERT_EQ(RunMeshgrasp(common + " --json " + dir.File("again.json")).exit_code, 0);
   for (int shard = 0; shard < 2; ++shard) {
@@ -120,14 +113,19 @@ TEST(CliBenchTest, ShardsMergeAndReplayAgreeWithOneRun) {
   EXPECT_EQ(twice.exit_code, 2);
   EXPECT_NE(twice.output.find("appears twice"), std::string::npos) << twice.output;
 
+  // The paper's column needs the paper's grey-HOG SVM: this classifier is not one.
+  const auto paper = RunMeshgrasp("bench --trials-per-object 1 --classifier " +
+                                  dir.File("classifier.yml") + " --json " + dir.File("p.json"));
+  EXPECT_EQ(paper.exit_code, 2);
+  EXPECT_NE(paper.output.find("--paper-classifier"), std::string::npos) << paper.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.File("p.json")));
+
   // `trial` replays one trial of the bench and saves its frame, overlay and outcome.
-  const std::vector<json> trials = ReadLines(dir.File("shard0.jsonl"));
-  ASSERT_FALSE(trials.empty());
   const json& first = trials.front();
   const auto replay =
       RunMeshgrasp("trial --object " + first["object"].get<std::string>() + " --seed " +
-                   std::to_string(first["seed"].get<unsigned long long>()) + " --classifier " +
-                   dir.File("classifier.yml") + " --save " + dir.File("replay"));
+                   std::to_string(first["seed"].get<unsigned long long>()) + " --methods proposed" +
+                   " --classifier " + dir.File("classifier.yml") + " --save " + dir.File("replay"));
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   for (const char* file :
        {"color.png", "depth.png", "overlay.png", "outcome.json", "camera.json"}) {
@@ -149,6 +147,55 @@ TEST(CliBenchTest, ShardsMergeAndReplayAgreeWithOneRun) {
   }
 }
 
+// Every column, the paper's pipeline with its own grey-HOG SVM among them, and the keys the
+// scoring rules add (README, "How Table 1 is scored").
+TEST(CliBenchTest, EveryColumnWithThePapersPipeline) {
+  const testing::TempDir dir;
+  const auto run = RunMeshgrasp("bench --trials-per-object 1 --seed 4 --train-scenes 24 --json " +
+                                dir.File("table.json") + " --jsonl " + dir.File("trials.jsonl") +
+                                " --save-paper-classifier " + dir.File("paper.yml"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json table = ReadJson(dir.File("table.json"));
+  EXPECT_EQ(table["config"]["baseline_start"], "upright");
+  EXPECT_NE(table["config"]["classifier"]["paper_features"],
+            table["config"]["classifier"]["features"]);
+  const std::vector<std::string> methods = {"proposed", "paper", "icp_classic", "icp_withnormals",
+                                            "icp_nonlinear"};
+  EXPECT_EQ(table["config"]["methods"], json(methods));
+  for (const json& c : table["classes"]) {
+    const std::string name = c.at("name");
+    for (const std::string& key : methods) {
+      for (const char* figure :
+           {"jaccard", "pose_jaccard", "pose_success", "strict_pose_success"}) {
+        ASSERT_TRUE(c.at(figure).contains(key)) << name << " " << figure << " " << key;
+        EXPECT_GE(c[figure][key].get<double>(), 0.0);
+        EXPECT_LE(c[figure][key].get<double>(), 1.0);
+      }
+      // A sample's scored Jaccard never exceeds its pose's.
+      EXPECT_LE(c["jaccard"][key].get<double>(), c["pose_jaccard"][key].get<double>() + 1e-12);
+    }
+    for (const char* who : {"proposed", "paper", "oracle"}) {
+      EXPECT_TRUE(c.at("grasp_success").contains(who)) << name << " " << who;
+    }
+    for (const char* key : {"svm_accuracy", "regions_left_out", "samples_scored",
+                            "samples_without_visible_region", "paper_pipeline"}) {
+      EXPECT_TRUE(c.contains(key)) << name << " " << key;
+    }
+    EXPECT_EQ(c["samples_scored"].get<int>() + c["samples_without_visible_region"].get<int>(),
+              c["samples"].get<int>());
+  }
+  for (const json& t : ReadLines(dir.File("trials.jsonl"))) {
+    EXPECT_TRUE(t["grasp"].contains("paper"));
+    ASSERT_EQ(t["methods"].size(), methods.size());
+    EXPECT_EQ(t["methods"][1]["method"], "paper");
+    for (const json& m : t["methods"]) {
+      EXPECT_EQ(m["jaccard"].get<double>(),
+                m["classified"].get<bool>() ? m["pose_jaccard"].get<double>() : 0.0);
+    }
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.File("paper.yml")));
+}
+
 TEST(CliBenchTest, BadInputIsRefusedBeforeAnyWork) {
   const testing::TempDir dir;
   const auto shard = RunMeshgrasp("bench --shard 2/2 --json " + dir.File("t.json"));
@@ -165,6 +212,15 @@ TEST(CliBenchTest, BadInputIsRefusedBeforeAnyWork) {
   EXPECT_EQ(classifier.exit_code, 2);
   EXPECT_NE(classifier.output.find("bad.yml"), std::string::npos) << classifier.output;
   EXPECT_FALSE(std::filesystem::exists(dir.File("t.json")));
+
+  const auto methods = RunMeshgrasp("bench --methods proposed,spoon");
+  EXPECT_EQ(methods.exit_code, 2);
+  EXPECT_NE(methods.output.find("--methods"), std::string::npos) << methods.output;
+  EXPECT_NE(methods.output.find("spoon"), std::string::npos) << methods.output;
+
+  const auto start = RunMeshgrasp("bench --baseline-start sideways");
+  EXPECT_EQ(start.exit_code, 2);
+  EXPECT_NE(start.output.find("--baseline-start"), std::string::npos) << start.output;
 
   const auto merge = RunMeshgrasp("merge " + dir.Write("broken.jsonl", "{\"object\": \"can\"}\n"));
   EXPECT_EQ(merge.exit_code, 2);

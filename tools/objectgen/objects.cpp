@@ -176,6 +176,9 @@ GeneratedObject MakeCan(const CanParams& p) {
            opening, &model);
   model.symmetry.type = Symmetry::Type::kContinuous;
   model.symmetry.axis_O = Eigen::Vector3d::UnitZ();
+  // Its profile and regions are the same end for end: the flip's centre is half way up.
+  model.symmetry.point_O = {0.0, 0.0, 0.5 * h};
+  model.symmetry.flip = true;
   return {model, Box({-r, -r, 0.0}, {r, r, h})};
 }
 

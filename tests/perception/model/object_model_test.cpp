@@ -107,6 +107,23 @@ TEST_F(ObjectModelTest, SaveThenLoadRoundTrips) {
   EXPECT_EQ(again.symmetry.rotations.size(), 1u);
 }
 
+// A continuous symmetry may flip end for end; the flag round-trips and must be a boolean.
+TEST_F(ObjectModelTest, ContinuousSymmetryWithFlip) {
+  json annotation = ValidAnnotation();
+  annotation["symmetry"] = {
+      {"type", "continuous"}, {"axis", {0, 0, 1}}, {"point", {0, 0, 0.02}}, {"flip", true}};
+  const ObjectModel model = LoadObjectModel(WriteAnnotation(annotation));
+  EXPECT_TRUE(model.symmetry.flip);
+  const Eigen::Matrix3d F = model.symmetry.FlipRotation();
+  EXPECT_NEAR((F * Eigen::Vector3d::UnitZ() + Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(F.determinant(), 1.0, 1e-12);
+  const std::string copy = dir_.File("flip.json");
+  SaveObjectAnnotation(model, "cube.ply", copy);
+  EXPECT_TRUE(LoadObjectModel(copy).symmetry.flip);
+  annotation["symmetry"]["flip"] = "yes";
+  ExpectError(annotation, "symmetry.flip", "expected true or false");
+}
+
 TEST_F(ObjectModelTest, MissingFileSaysItDoesNotExist) {
   try {
     LoadObjectModel(dir_.File("nope.json"));

@@ -203,7 +203,7 @@ TEST_F(DetectionPipelineTest, DetectInSegmentIsThePipelinesStepOnOneSegment) {
   const SegmentCloud cloud = MakeSegmentCloud(frame, segment, options);
   const PreparedModel& model = database_->Get(cup);
   DetectionTiming timing;
-  int merged = -1;
+  std::vector<int> merged = {-1};
   const Detection one = DetectInSegment(frame, all.segmentation, best.segment, cloud, model,
                                         RegistrationMethod::kProposed, options, &timing, &merged);
   EXPECT_TRUE(one.registration.X_CM.isApprox(best.registration.X_CM, 1e-12));
@@ -213,14 +213,17 @@ TEST_F(DetectionPipelineTest, DetectInSegmentIsThePipelinesStepOnOneSegment) {
     EXPECT_EQ(one.regions[r].rect.x, best.regions[r].rect.x) << r;
     EXPECT_EQ(one.regions[r].rect.w, best.regions[r].rect.w) << r;
   }
-  EXPECT_GE(merged, 0);
+  for (const int part : merged) {
+    EXPECT_GE(part, 0) << "a segment of the frame";
+    EXPECT_NE(part, best.segment) << "split off the target's segment, not the segment itself";
+  }
   EXPECT_GT(timing.register_ms, 0.0);
 
   DetectorOptions alone = options;
   alone.complete_segments = false;
   const Detection plain = DetectInSegment(frame, all.segmentation, best.segment, cloud, model,
                                           RegistrationMethod::kProposed, alone, nullptr, &merged);
-  EXPECT_EQ(merged, 0);
+  EXPECT_TRUE(merged.empty());
   EXPECT_EQ(plain.registration.status == RegistrationStatus::kOk, !plain.regions.empty());
 }
 

@@ -64,18 +64,35 @@ TEST(GraspRegionTransferTest, RectangleOfTheSceneNearTheTransferredRegion) {
   EXPECT_NEAR(rect.h, 54, 2);
   EXPECT_GT(Jaccard(rect, ProjectedBoundingRect(transferred[0].points_C, frame.intrinsics)), 0.85);
 
-  // Moved 30 cm away from the camera: no scene point is near, so it is hidden and its rectangle
-  // is the projection instead.
+  // Moved 30 cm away from the camera: no scene point is near, so it is hidden, and the plane in
+  // front of it hides every sample: no rectangle (nothing projected that the camera cannot see).
   X_CO.translation().z() = 0.8;
   const auto hidden = TransferGraspRegions({region}, X_CO, frame, {}, options);
   EXPECT_TRUE(hidden[0].hidden);
-  EXPECT_NEAR(hidden[0].rect.w, 500.0 * 0.05 / 0.8, 2.0);
+  EXPECT_TRUE(hidden[0].rect.Empty());
+
+  // The paper's rule (Eq. 3, Fig. 4d) reads no scene point: the bounding box of the moved
+  // samples' projections, wherever the scene is.
+  options.rule = RegionTransferOptions::Rule::kProjection;
+  const auto projected = TransferGraspRegions({region}, X_CO, frame, {}, options);
+  EXPECT_FALSE(projected[0].hidden);
+  EXPECT_NEAR(projected[0].rect.w, 500.0 * 0.05 / 0.8, 2.0);
+  EXPECT_EQ(projected[0].supporting_pixels, 0);
+  // With normals facing the camera, then turned away from it, no sample faces it: hidden, no
+  // rectangle.
+  RegionSamples facing = region;
+  facing.normals_O.assign(region.points_O.size(), -Eigen::Vector3d::UnitZ());
+  EXPECT_FALSE(TransferGraspRegions({facing}, X_CO, frame, {}, options)[0].hidden);
+  X_CO.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const auto away = TransferGraspRegions({facing}, X_CO, frame, {}, options);
+  EXPECT_TRUE(away[0].hidden);
+  EXPECT_TRUE(away[0].rect.Empty());
 }
 
 // Where the region meets the rest of the surface, a scene point goes to whichever is nearer:
 // a 5 cm square region beside a 5 cm square of the rest, on one plane at 0.5 m. With d = 4 mm the
-// paper's rule lets the region claim 4 mm (4 px) of its neighbour; the nearest-surface rule stops
-// at the seam.
+// plain rule (no nearest_surface) lets the region claim 4 mm (4 px) of its neighbour; the
+// nearest-surface rule stops at the seam.
 TEST(GraspRegionTransferTest, NearestSurfaceStopsAtTheSeam) {
   const RgbdFrame frame = PlaneAtHalfAMetre();
   RegionSamples region;
@@ -143,11 +160,10 @@ TEST(GraspRegionTransferTest, HiddenRegionKeepsItsVisibleProjection) {
   EXPECT_NEAR(visible.rect.x + visible.rect.w - 1, 370, 1);
   EXPECT_NEAR(visible.rect.y, 240, 1);
   EXPECT_NEAR(visible.rect.h, 51, 1);
-  options.visible_fallback = false;  // the projection of every sample
-  const TransferredRegion all = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
-  EXPECT_TRUE(all.hidden);
-  EXPECT_NEAR(all.rect.x, 320, 1);
-  EXPECT_NEAR(all.rect.w, 51, 1);
+  options.visible_fallback = false;  // no rectangle for a hidden region
+  const TransferredRegion none = TransferGraspRegions({region}, X_CO, frame, {}, options)[0];
+  EXPECT_TRUE(none.hidden);
+  EXPECT_TRUE(none.rect.Empty());
   options.occlusion_m = 0.0;
   EXPECT_THROW(TransferGraspRegions({region}, X_CO, frame, {}, options), InputError);
 }
@@ -237,6 +253,31 @@ TEST(GraspRegionTransferTest, SamplesBuriedInTheObjectAreDropped) {
   cube_model.mesh = cube.mesh;
   cube_model.grasp_regions.push_back({"top", cube.TrianglesWithLabel(5)});
   EXPECT_EQ(SampleGraspRegions(cube_model, 4000, 3)[0].points_O.size(), 4000u);
+}
+
+// The truth of a region is its visible pixels in the renderer's masks; under min_visible_pixels
+// it is hidden and has no rectangle (nothing is projected in its place).
+TEST(GraspRegionTransferTest, GroundTruthIsTheVisiblePixelsOrNothing) {
+  const int width = 8, height = 6;
+  std::vector<std::uint16_t> region(width * height, 0), instance(width * height, 0);
+  for (int v = 1; v < 4; ++v) {
+    for (int u = 2; u < 6; ++u) {
+      region[v * width + u] = 2;  // region index 1
+      instance[v * width + u] = 1;
+    }
+  }
+  instance[1 * width + 2] = 3;  // another object's pixel does not count
+  bool hidden = true;
+  const PixelRect rect = GroundTruthRegionRect(region, instance, 1, 1, width, 5, &hidden);
+  EXPECT_FALSE(hidden);
+  EXPECT_EQ(rect.x, 2);
+  EXPECT_EQ(rect.y, 1);
+  EXPECT_EQ(rect.w, 4);
+  EXPECT_EQ(rect.h, 3);
+  EXPECT_TRUE(GroundTruthRegionRect(region, instance, 1, 1, width, 12, &hidden).Empty());
+  EXPECT_TRUE(hidden) << "11 visible pixels, 12 needed";
+  EXPECT_TRUE(GroundTruthRegionRect(region, instance, 1, 0, width, 1, &hidden).Empty());
+  EXPECT_TRUE(hidden) << "region 0 has no pixel";
 }
 
 }  // namespace

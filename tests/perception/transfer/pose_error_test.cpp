@@ -58,6 +58,37 @@ TEST(PoseErrorTest, ContinuousSymmetryIgnoresSpinAboutTheAxis) {
   EXPECT_NEAR(ComputePoseError(model, Points(model), tilted, truth).rotation_rad, 0.2, 1e-9);
 }
 
+// A can is the same end for end (Symmetry::flip): an estimate upside down about its centre is
+// no rotation error; without the flip it is a half turn. The strict criterion follows.
+TEST(PoseErrorTest, FlipSymmetryTakesTheAxisEitherWay) {
+  ObjectModel model = Cylinder(Symmetry::Type::kContinuous);
+  model.symmetry.point_O = {0.0, 0.0, 0.05};  // the centre: the flip keeps it
+  const Eigen::Isometry3d truth = Pose(0.4, {1, 0, 1}, {0.0, 0.1, 0.7});
+  // Upside down about the centre: a half turn about x through (0, 0, 0.05).
+  Eigen::Isometry3d flip = Pose(M_PI, Eigen::Vector3d::UnitX(), Eigen::Vector3d::Zero());
+  flip.translation() = model.symmetry.point_O - flip.linear() * model.symmetry.point_O;
+  const Eigen::Isometry3d flipped = truth * flip;
+  const PoseError plain = ComputePoseError(model, Points(model), flipped, truth);
+  EXPECT_NEAR(plain.rotation_rad, M_PI, 1e-6);
+  EXPECT_FALSE(plain.strict_pass);
+  model.symmetry.flip = true;
+  const PoseError either = ComputePoseError(model, Points(model), flipped, truth);
+  EXPECT_NEAR(either.rotation_rad, 0.0, 1e-6);
+  EXPECT_NEAR(either.translation_m, 0.0, 1e-9);
+  EXPECT_TRUE(either.strict_pass);
+  // 4 degrees and 9 mm pass the strict criterion; 6 degrees or 11 mm do not.
+  const auto off = [&](double degrees, double mm) {
+    return ComputePoseError(
+        model, Points(model),
+        truth * Pose(degrees * M_PI / 180.0, Eigen::Vector3d::UnitX(), {0.0, 0.0, 0.0}) *
+            Pose(0.0, Eigen::Vector3d::UnitZ(), {mm / 1000.0, 0.0, 0.0}),
+        truth);
+  };
+  EXPECT_TRUE(off(4.0, 9.0).strict_pass);
+  EXPECT_FALSE(off(6.0, 0.0).strict_pass);
+  EXPECT_FALSE(off(0.0, 11.0).strict_pass);
+}
+
 TEST(PoseErrorTest, DiscreteSymmetryAboutAPoint) {
   ObjectModel model;
   model.mesh = GridBox({0.06, 0.16, 0.21}, {0, 0, 0.105}, 0.01).mesh;
