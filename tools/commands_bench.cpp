@@ -104,6 +104,9 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
                    "Grasp-region transfer: scene points within this distance (m) of the "
                    "transferred region belong to it (the project's rule; the paper projects)")
       ->capture_default_str();
+  command->add_flag("--split-wall-sides", trial.detector.cloud.model_split_sides,
+                    "Model clouds keep the two faces of a wall thinner than a voxel apart "
+                    "(CloudOptions::model_split_sides)");
   command->add_flag("--upright-prior", trial.detector.upright_prior,
                     "The proposed method fits objects without a symmetry standing upright on the "
                     "support plane only (DetectorOptions::upright_prior)");
@@ -124,6 +127,7 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
                  {"grip_force_n", trial.gripper.grip_force_n},
                  {"transfer_d_m", trial.detector.transfer.d_m},
                  {"upright_prior", trial.detector.upright_prior},
+                 {"split_wall_sides", trial.detector.cloud.model_split_sides},
                  {"baseline_start", ToString(trial.detector.baseline_start)},
                  {"methods", TrialMethodKeys(trial.methods)}};
   json objects = json::array();

@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -154,15 +155,20 @@ CentroidSphere ComputeCentroidSphere(const PointCloud& cloud) {
 // from PCL's float points. The grid is anchored at the frame origin, not at the cloud's minimum
 // corner as in PCL, so a point's voxel does not depend on the rest of the cloud. Normals, where
 // present, are averaged and renormalised.
-PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m) {
+PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m, bool split_sides) {
   if (!(std::isfinite(voxel_size_m) && voxel_size_m > 0.0)) {
     throw InputError("", "voxel_size_m",
                      "must be positive and finite, got " + std::to_string(voxel_size_m));
   }
   RequireNormalsConsistent(cloud, "VoxelDownsample");
   const bool with_normals = cloud.HasNormals();
+  if (split_sides && !with_normals) {
+    throw InputError("", "normals", "VoxelDownsample: split_sides needs normals");
+  }
   const double inverse_size = 1.0 / voxel_size_m;
-  std::vector<std::pair<std::uint64_t, int>> keyed;
+  // (voxel, side, point): side is 0 unless split_sides, else 2 x the normal's dominant axis plus
+  // its sign.
+  std::vector<std::tuple<std::uint64_t, int, int>> keyed;
   keyed.reserve(cloud.size());
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (!IsFinitePoint(cloud, i)) continue;
@@ -178,25 +184,35 @@ PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m) {
           static_cast<std::uint64_t>(static_cast<std::int64_t>(cell[axis]) + kVoxelAxisHalfRange);
       key = (key << kVoxelAxisBits) | biased;
     }
-    keyed.emplace_back(key, static_cast<int>(i));
+    int side = 0;
+    if (split_sides) {
+      Eigen::Index axis = 0;
+      cloud.normals[i].cwiseAbs().maxCoeff(&axis);
+      side = 2 * static_cast<int>(axis) + (cloud.normals[i][axis] < 0.0);
+    }
+    keyed.emplace_back(key, side, static_cast<int>(i));
   }
   std::sort(keyed.begin(), keyed.end());
 
   PointCloud out;
+  const auto same_cell = [&keyed](size_t a, size_t b) {
+    return std::get<0>(keyed[a]) == std::get<0>(keyed[b]) &&
+           std::get<1>(keyed[a]) == std::get<1>(keyed[b]);
+  };
   for (size_t begin = 0; begin < keyed.size();) {
     size_t end = begin;
     Eigen::Vector3d point_sum = Eigen::Vector3d::Zero();
     Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
-    for (; end < keyed.size() && keyed[end].first == keyed[begin].first; ++end) {
-      point_sum += cloud.points[keyed[end].second];
-      if (with_normals) normal_sum += cloud.normals[keyed[end].second];
+    for (; end < keyed.size() && same_cell(begin, end); ++end) {
+      point_sum += cloud.points[std::get<2>(keyed[end])];
+      if (with_normals) normal_sum += cloud.normals[std::get<2>(keyed[end])];
     }
     out.points.push_back(point_sum / static_cast<double>(end - begin));
     if (with_normals) {
       const double norm = normal_sum.norm();
       // Opposite normals in one voxel (a thin wall) cancel; keep the first one's direction.
       out.normals.push_back(norm > 1e-9 ? Eigen::Vector3d(normal_sum / norm)
-                                        : cloud.normals[keyed[begin].second]);
+                                        : cloud.normals[std::get<2>(keyed[begin])]);
     }
     begin = end;
   }
@@ -223,8 +239,9 @@ PointCloud SampleModelCloud(const TriangleMesh& mesh, const CloudOptions& option
     dense.normals.push_back(sample.n_O);
   }
   // The averaged mesh normals of each voxel say which way is out; the normals themselves are
-  // re-estimated by the same PCA as a scene's, so that model and scene FPFH features agree.
-  const PointCloud voxels = VoxelDownsample(dense, options.voxel_size_m);
+  // re-estimated by the same PCA as a scene's, so that model and scene FPFH features agree. With
+  // model_split_sides the faces of a wall thinner than a voxel are averaged apart.
+  const PointCloud voxels = VoxelDownsample(dense, options.voxel_size_m, options.model_split_sides);
   return EstimateNormalsImpl(voxels, options, Eigen::Vector3d::Zero(), &voxels.normals);
 }
 

@@ -27,6 +27,11 @@ struct CloudOptions {
   double voxel_size_m = 0.005;     ///< voxel grid leaf (5 mm, as the Open3D comparison used)
   double normal_radius_m = 0.015;  ///< neighbourhood radius for normals (the paper's `radius`)
   int min_normal_neighbours = 5;   ///< points with fewer neighbours are dropped (no stable normal)
+  /// SampleModelCloud averages the two faces of a wall thinner than a voxel apart
+  /// (VoxelDownsample's split_sides). One average sits inside the surface the camera sees, and a
+  /// cup (4 mm wall) rode 2-10 mm high on its axis; apart, within 2 mm. Off by default: on the
+  /// free-space check's 12 cup views it found the handle's turn in 9, not 11 (DEVELOPERS.md).
+  bool model_split_sides = false;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -45,7 +50,10 @@ struct CentroidSphere {
 CentroidSphere ComputeCentroidSphere(const PointCloud& cloud);
 
 /// Voxel-grid down-sampling (centroid per voxel).
-PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m);
+/// With `split_sides` (a cloud with normals), the points of a voxel are averaged apart by which
+/// way their normals point (the axis the normal leans along most, and its sign): the two faces of
+/// a wall thinner than a voxel then stay two surfaces instead of one between them.
+PointCloud VoxelDownsample(const PointCloud& cloud, double voxel_size_m, bool split_sides = false);
 
 /// Estimates unit normals by PCA over neighbours within `radius_m`, oriented towards `viewpoint`
 /// (the camera origin for a scene cloud; for a model, outwards is taken from the mesh instead).

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "perception/core/error.h"
 #include "perception/transfer/pose_error.h"
 #include "sim/scene/scene_simulation.h"
 
@@ -62,13 +63,11 @@ sim::SceneRenderer* DetectionPipelineTest::renderer_ = nullptr;
 ModelDatabase* DetectionPipelineTest::database_ = nullptr;
 
 // The goal: on 20 seeded noisy partial views of each object, the proposed method's ADD-S is
-// under 0.1 x diameter for at least 90%. The three ICP baselines run on the same frames and are
-// reported beside it (PCL's prerejective has no early stop and is left to the benchmark).
+// under 0.1 x diameter for at least 90%. The baselines' figures are the bench's (Table 1), on
+// the same segment as the proposed method's; here they would only cost time.
 TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews) {
   const int views = 20;
-  const RegistrationMethod methods[] = {
-      RegistrationMethod::kProposed, RegistrationMethod::kIcpClassic,
-      RegistrationMethod::kIcpWithNormals, RegistrationMethod::kIcpNonLinear};
+  const RegistrationMethod methods[] = {RegistrationMethod::kProposed};
   constexpr int kMethods = static_cast<int>(std::size(methods));
   for (const ObjectModel& object : library_->objects()) {
     int passed[kMethods] = {};
@@ -95,6 +94,70 @@ TEST_F(DetectionPipelineTest, ProposedMethodLocatesEachObjectIn90PercentOfViews)
     // 18 of 20 for every object.
     EXPECT_GE(passed[0], 18) << object.name;
   }
+}
+
+// The ICP baselines' upright starts (DetectorOptions::BaselineStart::kUpright, the default) stand
+// the model on the support plane turned about it: point-to-plane ICP then keeps a teapot upright
+// (its axis within 10 degrees) and on the object (ADD-S) in every view, at least as often as from
+// the classic centroid start (identity rotation in the camera frame). Which way round the
+// teapot's handle and spout go, fitness cannot tell: that is what Algorithm 2's features are for.
+// The names parse both ways.
+TEST_F(DetectionPipelineTest, UprightStartsKeepTheBaselinesUpright) {
+  const ObjectModel& teapot = *library_->Find("teapot");
+  int upright = 0, centroid = 0, standing = 0;
+  for (int k = 0; k < 4; ++k) {
+    const RenderedView view = Render({"teapot"}, 1000 + k);
+    for (const auto start :
+         {DetectorOptions::BaselineStart::kUpright, DetectorOptions::BaselineStart::kCentroid}) {
+      DetectorOptions options;
+      options.method = RegistrationMethod::kIcpWithNormals;
+      options.baseline_start = start;
+      const FrameDetections result = DetectObject(view.frame.frame, teapot, database_, options);
+      if (result.detections.empty() ||
+          result.detections.front().registration.status != RegistrationStatus::kOk) {
+        continue;
+      }
+      const PoseError error =
+          ComputePoseError(teapot, database_->Get(teapot).error_points_O,
+                           result.detections.front().registration.X_CM, view.frame.X_CO[0]);
+      const bool is_upright = start == DetectorOptions::BaselineStart::kUpright;
+      (is_upright ? upright : centroid) += error.add_s_pass;
+      const Eigen::Vector3d axis =
+          result.detections.front().registration.X_CM.linear() * Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d true_axis = view.frame.X_CO[0].linear() * Eigen::Vector3d::UnitZ();
+      if (is_upright) standing += axis.dot(true_axis) > std::cos(10.0 * M_PI / 180.0);
+    }
+  }
+  std::printf(
+      "[ figures  ] teapot ADD-S < 0.1 d in 4 views: upright %d (axis within 10 deg %d), "
+      "centroid %d\n",
+      upright, standing, centroid);
+  EXPECT_EQ(upright, 4);
+  EXPECT_EQ(standing, 4);
+  EXPECT_GE(upright, centroid);
+  EXPECT_EQ(ParseBaselineStart("centroid", "--baseline-start"),
+            DetectorOptions::BaselineStart::kCentroid);
+  EXPECT_STREQ(ToString(ParseBaselineStart("upright", "f")), "upright");
+  EXPECT_THROW(ParseBaselineStart("sideways", "f"), InputError);
+}
+
+// The paper's pipeline as written is options, not code of its own: PaperPipelineOptions turns
+// off every extension and selects Algorithm 2 as written.
+TEST(PaperPipelineTest, OptionsAreThePapersAsWritten) {
+  const DetectorOptions paper = PaperPipelineOptions(DetectorOptions{});
+  EXPECT_EQ(paper.method, RegistrationMethod::kPaper);
+  EXPECT_FALSE(paper.segmentation.remove_support_plane);
+  EXPECT_EQ(paper.segmentation.min_region_pixels, 1);
+  EXPECT_EQ(paper.verify_margin, 0.0);
+  EXPECT_EQ(paper.ransac.variant, RansacOptions::Variant::kPaper);
+  EXPECT_EQ(paper.ransac.paper.min_fitness, 0.0);
+  EXPECT_EQ(paper.icp.variant, IcpOptions::Variant::kClassic);
+  EXPECT_FALSE(paper.complete_segments);
+  EXPECT_FALSE(paper.upright_prior);
+  EXPECT_EQ(paper.transfer.rule, RegionTransferOptions::Rule::kProjection);
+  EXPECT_NO_THROW(paper.Validate());
+  EXPECT_STREQ(ToString(RegistrationMethod::kPaper), "paper");
+  EXPECT_EQ(ParseRegistrationMethod("paper", "--method"), RegistrationMethod::kPaper);
 }
 
 // The free-space test (FastRansacOptions::free_space_check) on the objects without a symmetry,
