@@ -80,7 +80,8 @@ void RegisterDetectCommand(CLI::App& app) {
   object->excludes(classifier);
   command
       ->add_option("--method", flags->method,
-                   "proposed | prerejective | icp-classic | icp-withnormals | icp-nonlinear")
+                   "proposed | paper (the paper's pipeline as written; its classifier must be "
+                   "--grey-only) | prerejective | icp-classic | icp-withnormals | icp-nonlinear")
       ->capture_default_str();
   command->add_option("--json", flags->json, "Output JSON file")->required();
   command->add_option("--overlay", flags->overlay, "Output overlay image (PNG)");
@@ -101,6 +102,13 @@ void RegisterDetectCommand(CLI::App& app) {
     }
     DetectorOptions options;
     options.method = ParseRegistrationMethod(flags->method, "--method");
+    if (svm != nullptr && options.method == RegistrationMethod::kPaper &&
+        svm->features().Describe() != ClassifierFeatures::Paper().Describe()) {
+      throw InputError(flags->classifier, "features",
+                       "--method paper classifies with HOG of the grey crop only, this "
+                       "classifier sees " +
+                           svm->features().Describe() + " (train it with --grey-only)");
+    }
     options.seed = flags->seed;
     options.ransac.seed = flags->seed;
     const CameraFile camera = ReadCameraFile(flags->camera);

@@ -105,7 +105,8 @@ TEST_F(CliDetectTest, BrokenInputsAreClearErrors) {
 }
 
 TEST_F(CliDetectTest, EveryMethodRuns) {
-  for (const char* method : {"prerejective", "icp-classic", "icp-withnormals", "icp-nonlinear"}) {
+  for (const char* method :
+       {"paper", "prerejective", "icp-classic", "icp-withnormals", "icp-nonlinear"}) {
     const auto result =
         RunMeshgrasp(Detect(frame_ + "/color.png", frame_ + "/depth.png", frame_ + "/camera.json",
                             std::string("--method ") + method));
