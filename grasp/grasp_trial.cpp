@@ -477,12 +477,18 @@ void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
     sim::SettleSceneInto(staged->scene, library_, world.get());
     return world;
   };
-  const std::vector<std::uint8_t> no_mask(staged->frame.frame.depth_m.size(), 0);
+  // The proposed grasp: the decided class and the proposed pose, in the settled world. Without
+  // the trial's segment there is neither it nor the oracle's (which shares its planner's view).
+  const bool runs_proposed = std::count(options_.methods.begin(), options_.methods.end(),
+                                        RegistrationMethod::kProposed) > 0;
+  if (target_mask == nullptr) {
+    if (runs_proposed) result->proposed.failure = GraspFailure::kNotSegmented;
+    result->oracle.failure = GraspFailure::kNotSegmented;
+  }
   const GraspScene grasp_scene =
-      MakeGraspScene(staged->scene, staged->frame, target_mask != nullptr ? *target_mask : no_mask,
-                     options_.seen_point_stride);
-
-  // The proposed grasp: the decided class and the proposed pose, in the settled world.
+      target_mask != nullptr
+          ? MakeGraspScene(staged->scene, staged->frame, *target_mask, options_.seen_point_stride)
+          : GraspScene{};
   if (const MethodOutcome* proposed = FindMethod(result->methods, RegistrationMethod::kProposed)) {
     result->proposed.failure = PerceptionFailure(*proposed);
     if (result->proposed.failure == GraspFailure::kNone) {
@@ -493,7 +499,7 @@ void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
   result->timing.grasp_ms = result->proposed.wall_ms;
 
   // The paper's grasp: its class and pose, with its own segment off the planner's points, in a
-  // fresh settled world.
+  // fresh settled world (kNotSegmented when its Algorithm 1 found none).
   if (const MethodOutcome* paper = FindMethod(result->methods, RegistrationMethod::kPaper)) {
     result->paper.failure = PerceptionFailure(*paper);
     if (result->paper.failure == GraspFailure::kNone) {
@@ -506,6 +512,7 @@ void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
   }
 
   // The oracle: the same choice and execution on the true pose, in a fresh settled world.
+  if (target_mask == nullptr) return;
   const auto oracle_world = fresh_world();
   result->oracle =
       AttemptGrasp(target, staged->settled.X_WO.front(), grasp_scene, oracle_world.get(), options_);
@@ -540,20 +547,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   }
   const std::vector<std::uint8_t>* target_mask =
       result.segmented ? &found.detections.segmentation.segments[result.segment].mask : nullptr;
-  if (result.segmented || !found.paper_mask.empty()) {
-    GraspTarget(target, &staged, target_mask, found.paper_mask, &result);
-  }
-  if (!result.segmented) {
-    if (std::count(options_.methods.begin(), options_.methods.end(),
-                   RegistrationMethod::kProposed) > 0) {
-      result.proposed.failure = GraspFailure::kNotSegmented;
-    }
-    result.oracle.failure = GraspFailure::kNotSegmented;
-  }
-  if (FindMethod(result.methods, RegistrationMethod::kPaper) != nullptr &&
-      found.paper_mask.empty()) {
-    result.paper.failure = GraspFailure::kNotSegmented;
-  }
+  GraspTarget(target, &staged, target_mask, found.paper_mask, &result);
   if (artifacts != nullptr) {
     for (size_t m = 0; m < found.methods.size(); ++m) {
       Detection& detection = found.methods[m];

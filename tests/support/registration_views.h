@@ -60,6 +60,15 @@ inline PointCloud NoiseCloud(std::uint64_t seed) {
   return EstimateNormals(VoxelDownsample(noise, cloud_options.voxel_size_m), cloud_options);
 }
 
+/// The pose turned by angle_rad about `axis` (any length) and moved by `translation`.
+inline Eigen::Isometry3d MakePose(double angle_rad, const Eigen::Vector3d& axis,
+                                  const Eigen::Vector3d& translation) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(angle_rad, axis.normalized()).toRotationMatrix();
+  X.translation() = translation;
+  return X;
+}
+
 inline Eigen::Isometry3d RandomPose(std::uint64_t seed) {
   Random random(seed);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

@@ -14,9 +14,12 @@
 #include "perception/core/random.h"
 #include "perception/model/mesh_primitives.h"
 #include "perception/registration/point_cloud.h"
+#include "tests/support/registration_views.h"
 
 namespace meshgrasp {
 namespace {
+
+using testing::MakePose;
 
 using Variant = IcpOptions::Variant;
 const Variant kVariants[] = {Variant::kClassic, Variant::kWithNormals, Variant::kNonLinear};
@@ -39,14 +42,6 @@ double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) 
 
 double TranslationError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return (a.translation() - b.translation()).norm();
-}
-
-Eigen::Isometry3d MakePose(double angle_rad, const Eigen::Vector3d& axis,
-                           const Eigen::Vector3d& translation) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(angle_rad, axis.normalized()).toRotationMatrix();
-  X.translation() = translation;
-  return X;
 }
 
 PointCloud Transformed(const PointCloud& cloud, const Eigen::Isometry3d& X) {

@@ -7,17 +7,12 @@
 
 #include "perception/core/error.h"
 #include "perception/core/random.h"
+#include "tests/support/registration_views.h"
 
 namespace meshgrasp {
 namespace {
 
-Eigen::Isometry3d MakePose(double angle_rad, const Eigen::Vector3d& axis,
-                           const Eigen::Vector3d& translation) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(angle_rad, axis.normalized()).toRotationMatrix();
-  X.translation() = translation;
-  return X;
-}
+using testing::MakePose;
 
 TEST(RigidTransformTest, UmeyamaRecoversAnExactTransform) {
   Random random(7);

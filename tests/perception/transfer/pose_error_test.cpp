@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "perception/model/mesh_primitives.h"
+#include "tests/support/registration_views.h"
 
 namespace meshgrasp {
 namespace {
+
+using testing::MakePose;
 
 ObjectModel Cylinder(Symmetry::Type type) {
   ObjectModel model;
@@ -24,17 +27,10 @@ std::vector<Eigen::Vector3d> Points(const ObjectModel& model) {
   return points;
 }
 
-Eigen::Isometry3d Pose(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-  X.translation() = t;
-  return X;
-}
-
 TEST(PoseErrorTest, NoSymmetryHandComputed) {
   const ObjectModel model = Cylinder(Symmetry::Type::kNone);
-  const Eigen::Isometry3d truth = Pose(0.3, {1, 2, 3}, {0.1, 0.0, 0.6});
-  const Eigen::Isometry3d estimate = truth * Pose(0.1, Eigen::Vector3d::UnitX(), {0, 0, 0});
+  const Eigen::Isometry3d truth = MakePose(0.3, {1, 2, 3}, {0.1, 0.0, 0.6});
+  const Eigen::Isometry3d estimate = truth * MakePose(0.1, Eigen::Vector3d::UnitX(), {0, 0, 0});
   const PoseError error = ComputePoseError(model, Points(model), estimate, truth);
   EXPECT_NEAR(error.rotation_rad, 0.1, 1e-9);
   EXPECT_NEAR(error.translation_m, 0.0, 1e-12);
@@ -43,8 +39,8 @@ TEST(PoseErrorTest, NoSymmetryHandComputed) {
 
 TEST(PoseErrorTest, ContinuousSymmetryIgnoresSpinAboutTheAxis) {
   const ObjectModel model = Cylinder(Symmetry::Type::kContinuous);
-  const Eigen::Isometry3d truth = Pose(0.7, {0, 1, 1}, {0.0, 0.1, 0.5});
-  const Eigen::Isometry3d spun = truth * Pose(1.9, Eigen::Vector3d::UnitZ(), {0, 0, 0});
+  const Eigen::Isometry3d truth = MakePose(0.7, {0, 1, 1}, {0.0, 0.1, 0.5});
+  const Eigen::Isometry3d spun = truth * MakePose(1.9, Eigen::Vector3d::UnitZ(), {0, 0, 0});
   const PoseError error = ComputePoseError(model, Points(model), spun, truth);
   // acos near 1 turns 1e-16 of rounding into ~1e-8 rad.
   EXPECT_NEAR(error.rotation_rad, 0.0, 1e-6);
@@ -54,7 +50,7 @@ TEST(PoseErrorTest, ContinuousSymmetryIgnoresSpinAboutTheAxis) {
   EXPECT_LT(error.add_s_m, 0.003);
   EXPECT_TRUE(error.add_s_pass);
   // Tilting the axis by 0.2 rad is seen.
-  const Eigen::Isometry3d tilted = truth * Pose(0.2, Eigen::Vector3d::UnitX(), {0, 0, 0});
+  const Eigen::Isometry3d tilted = truth * MakePose(0.2, Eigen::Vector3d::UnitX(), {0, 0, 0});
   EXPECT_NEAR(ComputePoseError(model, Points(model), tilted, truth).rotation_rad, 0.2, 1e-9);
 }
 
@@ -63,9 +59,9 @@ TEST(PoseErrorTest, ContinuousSymmetryIgnoresSpinAboutTheAxis) {
 TEST(PoseErrorTest, FlipSymmetryTakesTheAxisEitherWay) {
   ObjectModel model = Cylinder(Symmetry::Type::kContinuous);
   model.symmetry.point_O = {0.0, 0.0, 0.05};  // the centre: the flip keeps it
-  const Eigen::Isometry3d truth = Pose(0.4, {1, 0, 1}, {0.0, 0.1, 0.7});
+  const Eigen::Isometry3d truth = MakePose(0.4, {1, 0, 1}, {0.0, 0.1, 0.7});
   // Upside down about the centre: a half turn about x through (0, 0, 0.05).
-  Eigen::Isometry3d flip = Pose(M_PI, Eigen::Vector3d::UnitX(), Eigen::Vector3d::Zero());
+  Eigen::Isometry3d flip = MakePose(M_PI, Eigen::Vector3d::UnitX(), Eigen::Vector3d::Zero());
   flip.translation() = model.symmetry.point_O - flip.linear() * model.symmetry.point_O;
   const Eigen::Isometry3d flipped = truth * flip;
   const PoseError plain = ComputePoseError(model, Points(model), flipped, truth);
@@ -80,8 +76,8 @@ TEST(PoseErrorTest, FlipSymmetryTakesTheAxisEitherWay) {
   const auto off = [&](double degrees, double mm) {
     return ComputePoseError(
         model, Points(model),
-        truth * Pose(degrees * M_PI / 180.0, Eigen::Vector3d::UnitX(), {0.0, 0.0, 0.0}) *
-            Pose(0.0, Eigen::Vector3d::UnitZ(), {mm / 1000.0, 0.0, 0.0}),
+        truth * MakePose(degrees * M_PI / 180.0, Eigen::Vector3d::UnitX(), {0.0, 0.0, 0.0}) *
+            MakePose(0.0, Eigen::Vector3d::UnitZ(), {mm / 1000.0, 0.0, 0.0}),
         truth);
   };
   EXPECT_TRUE(off(4.0, 9.0).strict_pass);
@@ -97,11 +93,11 @@ TEST(PoseErrorTest, DiscreteSymmetryAboutAPoint) {
   model.symmetry.point_O = {0, 0, 0.105};
   model.symmetry.rotations.push_back(
       Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix());
-  const Eigen::Isometry3d truth = Pose(0.4, {1, 0, 1}, {0.0, 0.0, 0.7});
+  const Eigen::Isometry3d truth = MakePose(0.4, {1, 0, 1}, {0.0, 0.0, 0.7});
   // Half a turn about x through the box's centre: the same box.
-  const Eigen::Isometry3d flipped = truth * Pose(0, Eigen::Vector3d::UnitX(), {0, 0, 0.105}) *
-                                    Pose(M_PI, Eigen::Vector3d::UnitX(), {0, 0, 0}) *
-                                    Pose(0, Eigen::Vector3d::UnitX(), {0, 0, -0.105});
+  const Eigen::Isometry3d flipped = truth * MakePose(0, Eigen::Vector3d::UnitX(), {0, 0, 0.105}) *
+                                    MakePose(M_PI, Eigen::Vector3d::UnitX(), {0, 0, 0}) *
+                                    MakePose(0, Eigen::Vector3d::UnitX(), {0, 0, -0.105});
   const PoseError error = ComputePoseError(model, Points(model), flipped, truth);
   EXPECT_NEAR(error.rotation_rad, 0.0, 1e-9);
   EXPECT_NEAR(error.translation_m, 0.0, 1e-9);
@@ -109,8 +105,8 @@ TEST(PoseErrorTest, DiscreteSymmetryAboutAPoint) {
 
 TEST(PoseErrorTest, TranslationOnlyAddSBoundedByTheShift) {
   const ObjectModel model = Cylinder(Symmetry::Type::kNone);
-  const Eigen::Isometry3d truth = Pose(0.0, Eigen::Vector3d::UnitX(), {0, 0, 0.5});
-  const Eigen::Isometry3d shifted = Pose(0.0, Eigen::Vector3d::UnitX(), {0.01, 0, 0.5});
+  const Eigen::Isometry3d truth = MakePose(0.0, Eigen::Vector3d::UnitX(), {0, 0, 0.5});
+  const Eigen::Isometry3d shifted = MakePose(0.0, Eigen::Vector3d::UnitX(), {0.01, 0, 0.5});
   const PoseError error = ComputePoseError(model, Points(model), shifted, truth);
   EXPECT_NEAR(error.translation_m, 0.01, 1e-12);
   EXPECT_LE(error.add_s_m, 0.01 + 1e-12);

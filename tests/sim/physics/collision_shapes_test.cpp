@@ -29,21 +29,6 @@
 namespace meshgrasp::sim {
 namespace {
 
-const std::vector<ObjectModel>& Objects() {
-  // The committed library (objects_test checks it equals the generator's output).
-  static const std::vector<ObjectModel>* objects =
-      new std::vector<ObjectModel>(LoadDefaultObjectLibrary().objects());
-  return *objects;
-}
-
-const ObjectModel& Object(const std::string& name) {
-  for (const ObjectModel& object : Objects()) {
-    if (object.name == name) return object;
-  }
-  ADD_FAILURE() << "no object " << name;
-  return Objects().front();
-}
-
 // One cache for the file, so that each library object's decomposition is built once.
 CollisionGeometryCache& Geometry() {
   static CollisionGeometryCache* cache = new CollisionGeometryCache();
@@ -52,6 +37,8 @@ CollisionGeometryCache& Geometry() {
 
 using testing::Above;
 using testing::MinZ;
+using testing::Object;
+using testing::Objects;
 
 // Whether p_O lies inside part `part` (its margin-inflated hull), by the hull's face planes.
 double OutsideDistance(const CollisionGeometry& geometry, int part, const Eigen::Vector3d& p_O,

@@ -24,21 +24,6 @@ namespace {
 
 constexpr double kTolerance = 0.002;  // the testbed's penetration and contact tolerance, m
 
-const std::vector<ObjectModel>& Objects() {
-  // The committed library (objects_test checks it equals the generator's output).
-  static const std::vector<ObjectModel>* objects =
-      new std::vector<ObjectModel>(LoadDefaultObjectLibrary().objects());
-  return *objects;
-}
-
-const ObjectModel& Object(const std::string& name) {
-  for (const ObjectModel& object : Objects()) {
-    if (object.name == name) return object;
-  }
-  ADD_FAILURE() << "no object " << name;
-  return Objects().front();
-}
-
 // One cache for the file, so that each library object's decomposition is built once.
 CollisionGeometryCache* Geometry() {
   static CollisionGeometryCache* cache = new CollisionGeometryCache();
@@ -47,6 +32,8 @@ CollisionGeometryCache* Geometry() {
 
 using testing::Above;
 using testing::MinZ;
+using testing::Object;
+using testing::Objects;
 
 double AngleDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
