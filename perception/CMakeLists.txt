@@ -55,6 +55,7 @@ meshgrasp_add_library(meshgrasp_registration
     registration/fast_judge.cpp registration/fast_sampler.cpp registration/fast_starts.cpp
     registration/fast_refiner.cpp registration/fast_registration.cpp
     registration/fpfh_ransac_registration.cpp
+    registration/surface_polish.cpp
   PUBLIC_LIBS meshgrasp_frame meshgrasp_model
   PRIVATE_LIBS ${PCL_LIBRARIES})
 target_include_directories(meshgrasp_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

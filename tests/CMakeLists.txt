@@ -56,6 +56,8 @@ meshgrasp_add_test(fast_sampler_test SOURCES perception/registration/fast_sample
   LIBS meshgrasp_registration meshgrasp_transfer)
 meshgrasp_add_test(fast_starts_test SOURCES perception/registration/fast_starts_test.cpp
   LIBS meshgrasp_registration meshgrasp_transfer)
+meshgrasp_add_test(surface_polish_test SOURCES perception/registration/surface_polish_test.cpp
+  LIBS meshgrasp_registration)
 meshgrasp_add_test(segment_crop_test SOURCES perception/classification/segment_crop_test.cpp
   LIBS meshgrasp_classification)
 meshgrasp_add_test(classifier_features_test
