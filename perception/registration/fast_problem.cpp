@@ -22,7 +22,9 @@ FastProblem::FastProblem(const ModelFeatures& model, const SceneFeatures& scene,
     : model_M(model.cloud),
       whole_scene_C(scene.cloud),
       options(options),
-      model_tree_M(model.cloud) {
+      model_tree_M(model.cloud),
+      surface(model.surface.tree.size() > 0 && options.polish.surface_samples > 0 ? &model.surface
+                                                                                  : nullptr) {
   const std::vector<int> kept =
       FastRegistrationPoints(static_cast<int>(scene.points.size()), options, seed);
   std::vector<FpfhDescriptor> kept_features;

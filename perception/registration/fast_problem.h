@@ -31,9 +31,11 @@ struct FastProblem {
   const PointCloud& whole_scene_C;   ///< every point of the scene cloud (the final score)
   const FastRansacOptions& options;  ///< the caller's
   CloudKdTree model_tree_M;          ///< over model_M
-  PointCloud scene_C;                ///< the registration points (with normals), in their order
-  bool thinned = false;              ///< scene_C holds fewer points than whole_scene_C
-  std::vector<FeaturePair> pairs;    ///< model index, index into scene_C
+  /// The model's dense surface when it has one and options.polish is on, else null.
+  const ModelSurface* surface = nullptr;
+  PointCloud scene_C;              ///< the registration points (with normals), in their order
+  bool thinned = false;            ///< scene_C holds fewer points than whole_scene_C
+  std::vector<FeaturePair> pairs;  ///< model index, index into scene_C
 };
 
 }  // namespace meshgrasp

@@ -1,9 +1,13 @@
 #include "perception/registration/fast_refiner.h"
 
 #include <algorithm>
+#include <chrono>
 #include <utility>
 
+#include "perception/core/stopwatch.h"
+#include "perception/registration/alignment_score.h"
 #include "perception/registration/ransac_hypothesis.h"
+#include "perception/registration/surface_polish.h"
 
 namespace meshgrasp {
 
@@ -23,10 +27,36 @@ StartRefiner::StartRefiner(const FastProblem& problem, const HypothesisJudge& ju
 }
 
 void StartRefiner::Compete(const Start& start) {
-  const RegistrationResult other =
+  RegistrationResult other =
       RefineHypothesis(problem_.model_tree_M, problem_.scene_C, start.hypothesis, converge_,
                        problem_.options.min_fitness, start.point_to_plane);
   icp_ms_ += other.icp_ms;
+  if (problem_.surface != nullptr && other.status == RegistrationStatus::kOk) {
+    const auto polish_start = std::chrono::steady_clock::now();
+    const double inlier_m = converge_.inlier_distance_m;
+    AlignmentScore score =
+        ScoreAlignment(problem_.surface->tree, problem_.scene_C, other.X_CM, inlier_m);
+    const PolishResult polished =
+        PolishOnSurface(*problem_.surface, problem_.scene_C, other.X_CM, problem_.options.polish);
+    if (polished.applied) {
+      // Kept only where it explains the scene at least as well: on a small, noisy segment the
+      // polish can slide along what the scene leaves free.
+      const AlignmentScore after =
+          ScoreAlignment(problem_.surface->tree, problem_.scene_C, polished.X_CM, inlier_m);
+      if (after.fitness >= score.fitness) {
+        other.X_CM = polished.X_CM;
+        score = after;
+      }
+    }
+    other.fitness = score.fitness;
+    other.inlier_rmse_m = score.inlier_rmse_m;
+    if (other.fitness < problem_.options.min_fitness) {
+      other.status = RegistrationStatus::kNeedsNewViewpoint;
+    }
+    const double polish_ms = MillisecondsSince(polish_start);
+    other.icp_ms += polish_ms;
+    icp_ms_ += polish_ms;
+  }
   const double other_score = judge_.Judge(other);
   if (other_score > best_score_) {
     best_ = other;

@@ -13,6 +13,7 @@
 #include "perception/registration/fast_refiner.h"
 #include "perception/registration/fast_sampler.h"
 #include "perception/registration/fast_starts.h"
+#include "perception/registration/surface_polish.h"
 
 namespace meshgrasp {
 namespace {
@@ -38,8 +39,9 @@ void JudgeOnWholeScene(const FastProblem& problem, const IcpOptions& icp,
     return;
   }
   if (!(result->fitness > 0.0 && problem.thinned)) return;
-  const AlignmentScore score = ScoreAlignment(problem.model_tree_M, problem.whole_scene_C,
-                                              result->X_CM, icp.inlier_distance_m);
+  const AlignmentScore score =
+      ScoreAlignment(problem.surface != nullptr ? problem.surface->tree : problem.model_tree_M,
+                     problem.whole_scene_C, result->X_CM, icp.inlier_distance_m);
   result->fitness = score.fitness;
   result->inlier_rmse_m = score.inlier_rmse_m;
   result->status = result->fitness < problem.options.min_fitness
@@ -69,7 +71,7 @@ RoundResult RunRound(const FastProblem& problem, const IcpOptions& icp,
   if (options.turned_hypotheses > 0 && refiner.best().status == RegistrationStatus::kOk) {
     refiner.Refine(
         TurnedStarts(problem, judge, refiner.best().X_CM, model_sphere.centroid, starts.support),
-        1);
+        options.turned_finalists);
   }
   RoundResult round;
   round.result = refiner.best();
@@ -117,6 +119,9 @@ void FastRansacOptions::Validate() const {
   if (turned_hypotheses < 0 || turned_hypotheses > 31) {
     Fail("turned_hypotheses", "must be 0..31" + Got(turned_hypotheses));
   }
+  if (turned_finalists < 1) {
+    Fail("turned_finalists", "must be at least 1" + Got(turned_finalists));
+  }
   if (turn_settle_steps < 0 || turn_settle_steps > 50) {
     Fail("turn_settle_steps", "must be 0..50" + Got(turn_settle_steps));
   }
@@ -133,6 +138,7 @@ void FastRansacOptions::Validate() const {
     Fail("retry_below_score", "must be in [0, 1]" + Got(retry_below_score));
   }
   if (retries < 0 || retries > 10) Fail("retries", "must be 0..10" + Got(retries));
+  polish.Validate();
 }
 
 std::vector<int> FastRegistrationPoints(int scene_size, const FastRansacOptions& options,
@@ -181,6 +187,21 @@ RegistrationResult RegisterFastRansac(const ModelFeatures& model, const SceneFea
       best.result.icp_ms = other.result.icp_ms;
       best.result.ransac_iterations = other.result.ransac_iterations;
     }
+  }
+  // The winner was polished on the registration points; a thinned segment's every point then
+  // settles it once more (more points average out more of the sensor's noise).
+  if (problem.surface != nullptr && problem.thinned &&
+      best.result.status == RegistrationStatus::kOk) {
+    const auto polish_start = std::chrono::steady_clock::now();
+    const PolishResult polished =
+        PolishOnSurface(*problem.surface, problem.whole_scene_C, best.result.X_CM, options.polish);
+    if (polished.applied) {
+      RegistrationResult settled = best.result;
+      settled.X_CM = polished.X_CM;
+      JudgeOnWholeScene(problem, icp, &settled);
+      if (settled.fitness >= best.result.fitness) best.result = settled;  // as in the refiner
+    }
+    best.result.icp_ms += MillisecondsSince(polish_start);
   }
   best.result.ransac_ms += problem_ms;
   best.result.score = best.result.status == RegistrationStatus::kOk ? best.score : 0.0;

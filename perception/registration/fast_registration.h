@@ -4,8 +4,9 @@
 // CorrespondenceCheckerBasedOnEdgeLength), hypotheses judged by how much of the view they
 // explain, and several ICP starts that compete. A round runs in named steps, each its own file
 // pair: the scene thinned once and matched (fast_problem), the judge (fast_judge), the sampler
-// (fast_sampler), the start generator (fast_starts) and the refiner (fast_refiner); a poor round
-// is run again from a new seed.
+// (fast_sampler), the start generator (fast_starts) and the refiner (fast_refiner), which polishes
+// every competing pose on the mesh's surface (surface_polish); a poor round is run again from a
+// new seed.
 
 #include <cstdint>
 #include <vector>
@@ -84,6 +85,10 @@ struct FastRansacOptions {
   /// Point-to-point steps (0..50, on the probe points, within 3 mad) that settle each turn's
   /// translation before it is judged.
   int turn_settle_steps = 5;
+  /// How many of the screened turned hypotheses converge and compete (>= 1). A few ICP
+  /// iterations on the probe rank a cup's turns only roughly when its handle shows in few
+  /// points; the right turn is often second or third.
+  int turned_finalists = 3;
 
   // ---- The refiner (fast_refiner).
   /// Each hypothesis is refined by the paper's classic ICP and also by point-to-plane ICP, and
@@ -103,6 +108,13 @@ struct FastRansacOptions {
   /// convergence test at all: on a can it turns about the axis (which no score can see) until
   /// max_iterations.
   int converge_iterations = 25;
+  /// With the model's surface (ModelFeatures::surface): every converged start is polished on it
+  /// and its fitness scored against it before the judge compares them (surface_polish.h). The
+  /// voxel-averaged model cloud ICP fits sits inside a thin wall's seen face, so a converged
+  /// pose rides a few millimetres and degrees off, and the judge then prefers whichever start
+  /// the bias favours (on a cup, often a wrong turn of the handle) to the right one.
+  /// surface_samples is the number of samples ModelDatabase draws; 0 turns the polish off.
+  SurfacePolishOptions polish;
 
   // ---- Rounds (fast_registration).
   /// While the refined fitness is under retry_below_fitness (in [0, 1]), the whole round is run

@@ -13,6 +13,7 @@
 #include "perception/frame/camera.h"
 #include "perception/registration/fpfh_features.h"
 #include "perception/registration/point_cloud.h"
+#include "perception/registration/surface_polish.h"
 
 namespace meshgrasp {
 
@@ -50,6 +51,9 @@ constexpr int kMinRegistrationPoints = 3;
 struct ModelFeatures {
   PointCloud cloud;                      ///< model frame M, with outward normals
   std::vector<FpfhDescriptor> features;  ///< one per point of `cloud`
+  /// The mesh's dense surface (SampleModelSurface); empty = none. The fast form polishes its
+  /// competing poses on it and scores their fitness against it (FastRansacOptions::polish).
+  ModelSurface surface;
 };
 
 /// A scene segment prepared once for registration, the scene's side as ModelFeatures is the

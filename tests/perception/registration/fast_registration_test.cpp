@@ -54,6 +54,36 @@ TEST_F(FastRegistrationTest, RecoversKnownPoses) {
   }
 }
 
+// With the mesh's surface (ModelFeatures::surface), the competing poses are polished on it: a cup
+// seen from above registers within 2 mm, the error every view has without it (the voxel-averaged
+// cloud sits inside the 4 mm wall) more than halved on average.
+TEST_F(FastRegistrationTest, TheSurfacePolishTakesOutTheWallBias) {
+  const ObjectModel& cup = *library_->Find("cup");
+  ModelFeatures model = MakeModelFeatures(cup);
+  const ModelFeatures bare = model;
+  model.surface = SampleModelSurface(cup.mesh, SurfacePolishOptions{}, 3);
+  double with_sum = 0.0, without_sum = 0.0;
+  const int views = 4;
+  for (int k = 0; k < views; ++k) {
+    const Eigen::Isometry3d X_CM =
+        testing::MakePose(M_PI * (0.7 + 0.05 * k), Eigen::Vector3d(1.0, 0.2 * k, 0.0),
+                          Eigen::Vector3d(0.02 * k - 0.03, 0.01, 0.45 + 0.03 * k));
+    const SceneFeatures scene = ViewWithFeatures(PartialView(cup, X_CM, 300 + k, 0.0005));
+    const RegistrationResult with =
+        RegisterFastRansac(model, scene, FastRansacOptions{}, IcpOptions{}, k);
+    const RegistrationResult without =
+        RegisterFastRansac(bare, scene, FastRansacOptions{}, IcpOptions{}, k);
+    ASSERT_EQ(with.status, RegistrationStatus::kOk) << k;
+    ASSERT_EQ(without.status, RegistrationStatus::kOk) << k;
+    const double with_mm = (with.X_CM.translation() - X_CM.translation()).norm() * 1000.0;
+    const double without_mm = (without.X_CM.translation() - X_CM.translation()).norm() * 1000.0;
+    EXPECT_LT(with_mm, 2.0) << "view " << k << ", without the polish " << without_mm << " mm";
+    with_sum += with_mm;
+    without_sum += without_mm;
+  }
+  EXPECT_LT(with_sum, 0.5 * without_sum);
+}
+
 // A can seen from straight above shows only its top: a flat disk, whose FPFH pairs agree on
 // nothing, and whose centroid is well above the can's centre, further than ICP's correspondence
 // distance from every model point. The deeper centroid starts
@@ -248,6 +278,12 @@ TEST(FastRansacOptionsTest, ValidateNamesTheField) {
   bad = FastRansacOptions();
   bad.retry_below_score = 1.5;
   EXPECT_EQ(field_of(bad), "FastRansacOptions.retry_below_score");
+  bad = FastRansacOptions();
+  bad.turned_finalists = 0;
+  EXPECT_EQ(field_of(bad), "FastRansacOptions.turned_finalists");
+  bad = FastRansacOptions();
+  bad.polish.max_iterations = 0;
+  EXPECT_EQ(field_of(bad), "SurfacePolishOptions.max_iterations");
 }
 
 }  // namespace
