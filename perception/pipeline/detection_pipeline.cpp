@@ -120,6 +120,8 @@ const PreparedModel& ModelDatabase::Get(const ObjectModel& model) {
   prepared->features.cloud =
       SampleModelCloud(model.mesh, options_.cloud, options_.model_samples, options_.seed);
   prepared->features.features = ComputeFpfh(prepared->features.cloud, options_.fpfh);
+  prepared->features.surface =
+      SampleModelSurface(model.mesh, options_.ransac.fast.polish, options_.seed + 3);
   prepared->regions = SampleGraspRegions(model, options_.region_samples, options_.seed + 1);
   for (const SurfaceSample& s : SampleSurfaceUniform(model.mesh, 2000, options_.seed + 2)) {
     prepared->error_points_O.push_back(s.p_O);
@@ -274,25 +276,49 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
 std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
                                   int segment, const PreparedModel& model,
                                   const Eigen::Isometry3d& X_CM) {
-  constexpr int kTouchPx = 2;
+  constexpr int kTouchPx = 2, kShadowPx = 12;
   constexpr double kSphereMarginM = 0.01, kInsideShare = 0.8;
   const int width = frame.width(), height = frame.height();
   const Segment& own = segmentation.segments[segment];
-  // The segment's mask grown by kTouchPx, within its box grown as much.
-  const int x0 = std::max(0, own.x - kTouchPx), y0 = std::max(0, own.y - kTouchPx);
-  const int x1 = std::min(width - 1, own.x + own.w - 1 + kTouchPx);
-  const int y1 = std::min(height - 1, own.y + own.h - 1 + kTouchPx);
-  const int box_w = x1 - x0 + 1;
-  std::vector<std::uint8_t> grown(static_cast<size_t>(box_w) * (y1 - y0 + 1), 0);
+  // The segment's mask, spread through pixels without depth up to kShadowPx away (the shadow a
+  // structured-light sensor leaves beside a depth jump: a handle seen beside its body can lie
+  // across one), then grown by kTouchPx; within its box grown as much.
+  const int reach = kShadowPx + kTouchPx;
+  const int x0 = std::max(0, own.x - reach), y0 = std::max(0, own.y - reach);
+  const int x1 = std::min(width - 1, own.x + own.w - 1 + reach);
+  const int y1 = std::min(height - 1, own.y + own.h - 1 + reach);
+  const int box_w = x1 - x0 + 1, box_h = y1 - y0 + 1;
+  const auto at = [&](int u, int v) { return static_cast<size_t>(v - y0) * box_w + (u - x0); };
+  std::vector<int> steps(static_cast<size_t>(box_w) * box_h, -1);
+  std::vector<std::pair<int, int>> queue;
   for (int v = own.y; v < own.y + own.h; ++v) {
     for (int u = own.x; u < own.x + own.w; ++u) {
       if (!own.mask[static_cast<size_t>(v) * width + u]) continue;
-      for (int dv = -kTouchPx; dv <= kTouchPx; ++dv) {
-        for (int du = -kTouchPx; du <= kTouchPx; ++du) {
-          const int uu = u + du, vv = v + dv;
-          if (uu < x0 || uu > x1 || vv < y0 || vv > y1) continue;
-          grown[static_cast<size_t>(vv - y0) * box_w + (uu - x0)] = 1;
-        }
+      steps[at(u, v)] = 0;
+      queue.emplace_back(u, v);
+    }
+  }
+  for (size_t head = 0; head < queue.size(); ++head) {  // breadth first: steps are distances
+    const auto [u, v] = queue[head];
+    const int next = steps[at(u, v)] + 1;
+    if (next > kShadowPx) continue;
+    for (int dv = -1; dv <= 1; ++dv) {
+      for (int du = -1; du <= 1; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < x0 || uu > x1 || vv < y0 || vv > y1 || steps[at(uu, vv)] >= 0) continue;
+        if (IsValidDepth(frame.depth_m[static_cast<size_t>(vv) * width + uu])) continue;
+        steps[at(uu, vv)] = next;
+        queue.emplace_back(uu, vv);
+      }
+    }
+  }
+  std::vector<std::uint8_t> grown(steps.size(), 0);
+  for (const auto& [u, v] : queue) {
+    for (int dv = -kTouchPx; dv <= kTouchPx; ++dv) {
+      for (int du = -kTouchPx; du <= kTouchPx; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < x0 || uu > x1 || vv < y0 || vv > y1) continue;
+        grown[at(uu, vv)] = 1;
       }
     }
   }
@@ -314,8 +340,7 @@ std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResu
       for (int u = other.x; u < other.x + other.w; ++u) {
         const size_t i = static_cast<size_t>(v) * width + u;
         if (!other.mask[i]) continue;
-        if (u >= x0 && u <= x1 && v >= y0 && v <= y1 &&
-            grown[static_cast<size_t>(v - y0) * box_w + (u - x0)]) {
+        if (u >= x0 && u <= x1 && v >= y0 && v <= y1 && grown[at(u, v)]) {
           touches = true;
         }
         const float z = frame.depth_m[i];

@@ -173,10 +173,11 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
                                  const RegistrationView& view = {});
 
 /// Segments that Algorithm 1 split off the object posed at X_CM in `segment`: those whose pixels
-/// touch the segment's (within 2 px) and whose points, at least 80% of them, lie within the
-/// posed model's bounding sphere (its radius about its centroid, plus 1 cm). A cup's handle seen
-/// edge-on beside its body is a region of its own (the depth jumps between them), and without it
-/// the body alone leaves the cup's turn about its axis free.
+/// touch the segment's (within 2 px, or across up to 12 px of pixels without depth: the shadow a
+/// structured-light sensor leaves beside a depth jump) and whose points, at least 80% of them, lie
+/// within the posed model's bounding sphere (its radius about its centroid, plus 1 cm). A cup's
+/// handle seen edge-on beside its body is a region of its own (the depth jumps between them), and
+/// without it the body alone leaves the cup's turn about its axis free.
 std::vector<int> SplitOffSegments(const RgbdFrame& frame, const SegmentationResult& segmentation,
                                   int segment, const PreparedModel& model,
                                   const Eigen::Isometry3d& X_CM);

@@ -381,13 +381,14 @@ TEST_F(DetectionPipelineTest, ModelFitDecidesBetweenCloseClasses) {
 }
 
 // Segment completion picks the segments that touch the target's and lie in the posed model's
-// bounding sphere: B (beside it, 2 cm deeper) joins; C (in the sphere, 3 px away), D (touching,
-// 40 cm behind) and E (touching, half of it out of the sphere) do not.
+// bounding sphere: B (beside it, 2 cm deeper) joins, and F (in the sphere, across 8 px without
+// depth: a sensor's shadow) joins; C (in the sphere, across 2 px of seen background), D
+// (touching, 40 cm behind) and E (touching, half of it out of the sphere) do not.
 TEST(SegmentCompletionTest, SplitOffSegmentsTouchAndLieInTheSphere) {
   RgbdFrame frame;
   frame.intrinsics = {100, 100, 100.0, 100.0, 50.0, 50.0};
   frame.color_rgb.assign(100 * 100 * 3, 0);
-  frame.depth_m.assign(100 * 100, 0.0f);
+  frame.depth_m.assign(100 * 100, 1.0f);  // a background 1 m away, in no segment
   SegmentationResult segmentation;
   const auto add = [&](int u0, int u1, int v0, int v1, float z) {
     Segment segment;
@@ -407,6 +408,10 @@ TEST(SegmentCompletionTest, SplitOffSegmentsTouchAndLieInTheSphere) {
   add(14, 17, 25, 35, 0.5f);   // C: columns 18 and 19 between
   add(20, 40, 41, 44, 0.9f);   // D
   add(41, 60, 41, 45, 0.5f);   // E: reaches 150 mm from A's centre
+  add(26, 34, 10, 11, 0.5f);   // F: rows 12-19 between, without depth
+  for (int v = 12; v <= 19; ++v) {
+    for (int u = 20; u <= 40; ++u) frame.depth_m[v * 100 + u] = 0.0f;
+  }
   PreparedModel model;
   for (int k = 0; k < 200; ++k) {  // points on a 10 cm sphere about the origin
     const double a = 2.0 * M_PI * k / 200.0, b = std::acos(1.0 - 2.0 * (k + 0.5) / 200.0);
@@ -415,6 +420,11 @@ TEST(SegmentCompletionTest, SplitOffSegmentsTouchAndLieInTheSphere) {
   }
   Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
   X_CM.translation() = frame.intrinsics.BackProject(30, 30, 0.5);
+  EXPECT_EQ(SplitOffSegments(frame, segmentation, 0, model, X_CM), (std::vector<int>{1, 5}));
+  // With depth in F's gap (the table seen there), F is apart.
+  for (int v = 12; v <= 19; ++v) {
+    for (int u = 20; u <= 40; ++u) frame.depth_m[v * 100 + u] = 1.0f;
+  }
   EXPECT_EQ(SplitOffSegments(frame, segmentation, 0, model, X_CM), std::vector<int>{1});
   // Posed 40 cm away, nothing is in its sphere.
   X_CM.translation().z() += 0.4;
