@@ -42,6 +42,27 @@ void AddClassifierFlags(CLI::App* command, grasp::BenchClassifierOptions* option
                       "--classifier");
 }
 
+// The perception options bench and trial share: a trial replays a bench record only with the
+// bench's values.
+void AddPerceptionFlags(CLI::App* command, DetectorOptions* detector) {
+  command
+      ->add_option("--transfer-d", detector->transfer.d_m,
+                   "Grasp-region transfer: scene points within this distance (m) of the "
+                   "transferred region belong to it (the project's rule; the paper projects)")
+      ->capture_default_str();
+  command->add_flag("--split-wall-sides", detector->cloud.model_split_sides,
+                    "Model clouds keep the two faces of a wall thinner than a voxel apart "
+                    "(CloudOptions::model_split_sides)");
+  command
+      ->add_option("--surface-samples", detector->ransac.fast.polish.surface_samples,
+                   "The proposed method polishes its competing poses on this many samples of "
+                   "the mesh surface (FastRansacOptions::polish); 0 = off")
+      ->capture_default_str();
+  command->add_flag("--upright-prior", detector->upright_prior,
+                    "The proposed method fits objects without a symmetry standing upright on the "
+                    "support plane only (DetectorOptions::upright_prior)");
+}
+
 // --methods and --baseline-start, shared by bench and trial.
 void AddMethodFlags(CLI::App* command, std::string* methods, std::string* baseline_start) {
   command
@@ -99,17 +120,7 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
       ->add_option("--max-distractors", trial.max_distractors,
                    "Distractor primitives per scene: 0..N")
       ->capture_default_str();
-  command
-      ->add_option("--transfer-d", trial.detector.transfer.d_m,
-                   "Grasp-region transfer: scene points within this distance (m) of the "
-                   "transferred region belong to it (the project's rule; the paper projects)")
-      ->capture_default_str();
-  command->add_flag("--split-wall-sides", trial.detector.cloud.model_split_sides,
-                    "Model clouds keep the two faces of a wall thinner than a voxel apart "
-                    "(CloudOptions::model_split_sides)");
-  command->add_flag("--upright-prior", trial.detector.upright_prior,
-                    "The proposed method fits objects without a symmetry standing upright on the "
-                    "support plane only (DetectorOptions::upright_prior)");
+  AddPerceptionFlags(command, &trial.detector);
   AddClassifierFlags(command, &flags->classifier, &flags->save_classifier);
   command->add_option("--save-paper-classifier", flags->save_paper_classifier,
                       "Write the paper column's trained grey-HOG classifier here");
@@ -128,6 +139,7 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
                  {"transfer_d_m", trial.detector.transfer.d_m},
                  {"upright_prior", trial.detector.upright_prior},
                  {"split_wall_sides", trial.detector.cloud.model_split_sides},
+                 {"surface_samples", trial.detector.ransac.fast.polish.surface_samples},
                  {"baseline_start", ToString(trial.detector.baseline_start)},
                  {"methods", TrialMethodKeys(trial.methods)}};
   json objects = json::array();
@@ -303,6 +315,7 @@ void RegisterTrialCommand(CLI::App& app) {
                       "The paper column's grey-HOG classifier (bench --save-paper-classifier); "
                       "without it the paper column uses --classifier");
   AddMethodFlags(command, &flags->methods, &flags->baseline_start);
+  AddPerceptionFlags(command, &flags->trial.detector);
   command->add_option("--camera", flags->camera, "Camera preset or FILE.json")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
