@@ -109,6 +109,26 @@ Eigen::Isometry3d SettleOnProbe(const FastProblem& problem, const HypothesisJudg
   return X_CM;
 }
 
+bool MapsModelOntoItself(const FastProblem& problem, const Eigen::Isometry3d& T_M) {
+  // On the dense surface when there is one (samples about 2 mm apart), else on the voxel cloud
+  // (its points up to half a voxel's diagonal from the surface); the turns are about the model
+  // cloud's centroid, which sits a millimetre or two from the shape's centre.
+  const bool dense = problem.surface != nullptr;
+  const CloudKdTree& tree = dense ? problem.surface->tree : problem.model_tree_M;
+  const double tolerance_m = dense ? 0.004 : 0.006;
+  constexpr size_t kChecked = 64;
+  const std::vector<Eigen::Vector3d>& points = problem.model_M.points;
+  const size_t stride = std::max<size_t>(1, points.size() / kChecked);
+  int index = 0;
+  double squared = 0.0;
+  for (size_t i = 0; i < points.size(); i += stride) {
+    if (!tree.Nearest(T_M * points[i], &index, &squared) || squared > tolerance_m * tolerance_m) {
+      return false;
+    }
+  }
+  return !points.empty();
+}
+
 std::vector<Start> TurnedStarts(const FastProblem& problem, const HypothesisJudge& judge,
                                 const Eigen::Isometry3d& X_CM,
                                 const Eigen::Vector3d& model_centroid_M, int support) {
@@ -117,6 +137,9 @@ std::vector<Start> TurnedStarts(const FastProblem& problem, const HypothesisJudg
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = R;
     T.translation() = model_centroid_M - R * model_centroid_M;
+    // A turn the shape maps onto itself (a bottle about its axis, a can end for end) is the
+    // pose again, not a hypothesis: it would take a slot from one that differs.
+    if (MapsModelOntoItself(problem, T)) continue;
     const Eigen::Isometry3d X_turned = SettleOnProbe(problem, judge, X_CM * T);
     turned.push_back(
         {{X_turned, support}, judge.ProbeScore(X_turned, judge.ProbeFitness(X_turned))});

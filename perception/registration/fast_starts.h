@@ -56,9 +56,15 @@ const std::vector<Eigen::Matrix3d>& TurnSet();
 Eigen::Isometry3d SettleOnProbe(const FastProblem& problem, const HypothesisJudge& judge,
                                 Eigen::Isometry3d X_CM);
 
-/// The `turned_hypotheses` best turns of X_CM (TurnSet about `model_centroid_M`, each settled on
-/// the probe and scored by the judge's ProbeScore), best first, each to be refined by
-/// point-to-plane ICP when point_to_plane_too holds, with `support` also-inliers.
+/// Whether the turn T_M (in the model frame) maps the model's surface onto itself: every one of
+/// 64 spread model points lands within 4 mm of the dense surface (6 mm of the model cloud when
+/// the model has no surface). Such a turn is a symmetry of the shape.
+bool MapsModelOntoItself(const FastProblem& problem, const Eigen::Isometry3d& T_M);
+
+/// The `turned_hypotheses` best turns of X_CM (TurnSet about `model_centroid_M`, less those
+/// the shape maps onto itself (MapsModelOntoItself), each settled on the probe and scored by the
+/// judge's ProbeScore), best first, each to be refined by point-to-plane ICP when
+/// point_to_plane_too holds, with `support` also-inliers.
 std::vector<Start> TurnedStarts(const FastProblem& problem, const HypothesisJudge& judge,
                                 const Eigen::Isometry3d& X_CM,
                                 const Eigen::Vector3d& model_centroid_M, int support);

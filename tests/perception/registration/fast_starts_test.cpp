@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "perception/model/mesh_primitives.h"
+#include "perception/model/object_library.h"
 
 namespace meshgrasp {
 namespace {
@@ -129,6 +130,41 @@ TEST_F(FastStartsTest, TheRightTurnRanksFirst) {
   const Eigen::Isometry3d& best = turned.front().hypothesis.X_CM;
   EXPECT_LT(Eigen::AngleAxisd(best.linear().transpose() * X_true_.linear()).angle(), 1e-6);
   EXPECT_LT((best.translation() - X_true_.translation()).norm(), 1e-3);
+}
+
+// The turns a shape maps onto itself are its symmetries: a can's about its axis and end for end,
+// a box's half turn about its long axis; not a cup's (its handle moves), nor a box's quarter
+// turn (its sides differ).
+TEST(MapsModelOntoItselfTest, TheShapesOwnSymmetriesOnly) {
+  const ObjectLibrary library = LoadDefaultObjectLibrary();
+  const auto maps = [&](const char* name, const Eigen::Matrix3d& R, bool dense) {
+    const ObjectModel& object = *library.Find(name);
+    ModelFeatures model;
+    model.cloud = SampleModelCloud(object.mesh, CloudOptions(), 20000, 5);
+    model.features.assign(model.cloud.size(), FpfhDescriptor::Zero());
+    if (dense) model.surface = SampleModelSurface(object.mesh, SurfacePolishOptions(), 3);
+    const SceneFeatures scene = SceneAtEveryPoint(model.cloud, model.features);
+    const FastProblem problem(model, scene, FastRansacOptions(), 0);
+    const Eigen::Vector3d c = ComputeCentroidSphere(model.cloud).centroid;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R;
+    T.translation() = c - R * c;
+    return MapsModelOntoItself(problem, T);
+  };
+  const auto about = [](double angle, const Eigen::Vector3d& axis) {
+    return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+  };
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), z = Eigen::Vector3d::UnitZ();
+  for (bool dense : {true, false}) {
+    SCOPED_TRACE(dense ? "on the surface" : "on the model cloud");
+    EXPECT_TRUE(maps("can", about(M_PI / 4, z), dense));
+    EXPECT_TRUE(maps("can", about(M_PI, x), dense));
+    EXPECT_FALSE(maps("cup", about(M_PI / 4, z), dense));
+    EXPECT_FALSE(maps("cup", about(M_PI, x), dense));
+    EXPECT_TRUE(maps("box", about(M_PI, z), dense));
+    EXPECT_FALSE(maps("box", about(M_PI / 2, z), dense));
+    EXPECT_FALSE(maps("teapot", about(M_PI, z), dense));
+  }
 }
 
 }  // namespace
