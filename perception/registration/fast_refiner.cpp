@@ -5,7 +5,6 @@
 #include <utility>
 
 #include "perception/core/stopwatch.h"
-#include "perception/registration/alignment_score.h"
 #include "perception/registration/ransac_hypothesis.h"
 #include "perception/registration/surface_polish.h"
 
@@ -33,23 +32,11 @@ void StartRefiner::Compete(const Start& start) {
   icp_ms_ += other.icp_ms;
   if (problem_.surface != nullptr && other.status == RegistrationStatus::kOk) {
     const auto polish_start = std::chrono::steady_clock::now();
-    const double inlier_m = converge_.inlier_distance_m;
-    AlignmentScore score =
-        ScoreAlignment(problem_.surface->tree, problem_.scene_C, other.X_CM, inlier_m);
-    const PolishResult polished =
-        PolishOnSurface(*problem_.surface, problem_.scene_C, other.X_CM, problem_.options.polish);
-    if (polished.applied) {
-      // Kept only where it explains the scene at least as well: on a small, noisy segment the
-      // polish can slide along what the scene leaves free.
-      const AlignmentScore after =
-          ScoreAlignment(problem_.surface->tree, problem_.scene_C, polished.X_CM, inlier_m);
-      if (after.fitness >= score.fitness) {
-        other.X_CM = polished.X_CM;
-        score = after;
-      }
-    }
-    other.fitness = score.fitness;
-    other.inlier_rmse_m = score.inlier_rmse_m;
+    const KeptPolish kept = PolishIfNoWorse(*problem_.surface, problem_.scene_C, other.X_CM,
+                                            problem_.options.polish, converge_.inlier_distance_m);
+    other.X_CM = kept.X_CM;
+    other.fitness = kept.score.fitness;
+    other.inlier_rmse_m = kept.score.inlier_rmse_m;
     if (other.fitness < problem_.options.min_fitness) {
       other.status = RegistrationStatus::kNeedsNewViewpoint;
     }

@@ -193,13 +193,13 @@ RegistrationResult RegisterFastRansac(const ModelFeatures& model, const SceneFea
   if (problem.surface != nullptr && problem.thinned &&
       best.result.status == RegistrationStatus::kOk) {
     const auto polish_start = std::chrono::steady_clock::now();
-    const PolishResult polished =
-        PolishOnSurface(*problem.surface, problem.whole_scene_C, best.result.X_CM, options.polish);
-    if (polished.applied) {
-      RegistrationResult settled = best.result;
-      settled.X_CM = polished.X_CM;
-      JudgeOnWholeScene(problem, icp, &settled);
-      if (settled.fitness >= best.result.fitness) best.result = settled;  // as in the refiner
+    const KeptPolish kept =
+        PolishIfNoWorse(*problem.surface, problem.whole_scene_C, best.result.X_CM, options.polish,
+                        icp.inlier_distance_m);
+    if (kept.polished) {
+      best.result.X_CM = kept.X_CM;
+      best.result.fitness = kept.score.fitness;
+      best.result.inlier_rmse_m = kept.score.inlier_rmse_m;
     }
     best.result.icp_ms += MillisecondsSince(polish_start);
   }

@@ -155,4 +155,22 @@ PolishResult PolishOnSurface(const ModelSurface& surface, const PointCloud& scen
   return result;
 }
 
+KeptPolish PolishIfNoWorse(const ModelSurface& surface, const PointCloud& scene_C,
+                           const Eigen::Isometry3d& X_CM, const SurfacePolishOptions& options,
+                           double inlier_distance_m) {
+  KeptPolish kept;
+  kept.X_CM = X_CM;
+  kept.score = ScoreAlignment(surface.tree, scene_C, X_CM, inlier_distance_m);
+  const PolishResult polished = PolishOnSurface(surface, scene_C, X_CM, options);
+  if (!polished.applied) return kept;
+  const AlignmentScore after =
+      ScoreAlignment(surface.tree, scene_C, polished.X_CM, inlier_distance_m);
+  if (after.fitness >= kept.score.fitness) {
+    kept.X_CM = polished.X_CM;
+    kept.score = after;
+    kept.polished = true;
+  }
+  return kept;
+}
+
 }  // namespace meshgrasp

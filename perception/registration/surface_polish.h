@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 
 #include "perception/model/triangle_mesh.h"
+#include "perception/registration/alignment_score.h"
 #include "perception/registration/kd_tree.h"
 #include "perception/registration/point_cloud.h"
 
@@ -66,5 +67,17 @@ struct PolishResult {
 /// normals.
 PolishResult PolishOnSurface(const ModelSurface& surface, const PointCloud& scene_C,
                              const Eigen::Isometry3d& X_CM, const SurfacePolishOptions& options);
+
+/// PolishOnSurface, with the polished pose kept only where the scene's fitness on the surface
+/// (within inlier_distance_m) is no lower than at X_CM: on a small, noisy segment the polish can
+/// slide along what the scene leaves free. `score` is the kept pose's, on the surface.
+struct KeptPolish {
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+  AlignmentScore score;
+  bool polished = false;  ///< the polished pose was kept
+};
+KeptPolish PolishIfNoWorse(const ModelSurface& surface, const PointCloud& scene_C,
+                           const Eigen::Isometry3d& X_CM, const SurfacePolishOptions& options,
+                           double inlier_distance_m);
 
 }  // namespace meshgrasp
