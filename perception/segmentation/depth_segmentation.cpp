@@ -54,7 +54,10 @@ struct SegmentationWorkspace::Buffers {
   std::vector<int> row_min, row_max, span_lo, span_hi;
   std::vector<cv::Point> extremes, hull;
   std::vector<std::pair<double, int>> ranked;
-  std::vector<double> heights;  // FinishSegments' heights above the plane
+  std::vector<double> heights;             // FinishSegments' heights above the plane
+  cv::Mat surface_pixels, surface_labels;  // RemoveFurtherSupportSurfaces' patches
+  std::vector<double> patch_area;
+  std::vector<int> patch_standing;
 };
 
 SegmentationWorkspace::SegmentationWorkspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -119,6 +122,7 @@ bool RemoveSupportPlane(const RgbdFrame& frame, const SegmentationOptions& optio
   }
   result->plane = plane;
   result->plane_found = true;
+  result->support_planes.assign(1, plane);
   result->plane_pixels = on_plane;
   result->below_plane_pixels = below;
   return true;
@@ -245,13 +249,111 @@ void PrepareWorkspace(int pixels, Buffers* buffers) {
   }
 }
 
+// The further support surfaces (SegmentationOptions::further_support_planes): planes parallel to
+// the dominant one among the pixels left; of each, the 4-connected patches of its pixels with at
+// least support_min_area_m2 of surface are removed as the dominant plane is. Stops at the first
+// plane without such a patch.
+void RemoveFurtherSupportSurfaces(const RgbdFrame& frame, const SegmentationOptions& options,
+                                  Buffers* buffers, SegmentationResult* result) {
+  const CameraIntrinsics& intrinsics = frame.intrinsics;
+  const int width = intrinsics.width_px;
+  const int height = intrinsics.height_px;
+  const Eigen::Vector3d normal = result->plane.head<3>();
+  const double pixel_solid_angle = 1.0 / (intrinsics.fx_px * intrinsics.fy_px);
+  for (int k = 0; k < options.further_support_planes; ++k) {
+    Eigen::Vector4d plane;
+    if (!internal::FitParallelPlane(frame, options, buffers->state, normal,
+                                    options.seed + 1 + static_cast<std::uint64_t>(k),
+                                    &buffers->plane_points, &plane)) {
+      return;
+    }
+    cv::Mat& on = buffers->surface_pixels;
+    on.create(height, width, CV_8U);
+    on.setTo(0);
+    for (int v = 0; v < height; ++v) {
+      std::uint8_t* row_on = on.ptr<std::uint8_t>(v);
+      const size_t row = static_cast<size_t>(v) * width;
+      for (int u = 0; u < width; ++u) {
+        if (buffers->state[row + u] == kRemoved) continue;
+        const float z = CleanDepth(frame.depth_m[row + u]);
+        if (z == 0.0f) continue;
+        const Eigen::Vector3d p = intrinsics.BackProject(u, v, z);
+        row_on[u] = std::abs(plane.head<3>().dot(p) + plane[3]) < options.plane_distance_m;
+      }
+    }
+    const int labels = cv::connectedComponents(on, buffers->surface_labels, 4, CV_32S);
+    // A pixel's patch of surface: z^2 / (fx fy |r| cos) for the ray r = (x, y, 1) and the cosine
+    // between it and the normal (clamped at grazing views).
+    std::vector<double>& area = buffers->patch_area;
+    area.assign(static_cast<size_t>(labels), 0.0);
+    for (int v = 0; v < height; ++v) {
+      const std::int32_t* row_label = buffers->surface_labels.ptr<std::int32_t>(v);
+      for (int u = 0; u < width; ++u) {
+        if (row_label[u] == 0) continue;
+        const Eigen::Vector3d ray = intrinsics.BackProject(u, v, 1.0);
+        const double z = CleanDepth(frame.depth_m[static_cast<size_t>(v) * width + u]);
+        const double length = ray.norm();
+        const double cosine = std::max(0.1, std::abs(plane.head<3>().dot(ray)) / length);
+        area[row_label[u]] += pixel_solid_angle * z * z / (length * cosine);
+      }
+    }
+    // Evidence that things stand on a patch: pixels beside it, depth-connected to it under
+    // region growing's criterion, that rise above the plane. A box's top face has its own sides
+    // below it and nothing above; a seat has the objects on it.
+    std::vector<int>& standing = buffers->patch_standing;
+    standing.assign(static_cast<size_t>(labels), 0);
+    const float jump_m = static_cast<float>(options.depth_jump_m);
+    const float jump_per_m = static_cast<float>(options.depth_jump_per_m);
+    for (int v = 1; v + 1 < height; ++v) {
+      const std::int32_t* row_label = buffers->surface_labels.ptr<std::int32_t>(v);
+      for (int u = 1; u + 1 < width; ++u) {
+        if (row_label[u] != 0) continue;
+        const size_t i = static_cast<size_t>(v) * width + u;
+        if (buffers->state[i] == kRemoved) continue;
+        const float zi = CleanDepth(frame.depth_m[i]);
+        if (zi == 0.0f) continue;
+        const double rise = plane.head<3>().dot(intrinsics.BackProject(u, v, zi)) + plane[3];
+        if (!(rise > options.plane_distance_m)) continue;
+        int touched = 0;
+        for (const auto [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const int label = buffers->surface_labels.ptr<std::int32_t>(v + dv)[u + du];
+          if (label == 0 || label == touched) continue;
+          const float zj = CleanDepth(frame.depth_m[i + dv * width + du]);
+          if (std::abs(zi - zj) >= jump_m + jump_per_m * std::min(zi, zj)) continue;
+          ++standing[label];
+          touched = label;
+        }
+      }
+    }
+    int removed = 0;
+    for (int v = 0; v < height; ++v) {
+      const std::int32_t* row_label = buffers->surface_labels.ptr<std::int32_t>(v);
+      const size_t row = static_cast<size_t>(v) * width;
+      for (int u = 0; u < width; ++u) {
+        const int label = row_label[u];
+        if (label == 0 || area[label] < options.support_min_area_m2 ||
+            standing[label] < options.support_min_standing_px) {
+          continue;
+        }
+        buffers->state[row + u] = kRemoved;
+        result->plane_mask[row + u] = kOnPlane;
+        ++removed;
+      }
+    }
+    if (removed == 0) return;
+    result->plane_pixels += removed;
+    result->support_planes.push_back(plane);
+  }
+}
+
 // The extension, before Algorithm 1: fits the support plane and, when it holds enough of the
 // image, takes it and the pixels below it out of region growing.
 void FitAndRemoveSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
                               Buffers* buffers, SegmentationResult* result) {
   Eigen::Vector4d plane;
-  if (internal::FitSupportPlane(frame, options, &buffers->plane_points, &plane)) {
-    RemoveSupportPlane(frame, options, plane, buffers, result);
+  if (internal::FitSupportPlane(frame, options, &buffers->plane_points, &plane) &&
+      RemoveSupportPlane(frame, options, plane, buffers, result)) {
+    RemoveFurtherSupportSurfaces(frame, options, buffers, result);
   }
 }
 
@@ -385,8 +487,10 @@ int MergeIntoMainSegments(int width, int height, Buffers* buffers, SegmentationR
   return assigned;
 }
 
-// Per merged segment: its box as a size, and its top height above the support plane (the 98th
-// percentile of its points' heights n.p + d, n towards the camera) when a plane was found.
+// Per merged segment: its box as a size, the support surface it stands on and its top height
+// above it (the 98th percentile of its points' heights n.p + d, n towards the camera) when a plane
+// was found. The surface is the one the segment's lowest points (2nd percentile of heights) are
+// closest to: a can on a seat stands 0 above the seat and half a metre above the floor.
 void FinishSegments(const RgbdFrame& frame, Buffers* buffers, SegmentationResult* result) {
   const int width = frame.width();
   std::vector<double>& heights = buffers->heights;
@@ -394,21 +498,30 @@ void FinishSegments(const RgbdFrame& frame, Buffers* buffers, SegmentationResult
     segment.w = segment.w - segment.x + 1;
     segment.h = segment.h - segment.y + 1;
     segment.top_height_m = std::numeric_limits<double>::quiet_NaN();
-    if (!result->plane_found) continue;
-    heights.clear();
-    const Eigen::Vector4d& plane = result->plane;
-    for (int v = segment.y; v < segment.y + segment.h; ++v) {
-      for (int u = segment.x; u < segment.x + segment.w; ++u) {
-        const size_t i = static_cast<size_t>(v) * width + u;
-        const float z = CleanDepth(frame.depth_m[i]);
-        if (!segment.mask[i] || !IsValidDepth(z)) continue;
-        heights.push_back(plane.head<3>().dot(frame.intrinsics.BackProject(u, v, z)) + plane[3]);
+    segment.support_plane = -1;
+    double best_low = std::numeric_limits<double>::infinity();
+    for (size_t p = 0; p < result->support_planes.size(); ++p) {
+      const Eigen::Vector4d& plane = result->support_planes[p];
+      heights.clear();
+      for (int v = segment.y; v < segment.y + segment.h; ++v) {
+        for (int u = segment.x; u < segment.x + segment.w; ++u) {
+          const size_t i = static_cast<size_t>(v) * width + u;
+          const float z = CleanDepth(frame.depth_m[i]);
+          if (!segment.mask[i] || !IsValidDepth(z)) continue;
+          heights.push_back(plane.head<3>().dot(frame.intrinsics.BackProject(u, v, z)) + plane[3]);
+        }
       }
+      if (heights.empty()) break;
+      const size_t low_at = static_cast<size_t>(0.02 * (heights.size() - 1));
+      std::nth_element(heights.begin(), heights.begin() + low_at, heights.end());
+      const double low = std::abs(heights[low_at]);
+      if (!(low < best_low)) continue;
+      best_low = low;
+      segment.support_plane = static_cast<int>(p);
+      const size_t at = static_cast<size_t>(0.98 * (heights.size() - 1));
+      std::nth_element(heights.begin(), heights.begin() + at, heights.end());
+      segment.top_height_m = heights[at];
     }
-    if (heights.empty()) continue;
-    const size_t at = static_cast<size_t>(0.98 * (heights.size() - 1));
-    std::nth_element(heights.begin(), heights.begin() + at, heights.end());
-    segment.top_height_m = heights[at];
   }
 }
 
@@ -431,6 +544,15 @@ void SegmentationOptions::Validate() const {
         std::to_string(plane_confidence));
   check(plane_min_fraction >= 0.0 && plane_min_fraction <= 1.0, "plane_min_fraction",
         std::to_string(plane_min_fraction));
+  check(further_support_planes >= 0, "further_support_planes",
+        std::to_string(further_support_planes));
+  check(finite(support_max_tilt_rad) && support_max_tilt_rad > 0.0 &&
+            support_max_tilt_rad <= M_PI / 2,
+        "support_max_tilt_rad", std::to_string(support_max_tilt_rad));
+  check(finite(support_min_area_m2) && support_min_area_m2 > 0.0, "support_min_area_m2",
+        std::to_string(support_min_area_m2));
+  check(support_min_standing_px >= 1, "support_min_standing_px",
+        std::to_string(support_min_standing_px));
 }
 
 SegmentationResult SegmentDepth(const RgbdFrame& frame, const SegmentationOptions& options) {

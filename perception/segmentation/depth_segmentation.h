@@ -32,7 +32,18 @@ struct SegmentationOptions {
   int plane_iterations = 200;        ///< most RANSAC draws, >= 1
   double plane_confidence = 0.999;   ///< RANSAC stops early at this confidence, in (0, 1)
   double plane_min_fraction = 0.2;   ///< the plane must hold this fraction of the valid pixels
-  std::uint64_t seed = 0;            ///< RANSAC draws
+  /// Further support surfaces (extension, with remove_support_plane): after the dominant plane,
+  /// up to this many more planes parallel to it (within support_max_tilt_rad) are fitted to the
+  /// pixels left. Each connected patch of a plane's pixels is removed as the dominant plane is
+  /// (its far side is kept) when it has at least support_min_area_m2 of surface and something
+  /// stands on it: at least support_min_standing_px pixels beside it, depth-connected to it, rise
+  /// above the plane. A chair seat or a desk with objects on it above the floor is one; an
+  /// object's flat top is not (its sides fall away below it). 0 = the dominant plane alone.
+  int further_support_planes = 2;
+  double support_max_tilt_rad = 0.26;  ///< (0, pi/2]
+  double support_min_area_m2 = 0.02;   ///< > 0
+  int support_min_standing_px = 20;    ///< >= 1
+  std::uint64_t seed = 0;              ///< RANSAC draws
 
   /// Throws InputError naming "SegmentationOptions", the field and its value.
   void Validate() const;
@@ -48,17 +59,23 @@ struct Segment {
   /// The 98th percentile height of the merged mask's points above the support plane (m), when a
   /// plane was found (else NaN): an object's height on the table, whatever the view.
   double top_height_m = std::numeric_limits<double>::quiet_NaN();
+  /// Index into SegmentationResult::support_planes of the surface the segment stands on (the
+  /// one its lowest points are closest to), -1 when no plane was found.
+  int support_plane = -1;
 };
 
 struct SegmentationResult {
   std::vector<Segment> segments;  ///< the main segments MS, largest first
-  /// Pixels removed by the extension: 1 = on the support plane, 2 = on its far side (below the
-  /// table); width * height when a plane was found, else empty.
+  /// Pixels removed by the extension: 1 = on a support surface, 2 = on the dominant plane's far
+  /// side (below the table); width * height when a plane was found, else empty.
   std::vector<std::uint8_t> plane_mask;
   /// n.x + d = 0 in C with |n| = 1 and d > 0 (n points to the camera's side), when found.
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();
-  bool plane_found = false;    ///< a plane held >= plane_min_fraction of the valid pixels
-  int plane_pixels = 0;        ///< pixels within plane_distance_m of the plane
+  bool plane_found = false;  ///< a plane held >= plane_min_fraction of the valid pixels
+  /// Every support surface removed: `plane` first, then the further ones
+  /// (SegmentationOptions::further_support_planes); empty when no plane was found.
+  std::vector<Eigen::Vector4d> support_planes;
+  int plane_pixels = 0;        ///< pixels removed on a support surface (plane_mask 1)
   int below_plane_pixels = 0;  ///< pixels farther than plane_distance_m on its far side
   int valid_pixels = 0;        ///< pixels with depth > 0 (NaN and negative count as 0)
   int depth_regions = 0;       ///< |DCR| after plane removal

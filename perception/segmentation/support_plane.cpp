@@ -72,28 +72,15 @@ bool RefinePlane(const std::vector<Eigen::Vector3f>& points, double threshold,
   return true;
 }
 
-}  // namespace
-
-bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
-                     std::vector<Eigen::Vector3f>* scratch, Eigen::Vector4d* plane) {
-  const CameraIntrinsics& intrinsics = frame.intrinsics;
-  const int width = intrinsics.width_px;
-  const int height = intrinsics.height_px;
-  std::vector<Eigen::Vector3f>& points = *scratch;
-  points.clear();
-  points.reserve(static_cast<size_t>((width + kPlaneFitStride - 1) / kPlaneFitStride) *
-                 ((height + kPlaneFitStride - 1) / kPlaneFitStride));
-  for (int v = 0; v < height; v += kPlaneFitStride) {
-    for (int u = 0; u < width; u += kPlaneFitStride) {
-      const float z = CleanDepth(frame.depth_m[static_cast<size_t>(v) * width + u]);
-      if (IsValidDepth(z)) points.push_back(intrinsics.BackProject(u, v, z).cast<float>());
-    }
-  }
+// RANSAC with the adaptive stop over `points`, then the least-squares refinements; with `axis`,
+// candidates whose normal is more than acos(min_cos) from it (either way) are not drawn on.
+bool FitPlaneRansac(const std::vector<Eigen::Vector3f>& points, const SegmentationOptions& options,
+                    std::uint64_t seed, const Eigen::Vector3d* axis, double min_cos,
+                    Eigen::Vector4d* plane) {
   const int count = static_cast<int>(points.size());
   if (count < 3) return false;
-
   const double threshold = options.plane_distance_m;
-  Random random(options.seed);
+  Random random(seed);
   Eigen::Vector4d best = Eigen::Vector4d::Zero();
   int best_inliers = 0;
   long needed = options.plane_iterations;
@@ -104,6 +91,7 @@ bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
     Eigen::Vector4d candidate;
     if (i0 == i1 || i1 == i2 || i0 == i2) continue;
     if (!PlaneThrough(points[i0], points[i1], points[i2], &candidate)) continue;
+    if (axis != nullptr && std::abs(candidate.head<3>().dot(*axis)) < min_cos) continue;
     const int inliers = CountInliers(points, candidate, threshold);
     if (inliers <= best_inliers) continue;
     best = candidate;
@@ -117,13 +105,53 @@ bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
   }
   if (best_inliers < 3) return false;
   for (int round = 0; round < kPlaneRefinements; ++round) {
-    if (!RefinePlane(points, threshold, &best)) break;
+    Eigen::Vector4d refined = best;
+    if (!RefinePlane(points, threshold, &refined)) break;
+    // The refit may not tilt a constrained plane out of its cone (a step or a slope beside it).
+    if (axis != nullptr && std::abs(refined.head<3>().dot(*axis)) < min_cos) break;
+    best = refined;
   }
   // Orient n towards the camera (the origin of C), so that the signed distance is positive on
   // the side objects stand on and negative below the table.
   if (best[3] < 0.0) best = -best;
   *plane = best;
   return true;
+}
+
+// Every stride-th pixel in u and v with a reading and, when `skip` is given, skip[i] == 0.
+void SubsamplePoints(const RgbdFrame& frame, int stride, const std::vector<std::uint8_t>* skip,
+                     std::vector<Eigen::Vector3f>* points) {
+  const CameraIntrinsics& intrinsics = frame.intrinsics;
+  const int width = intrinsics.width_px;
+  const int height = intrinsics.height_px;
+  points->clear();
+  points->reserve(static_cast<size_t>((width + stride - 1) / stride) *
+                  ((height + stride - 1) / stride));
+  for (int v = 0; v < height; v += stride) {
+    for (int u = 0; u < width; u += stride) {
+      const size_t i = static_cast<size_t>(v) * width + u;
+      if (skip != nullptr && (*skip)[i] != 0) continue;
+      const float z = CleanDepth(frame.depth_m[i]);
+      if (IsValidDepth(z)) points->push_back(intrinsics.BackProject(u, v, z).cast<float>());
+    }
+  }
+}
+
+}  // namespace
+
+bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
+                     std::vector<Eigen::Vector3f>* scratch, Eigen::Vector4d* plane) {
+  SubsamplePoints(frame, kPlaneFitStride, nullptr, scratch);
+  return FitPlaneRansac(*scratch, options, options.seed, nullptr, 0.0, plane);
+}
+
+bool FitParallelPlane(const RgbdFrame& frame, const SegmentationOptions& options,
+                      const std::vector<std::uint8_t>& skip, const Eigen::Vector3d& normal,
+                      std::uint64_t seed, std::vector<Eigen::Vector3f>* scratch,
+                      Eigen::Vector4d* plane) {
+  SubsamplePoints(frame, kPlaneFitStride, &skip, scratch);
+  return FitPlaneRansac(*scratch, options, seed, &normal, std::cos(options.support_max_tilt_rad),
+                        plane);
 }
 
 }  // namespace internal

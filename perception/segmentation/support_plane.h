@@ -3,6 +3,7 @@
 // RANSAC fit of the dominant plane of a depth image, the table an object stands on.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -23,6 +24,15 @@ inline float CleanDepth(float z) { return IsValidDepth(z) ? z : 0.0f; }
 /// between calls. Returns false when no plane could be fitted.
 bool FitSupportPlane(const RgbdFrame& frame, const SegmentationOptions& options,
                      std::vector<Eigen::Vector3f>* scratch, Eigen::Vector4d* plane);
+
+/// The same RANSAC over the pixels with skip[i] == 0 (width * height), drawing only on planes
+/// whose normal is within options.support_max_tilt_rad of `normal` (either way): a further
+/// support surface parallel to the dominant one, a seat or a desk above the floor. Draws from
+/// Random(seed). Returns false when no such plane could be fitted.
+bool FitParallelPlane(const RgbdFrame& frame, const SegmentationOptions& options,
+                      const std::vector<std::uint8_t>& skip, const Eigen::Vector3d& normal,
+                      std::uint64_t seed, std::vector<Eigen::Vector3f>* scratch,
+                      Eigen::Vector4d* plane);
 
 }  // namespace internal
 }  // namespace meshgrasp

@@ -55,7 +55,8 @@ json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
           {"segmentation",
            {{"topk", s.topk},
             {"depth_jump_m", s.depth_jump_m},
-            {"remove_support_plane", s.remove_support_plane}}}};
+            {"remove_support_plane", s.remove_support_plane},
+            {"further_support_planes", s.further_support_planes}}}};
 }
 
 void WriteJson(const fs::path& path, const json& value) {

@@ -31,15 +31,17 @@ constexpr double kTableHalfY = 0.35;
 // Ground-truth labels of the first hit along each pixel's ray.
 enum Label : int { kNothing = 0, kTable = 1, kFloor = 2, kFirstObject = 3 };
 
-struct Box {  // axis-aligned in its own frame, which is yawed about z and stands on z = 0
+struct Box {  // axis-aligned in its own frame, which is yawed about z and stands on z = base_z_m
   Eigen::Vector2d center_W;
   double yaw_rad;
   Eigen::Vector3d size_m;
+  double base_z_m = 0.0;
 };
-struct Cylinder {  // vertical, standing on z = 0
+struct Cylinder {  // vertical, standing on z = base_z_m
   Eigen::Vector2d center_W;
   double radius_m;
   double height_m;
+  double base_z_m = 0.0;
 };
 
 struct Scene {
@@ -105,6 +107,7 @@ double RayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::V
 
 double RayCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Cylinder& cylinder) {
   double best = std::numeric_limits<double>::infinity();
+  const double top_z = cylinder.base_z_m + cylinder.height_m;
   const Eigen::Vector2d oc = o.head<2>() - cylinder.center_W;
   const Eigen::Vector2d dxy = d.head<2>();
   const double a = dxy.squaredNorm();
@@ -114,10 +117,10 @@ double RayCylinder(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Cyl
   if (a > 0.0 && discriminant >= 0.0) {
     const double t = (-b - std::sqrt(discriminant)) / (2 * a);  // the near side
     const double z = o.z() + t * d.z();
-    if (t > 0.0 && z >= 0.0 && z <= cylinder.height_m) best = t;
+    if (t > 0.0 && z >= cylinder.base_z_m && z <= top_z) best = t;
   }
   if (d.z() < 0.0) {  // the top cap, seen from above
-    const double t = (cylinder.height_m - o.z()) / d.z();
+    const double t = (top_z - o.z()) / d.z();
     const Eigen::Vector3d p = o + t * d;
     if (t > 0.0 && (p.head<2>() - cylinder.center_W).norm() <= cylinder.radius_m) {
       best = std::min(best, t);
@@ -165,7 +168,7 @@ Rendered RenderScene(const Scene& scene) {
         const Eigen::Matrix3d R_BW =
             Eigen::AngleAxisd(-box.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
         const Eigen::Vector3d o_B =
-            R_BW * (o - Eigen::Vector3d(box.center_W.x(), box.center_W.y(), 0));
+            R_BW * (o - Eigen::Vector3d(box.center_W.x(), box.center_W.y(), box.base_z_m));
         const Eigen::Vector3d d_B = R_BW * d;
         const Eigen::Vector3d half(box.size_m.x() / 2, box.size_m.y() / 2, 0.0);
         consider(RayBox(o_B, d_B, -half, half + Eigen::Vector3d(0, 0, box.size_m.z())), object++);
@@ -445,6 +448,58 @@ TEST(DepthSegmentationSceneTest, PlaneNeedsMinFraction) {
   EXPECT_FALSE(result.plane_found);
   EXPECT_TRUE(result.plane_mask.empty());
   EXPECT_EQ(result.plane_pixels, 0);
+}
+
+// A further support surface: a 40 x 30 cm stand, 10 cm high, on the table, a can-sized cylinder
+// standing on it, and beside the stand a flat 16 x 16 x 6 cm box on the table with nothing on it.
+// The stand's top is removed as a support surface (something stands on it) and the cylinder is a
+// segment of its own, measured from the stand; the flat box's top (as large as the smallest
+// support surface allowed) stays the box's.
+Scene StandScene() {
+  Scene scene;
+  scene.boxes.push_back({{-0.1, 0.1}, 0.0, {0.40, 0.30, 0.10}});    // the stand
+  scene.boxes.push_back({{0.32, -0.05}, 0.2, {0.16, 0.16, 0.06}});  // the flat box
+  scene.cylinders.push_back({{-0.12, 0.14}, 0.04, 0.14, 0.10});     // on the stand
+  scene.X_WC = LookAt({0.0, -0.75, 0.6}, {0.0, 0.05, 0.05});
+  return scene;
+}
+
+TEST(DepthSegmentationSceneTest, FurtherSupportSurfaceWithSomethingOnItIsRemoved) {
+  const Rendered rendered = RenderScene(StandScene());
+  const int stand = kFirstObject, flat_box = kFirstObject + 1, cylinder = kFirstObject + 2;
+  SegmentationOptions options;
+  options.topk = 4;
+  const SegmentationResult result = SegmentDepth(rendered.frame, options);
+  ASSERT_TRUE(result.plane_found);
+  ASSERT_EQ(result.support_planes.size(), 2u);
+  EXPECT_EQ(result.support_planes[0], result.plane);
+  // The stand's top: parallel to the table, 10 cm nearer the camera along the normal.
+  EXPECT_GT(result.support_planes[1].head<3>().dot(result.plane.head<3>()), 1.0 - 1e-6);
+  EXPECT_NEAR(result.plane[3] - result.support_planes[1][3], 0.10, 1e-3);
+
+  const int s_cylinder = SegmentOf(result, rendered, cylinder);
+  const int s_box = SegmentOf(result, rendered, flat_box);
+  ASSERT_GE(s_cylinder, 0);
+  ASSERT_GE(s_box, 0);
+  EXPECT_NE(s_cylinder, s_box);
+  EXPECT_NE(s_cylinder, SegmentOf(result, rendered, stand));
+  const Segment& on_stand = result.segments[s_cylinder];
+  EXPECT_GE(Overlap(on_stand, rendered, cylinder), 0.93 * CountLabel(rendered, cylinder));
+  EXPECT_EQ(Overlap(on_stand, rendered, stand), 0);
+  EXPECT_EQ(on_stand.support_plane, 1);
+  EXPECT_NEAR(on_stand.top_height_m, 0.14, 0.003);
+  // The flat box keeps its top (most of its pixels): nothing stands on it. 90%: the 8 mm band at
+  // the foot of its 6 cm sides goes with the table.
+  const Segment& box = result.segments[s_box];
+  EXPECT_GE(Overlap(box, rendered, flat_box), 0.90 * CountLabel(rendered, flat_box));
+  EXPECT_EQ(box.support_plane, 0);
+  EXPECT_NEAR(box.top_height_m, 0.06, 0.003);
+
+  // The dominant plane alone: stand and cylinder are one segment.
+  options.further_support_planes = 0;
+  const SegmentationResult alone = SegmentDepth(rendered.frame, options);
+  EXPECT_EQ(alone.support_planes.size(), 1u);
+  EXPECT_EQ(SegmentOf(alone, rendered, cylinder), SegmentOf(alone, rendered, stand));
 }
 
 }  // namespace
