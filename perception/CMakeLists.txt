@@ -23,7 +23,7 @@ target_compile_definitions(meshgrasp_model PUBLIC
 
 # frame: camera intrinsics and RGB-D frames on disk.
 meshgrasp_add_library(meshgrasp_frame
-  SOURCES frame/camera.cpp frame/frame_io.cpp frame/pixel_rect.cpp
+  SOURCES frame/camera.cpp frame/frame_io.cpp frame/pixel_rect.cpp frame/bop_dataset.cpp
   PUBLIC_LIBS meshgrasp_core
   PRIVATE_LIBS nlohmann_json::nlohmann_json ${MESHGRASP_OPENCV})
 
