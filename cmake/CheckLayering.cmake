@@ -13,6 +13,7 @@ set(allowed_classification
 set(allowed_registration "perception/core;perception/frame;perception/model;perception/registration")
 set(allowed_transfer "perception/core;perception/frame;perception/model;perception/transfer")
 set(allowed_pipeline "perception;perception/pipeline")
+set(allowed_evaluation "perception")
 set(allowed_sim
   "perception/core;perception/frame;perception/model;perception/segmentation;perception/classification;sim")
 set(allowed_grasp "perception;sim;grasp")

@@ -7,7 +7,7 @@ meshgrasp_add_library(meshgrasp_grasp
     grasp_planner.cpp
     grasp_trial.cpp
     parallel_jaw_gripper.cpp
-  PUBLIC_LIBS meshgrasp_sim meshgrasp_pipeline
+  PUBLIC_LIBS meshgrasp_sim meshgrasp_pipeline meshgrasp_evaluation
   PRIVATE_LIBS PkgConfig::BULLET)
 
 # bench: the main job as a library (its seeds, its classifier, shards and the trial loop), for

@@ -35,42 +35,14 @@ sim::SceneRandomization ComposeScene(const ObjectLibrary& library, const ObjectM
 
 // The target's segment: the main segment holding most of its visible pixels (instance 1, with
 // depth), and whether the target makes up at least `min_target_fraction` of it.
-struct TargetSegment {
-  int segment = -1;
-  int pixels = 0;
-  double purity = 0.0;
-  bool segmented = false;
-};
+using TargetSegment = ObjectSegment;
 TargetSegment FindTargetSegment(const SegmentationResult& segmentation,
                                 const sim::SceneFrame& frame, double min_target_fraction) {
-  TargetSegment found;
-  int best_count = 0;
-  for (size_t s = 0; s < segmentation.segments.size(); ++s) {
-    const Segment& segment = segmentation.segments[s];
-    int count = 0;
-    for (size_t i = 0; i < segment.mask.size(); ++i) {
-      count += segment.mask[i] && frame.instance[i] == 1 && frame.frame.depth_m[i] > 0.0f;
-    }
-    if (count > best_count) {
-      best_count = count;
-      found.segment = static_cast<int>(s);
-    }
-  }
-  if (found.segment < 0) return found;
-  const Segment& segment = segmentation.segments[found.segment];
-  found.pixels = segment.pixel_count;
-  found.purity =
-      segment.pixel_count > 0 ? static_cast<double>(best_count) / segment.pixel_count : 0.0;
-  found.segmented = found.purity >= min_target_fraction;
-  return found;
+  return FindObjectSegment(segmentation, frame.frame, frame.instance, 1, min_target_fraction);
 }
 
 // The rendered truth of each of the target's (instance 1) grasp regions: its rectangle, or
 // hidden.
-struct TruthRegion {
-  PixelRect rect;
-  bool hidden = false;
-};
 std::vector<TruthRegion> TruthRegions(const PreparedModel& prepared, const sim::SceneFrame& frame,
                                       int min_truth_pixels) {
   std::vector<TruthRegion> truth(prepared.regions.size());
@@ -82,53 +54,20 @@ std::vector<TruthRegion> TruthRegions(const PreparedModel& prepared, const sim::
   return truth;
 }
 
-// The mean over the regions the truth shows; 0 when it shows none.
-double MeanJaccard(const std::vector<RegionScore>& regions) {
-  double sum = 0.0;
-  int scored = 0;
-  for (const RegionScore& r : regions) {
-    if (r.truth_hidden) continue;
-    sum += r.jaccard;
-    ++scored;
-  }
-  return scored > 0 ? sum / scored : 0.0;
-}
-
-// Each transferred region against the rendered truth. A region the truth does not show is left
-// out (not scored): the camera gives no rectangle to compare with. Where the truth shows a
-// region the estimate finds no scene support for, the estimate's own rectangle (its visible
-// projection, TransferGraspRegions) is judged against it.
-std::vector<RegionScore> ScoreRegions(const std::vector<TransferredRegion>& transferred,
-                                      const std::vector<TruthRegion>& truth) {
-  MESHGRASP_DEMAND(transferred.size() == truth.size());
-  std::vector<RegionScore> scores;
-  for (size_t r = 0; r < transferred.size(); ++r) {
-    RegionScore score;
-    score.region = transferred[r].region;
-    score.predicted = transferred[r].rect;
-    score.predicted_hidden = transferred[r].hidden;
-    score.truth = truth[r].rect;
-    score.truth_hidden = truth[r].hidden;
-    score.jaccard = score.truth_hidden ? 0.0 : Jaccard(score.predicted, score.truth);
-    scores.push_back(score);
-  }
-  return scores;
-}
-
 // One method's registration of the target scored against the truth: pose errors, and Jaccard
 // per grasp region, scored 0 when the method's class (outcome->classified) is wrong.
-void ScoreMethod(const Detection& detection, double register_ms, const ObjectModel& target,
-                 const PreparedModel& prepared, const sim::SceneFrame& frame,
-                 const std::vector<TruthRegion>& truth, MethodOutcome* outcome) {
+void ScoreMethod(const Detection& detection, double register_ms, const PreparedModel& prepared,
+                 const sim::SceneFrame& frame, const std::vector<TruthRegion>& truth,
+                 MethodOutcome* outcome) {
   outcome->registration = detection.registration;
   outcome->register_ms = register_ms;
   if (outcome->registration.status != RegistrationStatus::kOk) return;
-  outcome->error = ComputePoseError(target, prepared.error_points_O, outcome->registration.X_CM,
-                                    frame.X_CO.front());
-  outcome->pose_success = outcome->error.add_s_pass;
-  outcome->strict_pose_success = outcome->error.strict_pass;
-  outcome->regions = ScoreRegions(detection.regions, truth);
-  outcome->pose_jaccard = MeanJaccard(outcome->regions);
+  DetectionScore score = ScoreDetection(detection, prepared, frame.X_CO.front(), truth);
+  outcome->error = score.error;
+  outcome->pose_success = score.pose_success;
+  outcome->strict_pose_success = score.strict_pose_success;
+  outcome->regions = std::move(score.regions);
+  outcome->pose_jaccard = score.pose_jaccard;
   outcome->jaccard = outcome->classified ? outcome->pose_jaccard : 0.0;
 }
 
@@ -538,8 +477,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   TargetDetection found = DetectTarget(target, seeds, staged.frame, &result);
   for (size_t m = 0; m < found.outcomes.size(); ++m) {
     MethodOutcome& outcome = found.outcomes[m];
-    ScoreMethod(found.methods[m], outcome.register_ms, target, prepared, staged.frame, truth,
-                &outcome);
+    ScoreMethod(found.methods[m], outcome.register_ms, prepared, staged.frame, truth, &outcome);
     result.methods.push_back(std::move(outcome));
   }
   if (const MethodOutcome* proposed = FindMethod(result.methods, RegistrationMethod::kProposed)) {

@@ -25,6 +25,7 @@
 #include "grasp/grasp_failure.h"
 #include "grasp/grasp_planner.h"
 #include "grasp/parallel_jaw_gripper.h"
+#include "perception/evaluation/detection_scoring.h"
 #include "perception/pipeline/detection_pipeline.h"
 #include "perception/transfer/pose_error.h"
 #include "sim/scene/scene_simulation.h"
@@ -67,13 +68,9 @@ inline constexpr RegistrationMethod kTrialMethods[] = {
 std::vector<RegistrationMethod> ParseTrialMethods(const std::string& list,
                                                   const std::string& field);
 
-struct RegionScore {
-  std::string region;
-  PixelRect predicted, truth;
-  bool predicted_hidden = false;
-  bool truth_hidden = false;  ///< left out of the mean (TrialOptions::min_truth_pixels)
-  double jaccard = 0.0;       ///< 0 when the truth is hidden (not scored)
-};
+/// A grasp region's score (perception/evaluation/detection_scoring.h); the truth is hidden below
+/// TrialOptions::min_truth_pixels.
+using RegionScore = meshgrasp::RegionScore;
 
 struct MethodOutcome {
   RegistrationMethod method = RegistrationMethod::kProposed;

@@ -4,7 +4,7 @@
 # own types.
 #
 #   core <- model, frame <- segmentation <- classification
-#                 frame, model <- registration, transfer <- pipeline
+#                 frame, model <- registration, transfer <- pipeline <- evaluation
 set(MESHGRASP_OPENCV opencv_core opencv_imgproc opencv_imgcodecs)
 
 # core: errors, random streams, stopwatch, JSON input files, atomic file writes.
@@ -72,6 +72,14 @@ meshgrasp_add_library(meshgrasp_pipeline
   PUBLIC_LIBS meshgrasp_segmentation meshgrasp_registration meshgrasp_transfer
   PRIVATE_LIBS ${MESHGRASP_OPENCV})
 
+# evaluation: how a detection is scored against its truth (the bench's rules), and the pipeline
+# scored on a BOP-format dataset.
+meshgrasp_add_library(meshgrasp_evaluation
+  SOURCES evaluation/detection_scoring.cpp evaluation/dataset_evaluation.cpp
+  PUBLIC_LIBS meshgrasp_pipeline
+  PRIVATE_LIBS nlohmann_json::nlohmann_json)
+
 # Everything above, for the tools and tests that use the whole of perception.
 add_library(meshgrasp_perception INTERFACE)
-target_link_libraries(meshgrasp_perception INTERFACE meshgrasp_pipeline meshgrasp_classification)
+target_link_libraries(meshgrasp_perception INTERFACE meshgrasp_pipeline meshgrasp_classification
+  meshgrasp_evaluation)

@@ -27,6 +27,8 @@ meshgrasp_add_test(grasp_region_transfer_test SOURCES perception/transfer/grasp_
   LIBS meshgrasp_perception)
 meshgrasp_add_test(bop_dataset_test SOURCES perception/frame/bop_dataset_test.cpp
   LIBS meshgrasp_frame)
+meshgrasp_add_test(detection_scoring_test SOURCES perception/evaluation/detection_scoring_test.cpp
+  LIBS meshgrasp_evaluation)
 meshgrasp_add_test(depth_segmentation_test SOURCES perception/segmentation/depth_segmentation_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(depth_segmentation_scene_test
