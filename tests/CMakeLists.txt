@@ -130,6 +130,12 @@ meshgrasp_add_test(cli_classifier_test SOURCES tools/cli_classifier_test.cpp
 target_compile_definitions(cli_classifier_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_classifier_test meshgrasp)
 
+# `meshgrasp evaluate` on a small datagen dataset, with a classifier `meshgrasp train` makes.
+meshgrasp_add_test(cli_evaluate_test SOURCES tools/cli_evaluate_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 30)
+target_compile_definitions(cli_evaluate_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_evaluate_test meshgrasp)
+
 # Benchmarks (figures to report, never timed tests): build only.
 if(MESHGRASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

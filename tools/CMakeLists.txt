@@ -7,7 +7,8 @@ meshgrasp_add_library(meshgrasp_objectgen
 
 # The command-line tool, built as bin/meshgrasp.
 add_executable(meshgrasp meshgrasp_main.cpp commands_objects.cpp commands_render.cpp
-  commands_detect.cpp commands_dataset.cpp commands_bench.cpp bench_report.cpp)
+  commands_detect.cpp commands_dataset.cpp commands_bench.cpp commands_evaluate.cpp
+  bench_report.cpp)
 target_link_libraries(meshgrasp PRIVATE meshgrasp_objectgen meshgrasp_perception
   meshgrasp_sim meshgrasp_grasp meshgrasp_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 meshgrasp_set_warnings(meshgrasp)

@@ -24,6 +24,7 @@ void RegisterTrainCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
 void RegisterTrialCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
+void RegisterEvaluateCommand(CLI::App& app);
 
 /// Progress of a long run on stderr: a redrawn bar on a terminal, a line per tenth otherwise.
 class ProgressReporter {

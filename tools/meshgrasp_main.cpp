@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   meshgrasp::tools::RegisterBenchCommand(app);
   meshgrasp::tools::RegisterTrialCommand(app);
   meshgrasp::tools::RegisterMergeCommand(app);
+  meshgrasp::tools::RegisterEvaluateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
