@@ -25,6 +25,10 @@ meshgrasp_add_test(pose_error_test SOURCES perception/transfer/pose_error_test.c
   LIBS meshgrasp_perception)
 meshgrasp_add_test(grasp_region_transfer_test SOURCES perception/transfer/grasp_region_transfer_test.cpp
   LIBS meshgrasp_perception)
+meshgrasp_add_test(bop_dataset_test SOURCES perception/frame/bop_dataset_test.cpp
+  LIBS meshgrasp_frame)
+meshgrasp_add_test(detection_scoring_test SOURCES perception/evaluation/detection_scoring_test.cpp
+  LIBS meshgrasp_evaluation)
 meshgrasp_add_test(depth_segmentation_test SOURCES perception/segmentation/depth_segmentation_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(depth_segmentation_scene_test
@@ -125,6 +129,12 @@ meshgrasp_add_test(cli_classifier_test SOURCES tools/cli_classifier_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 900 COST 10)
 target_compile_definitions(cli_classifier_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_classifier_test meshgrasp)
+
+# `meshgrasp evaluate` on a small datagen dataset, with a classifier `meshgrasp train` makes.
+meshgrasp_add_test(cli_evaluate_test SOURCES tools/cli_evaluate_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 30)
+target_compile_definitions(cli_evaluate_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_evaluate_test meshgrasp)
 
 # Benchmarks (figures to report, never timed tests): build only.
 if(MESHGRASP_BUILD_BENCHMARKS)
