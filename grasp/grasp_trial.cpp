@@ -314,7 +314,34 @@ TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target
     found.outcomes.push_back(std::move(outcome));
     found.methods.push_back(std::move(detection));
   }
+  CheckClassifiedPose(target, rgbd, *shared, &found, result);
   return found;
+}
+
+void TrialRunner::CheckClassifiedPose(const ObjectModel& target, const RgbdFrame& frame,
+                                      const SegmentCloud& cloud, TargetDetection* found,
+                                      TrialResult* result) {
+  // The pose check the pipeline applies before a classified class stands (DetectWithClassifier),
+  // on the proposed registration of the decided class: when it fails, the segment is background
+  // for every column that takes the trial's class.
+  if (classifier_ == nullptr || !result->classified) return;
+  for (size_t m = 0; m < found->outcomes.size(); ++m) {
+    if (found->outcomes[m].method != RegistrationMethod::kProposed) continue;
+    const RegistrationResult& registration = found->methods[m].registration;
+    if (registration.status != RegistrationStatus::kOk) return;
+    result->pose_check = CheckPose(frame, database_->Get(target).features.cloud, target.diameter_m,
+                                   cloud.cloud, registration.X_CM, options_.detector.pose_check);
+    if (result->pose_check.passed) return;
+    result->predicted_class = 0;
+    result->predicted_name = "background";
+    result->classified = false;
+    for (MethodOutcome& outcome : found->outcomes) {
+      if (outcome.method == RegistrationMethod::kPaper) continue;
+      outcome.predicted_class = 0;
+      outcome.classified = false;
+    }
+    return;
+  }
 }
 
 MethodOutcome TrialRunner::DetectTargetAsPaper(const ObjectModel& target, const TrialSeeds& seeds,

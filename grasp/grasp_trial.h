@@ -148,6 +148,9 @@ struct TrialResult {
   std::vector<std::pair<int, double>> class_fits;
   bool classified = false;      ///< the decided class (predicted_class) is the target's
   bool svm_classified = false;  ///< the classifier's own answer is (before verification)
+  /// The pose check of the proposed registration when the classifier decided the target's class
+  /// (DetectorOptions::pose_check); a failed one makes the decided class background.
+  PoseCheck pose_check;
   /// TrialOptions::methods' order; when not segmented only kPaper's (its segmentation is its own)
   std::vector<MethodOutcome> methods;
   /// The grasps on the proposed and the paper's estimates (when those methods ran), and on the
@@ -212,6 +215,10 @@ class TrialRunner {
   void ClassifyTarget(const ObjectModel& target, const RgbdFrame& frame,
                       const SegmentationResult& segmentation, const SegmentCloud& cloud,
                       const DetectorOptions& detector, TrialResult* result);
+  /// The pipeline's pose check on the proposed registration of a classified target; a failure
+  /// makes the trial's class background (`result` and the outcomes that take its class).
+  void CheckClassifiedPose(const ObjectModel& target, const RgbdFrame& frame,
+                           const SegmentCloud& cloud, TargetDetection* found, TrialResult* result);
   /// The paper's pipeline on the frame, apart from the trial's own: its segmentation, its
   /// classifier's class, its registration of the true class's model (into `detection`), and its
   /// target segment's mask (into `segment_mask`, when found).

@@ -68,7 +68,7 @@ meshgrasp_add_library(meshgrasp_transfer
 
 # pipeline: the stages on one frame, and a picture of what they found.
 meshgrasp_add_library(meshgrasp_pipeline
-  SOURCES pipeline/detection_pipeline.cpp pipeline/detection_overlay.cpp
+  SOURCES pipeline/detection_pipeline.cpp pipeline/detection_overlay.cpp pipeline/pose_check.cpp
   PUBLIC_LIBS meshgrasp_segmentation meshgrasp_registration meshgrasp_transfer
   PRIVATE_LIBS ${MESHGRASP_OPENCV})
 

@@ -113,6 +113,8 @@ meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset/dataset_generatio
 meshgrasp_add_test(training_crops_test SOURCES perception/classification/training_crops_test.cpp
   LIBS meshgrasp_sim meshgrasp_perception TIMEOUT 900 COST 20)
 meshgrasp_add_test(scene_simulation_test SOURCES sim/scene/scene_simulation_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(pose_check_test SOURCES perception/pipeline/pose_check_test.cpp
+  LIBS meshgrasp_perception)
 meshgrasp_add_test(detection_pipeline_test SOURCES perception/pipeline/detection_pipeline_test.cpp
   LIBS meshgrasp_perception meshgrasp_sim TIMEOUT 900 COST 60)
 meshgrasp_add_test(cli_render_test SOURCES tools/cli_render_test.cpp

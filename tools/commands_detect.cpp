@@ -31,6 +31,7 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
     const Segment& segment = detections.segmentation.segments[detection.segment];
     nlohmann::json rotation = nlohmann::json::array();
     for (int k = 0; k < 9; ++k) rotation.push_back(R(k / 3, k % 3));
+    const PoseCheck& check = detection.pose_check;
     list.push_back({{"class", detection.class_name},
                     {"class_id", detection.class_id},
                     {"score", detection.score},
@@ -38,6 +39,16 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
                     {"cam_R_m2c", rotation},
                     {"cam_t_m2c", {t_mm.x(), t_mm.y(), t_mm.z()}},
                     {"fitness", r.fitness},
+                    {"registration_score", r.score},
+                    {"rejected_class_id", detection.rejected_class_id},
+                    {"pose_check",
+                     {{"passed", check.passed},
+                      {"reason", check.reason},
+                      {"seen_through", check.seen_through},
+                      {"supported", check.supported},
+                      {"violated", check.violated},
+                      {"segment_extent_m", check.segment_extent_m},
+                      {"model_diameter_m", check.model_diameter_m}}},
                     {"rmse_mm", r.inlier_rmse_m * 1000.0},
                     {"ransac_iterations", r.ransac_iterations},
                     {"icp_iterations", r.icp_iterations},

@@ -86,8 +86,11 @@ struct EvaluationSample {
   int predicted_class = -1;         ///< the decided class (-1: not segmented; 0: background)
   bool classified = false;          ///< the decided class is the sample's
   bool classifier_correct = false;  ///< the classifier's own answer is (before verification)
-  int regions = 0;                  ///< the model's grasp regions
-  int visible_regions = 0;          ///< of them, those the truth shows
+  /// The pose check of the proposed registration when the classifier decided the sample's class
+  /// (DetectorOptions::pose_check); a failed one makes the decided class background.
+  PoseCheck pose_check;
+  int regions = 0;                          ///< the model's grasp regions
+  int visible_regions = 0;                  ///< of them, those the truth shows
   std::vector<SampleMethodResult> methods;  ///< DatasetEvaluationOptions::methods' order
 };
 

@@ -29,18 +29,21 @@ std::vector<std::uint8_t> DrawDetectionOverlay(const RgbdFrame& frame,
   }
   for (const Detection& detection : detections.detections) {
     if (detection.registration.status != RegistrationStatus::kOk) continue;
-    const ObjectModel* model =
-        fixed_model != nullptr
-            ? fixed_model
-            : (library != nullptr ? library->FindClass(detection.class_id) : nullptr);
+    // A class the pose check rejected shows its model in red: the pose that gave it away.
+    const bool rejected = detection.rejected_class_id != 0;
+    const int class_id = rejected ? detection.rejected_class_id : detection.class_id;
+    const ObjectModel* model = fixed_model != nullptr
+                                   ? fixed_model
+                                   : (library != nullptr ? library->FindClass(class_id) : nullptr);
+    const cv::Scalar colour = rejected ? cv::Scalar(255, 40, 40) : cv::Scalar(0, 255, 0);
     if (model != nullptr) {
-      // The registered model: its cloud projected, in green.
+      // The registered model: its cloud projected, in green (red when rejected).
       for (const Eigen::Vector3d& p_M : database->Get(*model).features.cloud.points) {
         const Eigen::Vector3d p_C = detection.registration.X_CM * p_M;
         if (p_C.z() <= 0.0) continue;
         const Eigen::Vector2d uv = k.Project(p_C);
-        cv::circle(image, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())), 1,
-                   cv::Scalar(0, 255, 0), cv::FILLED);
+        cv::circle(image, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())), 1, colour,
+                   cv::FILLED);
       }
     }
     for (const TransferredRegion& region : detection.regions) {

@@ -49,6 +49,7 @@ DetectorOptions PaperPipelineOptions(DetectorOptions options) {
   options.complete_segments = false;
   options.upright_prior = false;
   options.transfer.rule = RegionTransferOptions::Rule::kProjection;
+  options.pose_check.enabled = false;
   return options;
 }
 
@@ -94,6 +95,7 @@ void DetectorOptions::Validate() const {
   ransac.Validate();
   icp.Validate();
   transfer.Validate();
+  pose_check.Validate();
   if (model_samples < 100) throw InputError("", "DetectorOptions.model_samples", "at least 100");
   if (region_samples < 10) throw InputError("", "DetectorOptions.region_samples", "at least 10");
   if (min_segment_points < 3)
@@ -526,6 +528,17 @@ FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary
         DetectInSegment(frame, out.segmentation, static_cast<int>(s), cloud, database->Get(*model),
                         options.method, options, &out.timing);
     detection.score = decision.score;
+    if (detection.registration.status == RegistrationStatus::kOk) {
+      detection.pose_check =
+          CheckPose(frame, database->Get(*model).features.cloud, model->diameter_m, cloud.cloud,
+                    detection.registration.X_CM, options.pose_check);
+      if (!detection.pose_check.passed) {
+        detection.rejected_class_id = detection.class_id;
+        detection.class_id = 0;
+        detection.class_name = "background";
+        detection.regions.clear();
+      }
+    }
     out.detections.push_back(std::move(detection));
   }
   std::stable_sort(out.detections.begin(), out.detections.end(), BetterDetection);

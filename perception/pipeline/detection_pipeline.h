@@ -11,6 +11,7 @@
 
 #include "perception/classification/segment_classifier.h"
 #include "perception/model/object_library.h"
+#include "perception/pipeline/pose_check.h"
 #include "perception/registration/fpfh_ransac_registration.h"
 #include "perception/segmentation/depth_segmentation.h"
 #include "perception/transfer/grasp_region_transfer.h"
@@ -97,6 +98,9 @@ struct DetectorOptions {
   enum class BaselineStart { kCentroid, kUpright };
   BaselineStart baseline_start = BaselineStart::kUpright;
   int baseline_turns = 8;  ///< kUpright's turns about the normal, >= 1
+  /// The check a classified segment's registered model must pass for its class to stand
+  /// (CheckPose); a segment that fails it is background. Not applied where the class is given.
+  PoseCheckOptions pose_check;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -112,7 +116,8 @@ const char* ToString(DetectorOptions::BaselineStart start);
 /// (min_region_pixels 1), the classifier's class without model-fit verification
 /// (verify_margin 0), Algorithm 2 as written (RansacOptions::Variant::kPaper, without the
 /// fitness gate) and its classic ICP, no segment completion and no upright prior, and Eq. 3's
-/// transfer by projection (RegionTransferOptions::Rule::kProjection). `method` becomes kPaper.
+/// transfer by projection (RegionTransferOptions::Rule::kProjection), and no pose check.
+/// `method` becomes kPaper.
 /// The classifier it needs is the paper's grey-HOG SVM (ClassifierFeatures::Paper()): that one
 /// is the caller's to give.
 DetectorOptions PaperPipelineOptions(DetectorOptions options);
@@ -226,10 +231,14 @@ struct DetectionTiming {
 };
 
 struct Detection {
-  int class_id = 0;
+  int class_id = 0;  ///< 0 (background) when the pose check rejected the classified class
   std::string class_name;
-  double score = 0.0;  ///< the classifier's score, else RegistrationResult::score
-  int segment = -1;    ///< index into SegmentationResult::segments
+  /// The classifier's class that the pose check rejected (0 when none was): the registration
+  /// below is that class's model.
+  int rejected_class_id = 0;
+  PoseCheck pose_check;  ///< of the registered pose, when the classifier decided the class
+  double score = 0.0;    ///< the classifier's score, else RegistrationResult::score
+  int segment = -1;      ///< index into SegmentationResult::segments
   RegistrationResult registration;
   std::vector<TransferredRegion> regions;  ///< empty unless the registration succeeded
 };
@@ -259,7 +268,9 @@ FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
                              ModelDatabase* database, const DetectorOptions& options);
 
 /// With a classifier: classifies every main segment and registers the model of each non-background
-/// class found in the library.
+/// class found in the library. A registered model that fails the pose check
+/// (DetectorOptions::pose_check) makes its segment background: Detection::class_id 0, the class in
+/// rejected_class_id, no grasp regions.
 FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary& library,
                                      const SegmentClassifier& classifier, ModelDatabase* database,
                                      const DetectorOptions& options);

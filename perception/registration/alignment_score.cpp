@@ -40,4 +40,30 @@ void ScoreAlignment(const PointCloud& model_M, const PointCloud& scene_C,
   *rmse = score.inlier_rmse_m;
 }
 
+FreeSpaceCounts CountFreeSpace(const RgbdFrame& frame, const PointCloud& model_M,
+                               const std::vector<int>& indices, const Eigen::Isometry3d& X_CM,
+                               double free_space_m) {
+  const CameraIntrinsics& K = frame.intrinsics;
+  FreeSpaceCounts counts;
+  for (int i : indices) {
+    const Eigen::Vector3d p = X_CM * model_M.points[i];
+    if (!(p.z() > 0.0)) continue;
+    if (model_M.HasNormals() && (X_CM.linear() * model_M.normals[i]).dot(-p) <= 0.0) {
+      continue;  // faces away
+    }
+    const Eigen::Vector2d uv = K.Project(p);
+    const long u = std::lround(uv.x()), v = std::lround(uv.y());
+    if (u < 0 || v < 0 || u >= K.width_px || v >= K.height_px) continue;
+    const float z = frame.Depth(static_cast<int>(u), static_cast<int>(v));
+    if (!IsValidDepth(z)) continue;
+    const double behind = z - p.z();
+    if (behind > free_space_m) {
+      ++counts.violated;
+    } else if (behind >= -free_space_m) {
+      ++counts.supported;
+    }
+  }
+  return counts;
+}
+
 }  // namespace meshgrasp

@@ -4,7 +4,9 @@
 // distance.
 
 #include <Eigen/Geometry>
+#include <vector>
 
+#include "perception/frame/camera.h"
 #include "perception/registration/kd_tree.h"
 #include "perception/registration/point_cloud.h"
 
@@ -29,5 +31,20 @@ AlignmentScore ScoreAlignment(const CloudKdTree& model_tree_M, const PointCloud&
 void ScoreAlignment(const PointCloud& model_M, const PointCloud& scene_C,
                     const Eigen::Isometry3d& X_CM, double inlier_distance_m, double* fitness,
                     double* rmse);
+
+/// The free-space test of a posed model against a depth image. A model point that faces the
+/// camera under X_CM and projects onto a reading more than `free_space_m` behind it is `violated`:
+/// the camera sees through where the model claims surface. One within free_space_m of its reading
+/// is `supported`. A reading in front of the point is an occluder (another object, or the model
+/// itself) and says nothing, as do points off the image or on pixels without a reading.
+struct FreeSpaceCounts {
+  int supported = 0;
+  int violated = 0;
+};
+/// Over the points `indices` of `model_M` (model frame M; normals, when it has them, decide
+/// which points face the camera).
+FreeSpaceCounts CountFreeSpace(const RgbdFrame& frame, const PointCloud& model_M,
+                               const std::vector<int>& indices, const Eigen::Isometry3d& X_CM,
+                               double free_space_m);
 
 }  // namespace meshgrasp

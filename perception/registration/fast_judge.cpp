@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "perception/registration/alignment_score.h"
+
 namespace meshgrasp {
 
 HypothesisJudge::HypothesisJudge(const FastProblem& problem, const RegistrationView& view,
@@ -51,30 +53,9 @@ double HypothesisJudge::Coverage(const Eigen::Isometry3d& X_CM) const {
 
 double HypothesisJudge::FreeSpaceConsistency(const Eigen::Isometry3d& X_CM,
                                              const std::vector<int>& points) const {
-  const RgbdFrame& frame = *view_.frame;
-  const CameraIntrinsics& K = frame.intrinsics;
-  const PointCloud& model = problem_.model_M;
-  const double free_space_m = problem_.options.free_space_m;
-  int supported = 0, violated = 0;
-  for (int i : points) {
-    const Eigen::Vector3d p = X_CM * model.points[i];
-    if (!(p.z() > 0.0)) continue;
-    if (model.HasNormals() && (X_CM.linear() * model.normals[i]).dot(-p) <= 0.0) {
-      continue;  // faces away
-    }
-    const Eigen::Vector2d uv = K.Project(p);
-    const long u = std::lround(uv.x()), v = std::lround(uv.y());
-    if (u < 0 || v < 0 || u >= K.width_px || v >= K.height_px) continue;
-    const float z = frame.Depth(static_cast<int>(u), static_cast<int>(v));
-    if (!IsValidDepth(z)) continue;
-    const double behind = z - p.z();
-    if (behind > free_space_m) {
-      ++violated;
-    } else if (behind >= -free_space_m) {
-      ++supported;
-    }
-  }
-  return static_cast<double>(supported) / (supported + violated + 1.0);
+  const FreeSpaceCounts counts =
+      CountFreeSpace(*view_.frame, problem_.model_M, points, X_CM, problem_.options.free_space_m);
+  return static_cast<double>(counts.supported) / (counts.supported + counts.violated + 1.0);
 }
 
 double HypothesisJudge::Agreement(const Eigen::Isometry3d& X_CM, bool all) const {
