@@ -138,6 +138,12 @@ meshgrasp_add_test(cli_evaluate_test SOURCES tools/cli_evaluate_test.cpp
 target_compile_definitions(cli_evaluate_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_evaluate_test meshgrasp)
 
+meshgrasp_add_test(cli_real_frames_test SOURCES tools/cli_real_frames_test.cpp
+  LIBS meshgrasp_perception nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 40)
+target_compile_definitions(cli_real_frames_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>"
+  MESHGRASP_REAL_FRAMES="${PROJECT_SOURCE_DIR}/tests/data/real-rgbd")
+add_dependencies(cli_real_frames_test meshgrasp)
+
 # Benchmarks (figures to report, never timed tests): build only.
 if(MESHGRASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -53,7 +53,9 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
                     {"ransac_iterations", r.ransac_iterations},
                     {"icp_iterations", r.icp_iterations},
                     {"segment",
-                     {{"x", segment.x},
+                     {{"index", detection.segment},
+                      {"pixels", segment.pixel_count},
+                      {"x", segment.x},
                       {"y", segment.y},
                       {"w", segment.w},
                       {"h", segment.h},
@@ -65,9 +67,11 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
 
 void RegisterDetectCommand(CLI::App& app) {
   struct Flags {
-    std::string color, depth, camera, object, classifier, method = "proposed", json, overlay;
+    std::string color, depth, camera, object, classifier, method = "proposed", json, overlay,
+                                                          segments;
     std::vector<std::string> objects_dirs;
     std::uint64_t seed = 0;
+    DetectorOptions detector;
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* command = app.add_subcommand(
@@ -96,9 +100,19 @@ void RegisterDetectCommand(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--json", flags->json, "Output JSON file")->required();
   command->add_option("--overlay", flags->overlay, "Output overlay image (PNG)");
+  command->add_option("--segments", flags->segments,
+                      "Output label image (PNG): 0 in no segment, k + 1 in main segment k (the "
+                      "detections' \"segment\".index)");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   command->add_option("--seed", flags->seed, "Seed of the model sampling and RANSAC")
       ->capture_default_str();
+  command
+      ->add_option("--topk", flags->detector.segmentation.topk,
+                   "Main segments kept by Algorithm 1 (the paper's topk)")
+      ->capture_default_str();
+  command->add_flag(
+      "--no-pose-check", [flags](std::int64_t) { flags->detector.pose_check.enabled = false; },
+      "A classified class stands whatever its registered pose (DetectorOptions::pose_check)");
   command->callback([flags]() {
     if (flags->object.empty() == flags->classifier.empty()) {
       throw InputError("", "--object/--classifier", "give exactly one of them");
@@ -111,7 +125,7 @@ void RegisterDetectCommand(CLI::App& app) {
       svm = std::make_unique<HogSvmClassifier>(HogSvmClassifier::Load(flags->classifier));
       svm->CheckClassesMatch(library);
     }
-    DetectorOptions options;
+    DetectorOptions options = flags->detector;
     options.method = ParseRegistrationMethod(flags->method, "--method");
     if (svm != nullptr && options.method == RegistrationMethod::kPaper &&
         svm->features().Describe() != ClassifierFeatures::Paper().Describe()) {
@@ -128,7 +142,21 @@ void RegisterDetectCommand(CLI::App& app) {
     const FrameDetections detections =
         model != nullptr ? DetectObject(frame, *model, &database, options)
                          : DetectWithClassifier(frame, library, *svm, &database, options);
+    nlohmann::json segments = nlohmann::json::array();
+    for (size_t k = 0; k < detections.segmentation.segments.size(); ++k) {
+      const Segment& segment = detections.segmentation.segments[k];
+      segments.push_back({{"index", k},
+                          {"pixels", segment.pixel_count},
+                          {"x", segment.x},
+                          {"y", segment.y},
+                          {"w", segment.w},
+                          {"h", segment.h},
+                          {"distance_m", segment.distance_m},
+                          {"support_plane", segment.support_plane}});
+    }
     const nlohmann::json out{{"detections", DetectionsJson(detections)},
+                             {"segments", segments},
+                             {"support_planes", detections.segmentation.support_planes.size()},
                              {"method", ToString(options.method)},
                              {"timing_ms",
                               {{"segment", detections.timing.segment_ms},
@@ -136,6 +164,16 @@ void RegisterDetectCommand(CLI::App& app) {
                                {"register", detections.timing.register_ms},
                                {"transfer", detections.timing.transfer_ms},
                                {"total", detections.timing.total_ms}}}};
+    if (!flags->segments.empty()) {
+      std::vector<std::uint16_t> labels(static_cast<size_t>(frame.width()) * frame.height(), 0);
+      const std::vector<Segment>& segments = detections.segmentation.segments;
+      for (size_t k = 0; k < segments.size(); ++k) {
+        for (size_t i = 0; i < labels.size(); ++i) {
+          if (segments[k].mask[i]) labels[i] = static_cast<std::uint16_t>(k + 1);
+        }
+      }
+      WriteLabelPng(flags->segments, frame.width(), frame.height(), labels);
+    }
     if (!flags->overlay.empty()) {
       WriteColorPng(flags->overlay, frame.width(), frame.height(),
                     DrawDetectionOverlay(frame, detections, &database, &library, model));

@@ -42,6 +42,7 @@ DetectorOptions PaperPipelineOptions(DetectorOptions options) {
   options.method = RegistrationMethod::kPaper;
   options.segmentation.remove_support_plane = false;
   options.segmentation.min_region_pixels = 1;
+  options.segmentation.topk = 5;
   options.verify_margin = 0.0;
   options.ransac.variant = RansacOptions::Variant::kPaper;
   options.ransac.paper.min_fitness = 0.0;

@@ -79,8 +79,11 @@ struct DetectorOptions {
   /// (RegistrationResult::score, at least verify_min_score for a rival) is taken. 0 = the
   /// classifier alone, as in the paper. The margin is wide enough to hold the SVM's confusions
   /// between objects (a bottle seen end-on read as a can); background is never re-decided.
+  /// verify_classes 5 lets every object class the classifier hesitates between be fitted: on a
+  /// real frame a synthetic-trained SVM can rank the right class third within the margin (a
+  /// cracker box after bottle and teapot), where its model fits far better than theirs.
   double verify_margin = 1.0;
-  int verify_classes = 2;
+  int verify_classes = 5;
   /// A rival overrules the classifier only with a fit that explains the view: score at least
   /// this (and above the classifier's class's own), so that where no model fits (a failed
   /// registration) the fits decide nothing.
@@ -112,10 +115,10 @@ DetectorOptions::BaselineStart ParseBaselineStart(const std::string& name,
 const char* ToString(DetectorOptions::BaselineStart start);
 
 /// The paper's pipeline as written, from `options` (its model, cloud and FPFH settings kept):
-/// Algorithm 1 without the support-plane extension and without a smallest main segment
-/// (min_region_pixels 1), the classifier's class without model-fit verification
-/// (verify_margin 0), Algorithm 2 as written (RansacOptions::Variant::kPaper, without the
-/// fitness gate) and its classic ICP, no segment completion and no upright prior, and Eq. 3's
+/// Algorithm 1 without the support-plane extension, with topk 5 (its Fig. 3) and without a
+/// smallest main segment (min_region_pixels 1), the classifier's class without model-fit
+/// verification (verify_margin 0), Algorithm 2 as written (RansacOptions::Variant::kPaper, without
+/// the fitness gate) and its classic ICP, no segment completion and no upright prior, and Eq. 3's
 /// transfer by projection (RegionTransferOptions::Rule::kProjection), and no pose check.
 /// `method` becomes kPaper.
 /// The classifier it needs is the paper's grey-HOG SVM (ClassifierFeatures::Paper()): that one

@@ -23,7 +23,10 @@
 namespace meshgrasp {
 
 struct SegmentationOptions {
-  int topk = 5;                      ///< number of main segments kept (the paper's topk)
+  /// Number of main segments kept (the paper's topk; its Fig. 3 shows 5, PaperPipelineOptions'
+  /// value). 8: on a cluttered real frame the floor, chairs and walls take five slots before a
+  /// small can on a desk gets one.
+  int topk = 8;
   double depth_jump_m = 0.015;       ///< region growing: neighbours closer in depth are connected
   double depth_jump_per_m = 0.01;    ///< ... plus this much per metre of depth (noise grows with z)
   int min_region_pixels = 50;        ///< smaller depth regions are "small regions" to merge
