@@ -35,6 +35,7 @@ BenchClassifier TrainBenchClassifier(const ObjectLibrary& library,
   data.scenes = options.train_scenes;
   data.seed = BenchTrainingSeed(bench_seed);
   data.camera = options.camera;
+  data.appearance = options.appearance;
   sim::GenerateDataset(library, data, progress);
   const TrainingCrops crops = LoadTrainingCrops(dir, TrainingCropOptions{});
   std::vector<std::string> names;

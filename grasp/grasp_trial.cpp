@@ -30,6 +30,7 @@ sim::SceneRandomization ComposeScene(const ObjectLibrary& library, const ObjectM
     others.erase(others.begin() + pick);
   }
   randomization.distractors = composition->Index(options.max_distractors + 1);
+  randomization.appearance = options.appearance;
   return randomization;
 }
 

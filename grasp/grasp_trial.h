@@ -36,6 +36,9 @@ struct TrialOptions {
   std::string camera = "realsense-f200";  ///< a preset name or a JSON file (camera_presets.h)
   int max_other_objects = 2;              ///< other library objects in the scene: 0..max
   int max_distractors = 2;                ///< distractor primitives: 0..max
+  /// How the scenes look (domain randomisation); the trial's classifier should be trained on
+  /// scenes that look alike (BenchClassifierOptions::appearance).
+  sim::AppearanceRandomization appearance;
   sim::PhysicsOptions physics;
   /// Its segmentation and RANSAC seeds are each trial's own (TrialSeeds); DetectorOptions::seed
   /// draws the models' samples once for all trials.

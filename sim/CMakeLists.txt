@@ -14,6 +14,7 @@ meshgrasp_add_library(meshgrasp_sim
     physics/solid_voxels.cpp
     physics/surface_clipping.cpp
     render/camera_presets.cpp
+    render/color_camera_model.cpp
     render/depth_sensor_model.cpp
     render/egl_context.cpp
     render/gl_program.cpp

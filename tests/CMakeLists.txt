@@ -102,6 +102,8 @@ meshgrasp_add_test(depth_sensor_model_test SOURCES sim/render/depth_sensor_model
   LIBS meshgrasp_sim)
 meshgrasp_add_test(camera_presets_test SOURCES sim/render/camera_presets_test.cpp LIBS meshgrasp_sim)
 meshgrasp_add_test(scene_test SOURCES sim/scene/scene_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(color_camera_model_test SOURCES sim/render/color_camera_model_test.cpp
+  LIBS meshgrasp_sim)
 meshgrasp_add_test(rgbd_renderer_test SOURCES sim/render/rgbd_renderer_test.cpp LIBS meshgrasp_sim)
 meshgrasp_add_test(egl_context_test SOURCES sim/render/egl_context_test.cpp LIBS meshgrasp_sim)
 meshgrasp_add_test(collision_shapes_test SOURCES sim/physics/collision_shapes_test.cpp

@@ -121,6 +121,7 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
                    "Distractor primitives per scene: 0..N")
       ->capture_default_str();
   AddPerceptionFlags(command, &trial.detector);
+  AddAppearanceFlags(command, &trial.appearance);
   AddClassifierFlags(command, &flags->classifier, &flags->save_classifier);
   command->add_option("--save-paper-classifier", flags->save_paper_classifier,
                       "Write the paper column's trained grey-HOG classifier here");
@@ -140,6 +141,7 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
                  {"upright_prior", trial.detector.upright_prior},
                  {"split_wall_sides", trial.detector.cloud.model_split_sides},
                  {"surface_samples", trial.detector.ransac.fast.polish.surface_samples},
+                 {"appearance", AppearanceConfig(trial.appearance)},
                  {"baseline_start", ToString(trial.detector.baseline_start)},
                  {"methods", TrialMethodKeys(trial.methods)}};
   json objects = json::array();
@@ -179,6 +181,7 @@ void RunBenchCommand(BenchFlags* flags) {
   flags->classifier.paper = Runs(flags->bench.trial, RegistrationMethod::kPaper);
   const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
   flags->bench.trial.camera = flags->classifier.camera = flags->camera;
+  flags->classifier.appearance = flags->bench.trial.appearance;
   flags->bench.trial.Validate();
   sim::LoadCameraPreset(flags->camera);
   for (const std::string& path : {flags->json_out, flags->jsonl_out}) {
@@ -316,6 +319,7 @@ void RegisterTrialCommand(CLI::App& app) {
                       "without it the paper column uses --classifier");
   AddMethodFlags(command, &flags->methods, &flags->baseline_start);
   AddPerceptionFlags(command, &flags->trial.detector);
+  AddAppearanceFlags(command, &flags->trial.appearance);
   command->add_option("--camera", flags->camera, "Camera preset or FILE.json")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");

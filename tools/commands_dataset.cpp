@@ -39,6 +39,28 @@ void ProgressReporter::Update(int done, int total) {
   }
 }
 
+void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appearance) {
+  command->add_flag(
+      "--no-textures", [appearance](std::int64_t) { appearance->textures = false; },
+      "Plain colours: no procedural table and object patterns");
+  command->add_flag(
+      "--no-extra-lights", [appearance](std::int64_t) { appearance->lights = false; },
+      "One white light: no colour temperature, no further lights");
+  command->add_flag(
+      "--no-camera-effects", [appearance](std::int64_t) { appearance->camera_effects = false; },
+      "The colour image as rendered: no exposure, white balance, blur, noise or misregistration");
+  command->add_flag(
+      "--plain-appearance",
+      [appearance](std::int64_t) { *appearance = sim::AppearanceRandomization::Plain(); },
+      "All three: the flat-coloured world of one white light");
+}
+
+nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance) {
+  return {{"textures", appearance.textures},
+          {"lights", appearance.lights},
+          {"camera_effects", appearance.camera_effects}};
+}
+
 void RegisterDatagenCommand(CLI::App& app) {
   struct Flags {
     sim::DatasetOptions options;
@@ -54,6 +76,7 @@ void RegisterDatagenCommand(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--views", flags->options.views_per_scene, "Views per scene")
       ->capture_default_str();
+  AddAppearanceFlags(command, &flags->options.appearance);
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);

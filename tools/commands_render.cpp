@@ -78,6 +78,7 @@ void RegisterRenderCommand(CLI::App& app) {
     bool no_noise = false;
     int distractors = 0;
     std::vector<std::string> objects_dirs;
+    sim::AppearanceRandomization appearance;
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* command =
@@ -95,12 +96,14 @@ void RegisterRenderCommand(CLI::App& app) {
   command->add_option("--distractors", flags->distractors, "Distractor objects")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
+  AddAppearanceFlags(command, &flags->appearance);
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
     const sim::CameraPreset camera = sim::LoadCameraPreset(flags->camera);
     sim::SceneRandomization randomization;
     randomization.objects = {flags->object};
     randomization.distractors = flags->distractors;
+    randomization.appearance = flags->appearance;
     sim::SceneDescription scene = sim::RandomScene(library, randomization, camera, flags->seed);
     scene.sensor_noise = !flags->no_noise;
     sim::CollisionGeometryCache geometry;

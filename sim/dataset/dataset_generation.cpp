@@ -25,6 +25,12 @@ using nlohmann::json;
 
 constexpr const char* kFormat = "meshgrasp-bop-1";
 
+json AppearanceJson(const AppearanceRandomization& appearance) {
+  return {{"textures", appearance.textures},
+          {"lights", appearance.lights},
+          {"camera_effects", appearance.camera_effects}};
+}
+
 json RowMajor(const Eigen::Matrix3d& R) {
   json rows = json::array();
   for (int k = 0; k < 9; ++k) rows.push_back(R(k / 3, k % 3));
@@ -52,6 +58,7 @@ json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
           {"max_distractors", options.max_distractors},
           {"crop_label_fraction", options.crop_label_fraction},
           {"objects", objects},
+          {"appearance", AppearanceJson(options.appearance)},
           {"segmentation",
            {{"topk", s.topk},
             {"depth_jump_m", s.depth_jump_m},
@@ -103,6 +110,7 @@ SceneDescription DrawScene(const ObjectLibrary& library, const DatasetOptions& o
   const int object_count = 1 + random->Index(std::min<int>(options.max_objects, names.size()));
   randomization->objects.assign(names.begin(), names.begin() + object_count);
   randomization->distractors = random->Index(options.max_distractors + 1);
+  randomization->appearance = options.appearance;
   return RandomScene(library, *randomization, camera, random->Fork());
 }
 

@@ -19,6 +19,7 @@
 
 #include "perception/model/object_library.h"
 #include "perception/segmentation/depth_segmentation.h"
+#include "sim/scene/scene.h"
 
 namespace meshgrasp::sim {
 
@@ -27,10 +28,11 @@ struct DatasetOptions {
   int scenes = 10;
   std::uint64_t seed = 0;
   std::string camera = "realsense-f200";
-  int views_per_scene = 3;           ///< camera placements around each settled scene
-  int max_objects = 3;               ///< library objects per scene: 1..max_objects
-  int max_distractors = 3;           ///< distractor primitives per scene: 0..max_distractors
-  SegmentationOptions segmentation;  ///< Algorithm 1, for the crops
+  int views_per_scene = 3;             ///< camera placements around each settled scene
+  int max_objects = 3;                 ///< library objects per scene: 1..max_objects
+  int max_distractors = 3;             ///< distractor primitives per scene: 0..max_distractors
+  SegmentationOptions segmentation;    ///< Algorithm 1, for the crops
+  AppearanceRandomization appearance;  ///< how the scenes look (domain randomisation)
   /// Fraction of a segment's pixels an object must cover for the crop to carry its label.
   double crop_label_fraction = 0.5;
 

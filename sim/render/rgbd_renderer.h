@@ -23,23 +23,45 @@ struct RendererOptions {
   std::string egl_platform = "auto";
 };
 
+/// A procedural surface pattern over the albedo, a function of the point in the object's own
+/// frame O (so it moves with the object): a texture without image files.
+struct SurfacePattern {
+  enum class Kind {
+    kPlain,    ///< color_rgb everywhere
+    kChecker,  ///< cubes of side scale_m, alternately color_rgb and second_rgb
+    kStripes,  ///< bands across `axis` of period scale_m, warped a little (wood grain, cloth)
+    kSpeckle,  ///< value noise of cell scale_m between the two colours (laminate, stone, print)
+    kBand,     ///< second_rgb between heights band_m[0] and band_m[1] along `axis`: a label
+  };
+  Kind kind = Kind::kPlain;
+  Eigen::Vector3f second_rgb = {0.2f, 0.2f, 0.2f};
+  float scale_m = 0.02f;
+  Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();  ///< unit, in O
+  Eigen::Vector2f band_m = {0.0f, 0.0f};
+};
+
 /// One mesh instance in the scene.
 struct RenderInstance {
   int mesh = -1;  ///< id returned by RgbdRenderer::AddMesh
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};  ///< albedo, 0..1
+  SurfacePattern pattern;                          ///< over the albedo; plain by default
   std::uint16_t instance_id = 0;                   ///< written to the instance mask; 0 = none
 };
 
 struct RenderLight {
   Eigen::Vector3d direction_W = Eigen::Vector3d(-0.3, 0.2, -1.0);  ///< towards which light travels
   double intensity = 0.8;                                          ///< diffuse, 0..1+
-  double ambient = 0.3;                                            ///< 0..1
+  double ambient = 0.3;                                            ///< 0..1 (the main light's only)
+  Eigen::Vector3f color_rgb = {1.0f, 1.0f, 1.0f};  ///< the light's colour (its temperature)
 };
 
 struct RenderScene {
   std::vector<RenderInstance> instances;
   RenderLight light;
+  /// Further directional lights (their ambient is unused), at most kMaxExtraLights.
+  std::vector<RenderLight> extra_lights;
+  static constexpr int kMaxExtraLights = 3;
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< camera C in world W (OpenCV axes)
   double near_m = 0.05;

@@ -66,40 +66,79 @@ layout(location = 1) in vec3 n_O;   // meaningful on provoking vertices only
 layout(location = 2) in uint label; // likewise
 uniform mat4 clip_from_O;  // projection * X_CO, composed in double on the CPU
 uniform mat4 X_CO;         // object pose in the camera frame (rigid)
-uniform vec3 albedo;
-uniform vec3 light_direction_C;  // unit, the direction light travels
+uniform vec3 light_direction_C[4];  // unit, the direction light travels; [0] the main light
+uniform vec3 light_color[4];        // colour x intensity
+uniform int light_count;
 uniform float ambient;
-uniform float intensity;
 flat out vec3 n_C;
-flat out vec3 color;
+flat out vec3 shade;
 flat out uint region;
+out vec3 surface_O;
 void main() {
   vec3 p_C = (X_CO * vec4(p_O, 1.0)).xyz;
   n_C = mat3(X_CO) * n_O;  // rotation only: normals need no inverse-transpose
   // Two-sided lighting: open meshes (a plane) may show their back; light the side we see.
   vec3 n_seen = dot(n_C, p_C) > 0.0 ? -n_C : n_C;
-  color = albedo * (ambient + intensity * max(0.0, dot(n_seen, -light_direction_C)));
+  shade = ambient + light_color[0] * max(0.0, dot(n_seen, -light_direction_C[0]));
+  for (int i = 1; i < light_count; ++i) {
+    shade += light_color[i] * max(0.0, dot(n_seen, -light_direction_C[i]));
+  }
   region = label;
+  surface_O = p_O;
   gl_Position = clip_from_O * vec4(p_O, 1.0);
 }
 )glsl";
 
+// The patterns of SurfacePattern::Kind (0 plain, 1 checker, 2 stripes, 3 speckle, 4 band).
 constexpr const char* kFragmentShader = R"glsl(
 #version 330 core
 flat in vec3 n_C;
-flat in vec3 color;
+flat in vec3 shade;
 flat in uint region;
+in vec3 surface_O;
 uniform vec4 window_to_ray;  // (1/fx, 1/fy, -(cx + 0.5)/fx, -(cy + 0.5)/fy)
 uniform uint instance_id;
+uniform vec3 albedo;
+uniform vec3 albedo2;
+uniform int pattern;
+uniform float pattern_scale;
+uniform vec3 pattern_axis;
+uniform vec2 pattern_band;
 layout(location = 0) out vec4 out_color;
 layout(location = 1) out float out_depth;
 layout(location = 2) out uint out_instance;
 layout(location = 3) out uint out_region;
 layout(location = 4) out float out_cosine;
+float Hash(vec3 cell) { return fract(sin(dot(cell, vec3(12.9898, 78.233, 37.719))) * 43758.5453); }
+float ValueNoise(vec3 p) {
+  vec3 i = floor(p);
+  vec3 f = fract(p);
+  f = f * f * (3.0 - 2.0 * f);
+  float x00 = mix(Hash(i), Hash(i + vec3(1, 0, 0)), f.x);
+  float x10 = mix(Hash(i + vec3(0, 1, 0)), Hash(i + vec3(1, 1, 0)), f.x);
+  float x01 = mix(Hash(i + vec3(0, 0, 1)), Hash(i + vec3(1, 0, 1)), f.x);
+  float x11 = mix(Hash(i + vec3(0, 1, 1)), Hash(i + vec3(1, 1, 1)), f.x);
+  return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);
+}
+vec3 Albedo() {
+  if (pattern == 0) return albedo;
+  vec3 q = surface_O / pattern_scale;
+  if (pattern == 1) {
+    vec3 c = floor(q);
+    return mod(c.x + c.y + c.z, 2.0) < 0.5 ? albedo : albedo2;
+  }
+  if (pattern == 2) {
+    float t = dot(q, pattern_axis) + 0.6 * ValueNoise(q * 0.5);
+    return mix(albedo, albedo2, 0.5 + 0.5 * sin(6.2831853 * t));
+  }
+  if (pattern == 3) return mix(albedo, albedo2, ValueNoise(q));
+  float h = dot(surface_O, pattern_axis);
+  return h >= pattern_band.x && h <= pattern_band.y ? albedo2 : albedo;
+}
 void main() {
   // Ray through the pixel centre, (x/z, y/z, 1) in C.
   vec3 ray_C = vec3(gl_FragCoord.xy * window_to_ray.xy + window_to_ray.zw, 1.0);
-  out_color = vec4(color, 1.0);
+  out_color = vec4(Albedo() * shade, 1.0);
   out_depth = 1.0 / gl_FragCoord.w;
   out_instance = instance_id;
   out_region = region;
@@ -154,10 +193,16 @@ class EglRgbdRenderer final : public RgbdRenderer {
     u_X_CO_ = location("X_CO");
     u_window_to_ray_ = location("window_to_ray");
     u_albedo_ = location("albedo");
+    u_albedo2_ = location("albedo2");
+    u_pattern_ = location("pattern");
+    u_pattern_scale_ = location("pattern_scale");
+    u_pattern_axis_ = location("pattern_axis");
+    u_pattern_band_ = location("pattern_band");
     u_instance_id_ = location("instance_id");
     u_light_direction_C_ = location("light_direction_C");
+    u_light_color_ = location("light_color");
+    u_light_count_ = location("light_count");
     u_ambient_ = location("ambient");
-    u_intensity_ = location("intensity");
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     // Culling is per mesh (GpuMesh::cull_face). The OpenCV camera is a rotation of GL's, so faces
@@ -304,11 +349,20 @@ class EglRgbdRenderer final : public RgbdRenderer {
 
     glUseProgram(program_);
     const Eigen::Isometry3d X_CW = scene.X_WC.inverse();
-    const Eigen::Vector3f light_direction_C =
-        (X_CW.linear() * scene.light.direction_W.normalized()).cast<float>();
-    glUniform3fv(u_light_direction_C_, 1, light_direction_C.data());
+    // The main light and the extra ones: direction in C, colour x intensity.
+    const int lights = 1 + std::min<int>(static_cast<int>(scene.extra_lights.size()),
+                                         RenderScene::kMaxExtraLights);
+    Eigen::Matrix<float, 3, 4> directions_C = Eigen::Matrix<float, 3, 4>::Zero();
+    Eigen::Matrix<float, 3, 4> colors = Eigen::Matrix<float, 3, 4>::Zero();
+    for (int i = 0; i < lights; ++i) {
+      const RenderLight& light = i == 0 ? scene.light : scene.extra_lights[i - 1];
+      directions_C.col(i) = (X_CW.linear() * light.direction_W.normalized()).cast<float>();
+      colors.col(i) = light.color_rgb * static_cast<float>(light.intensity);
+    }
+    glUniform3fv(u_light_direction_C_, 4, directions_C.data());
+    glUniform3fv(u_light_color_, 4, colors.data());
+    glUniform1i(u_light_count_, lights);
     glUniform1f(u_ambient_, static_cast<float>(scene.light.ambient));
-    glUniform1f(u_intensity_, static_cast<float>(scene.light.intensity));
     const CameraIntrinsics& k = scene.intrinsics;
     glUniform4f(u_window_to_ray_, static_cast<float>(1.0 / k.fx_px),
                 static_cast<float>(1.0 / k.fy_px), static_cast<float>(-(k.cx_px + 0.5) / k.fx_px),
@@ -328,6 +382,13 @@ class EglRgbdRenderer final : public RgbdRenderer {
       glUniformMatrix4fv(u_clip_from_O_, 1, GL_FALSE, clip_from_O.data());
       glUniformMatrix4fv(u_X_CO_, 1, GL_FALSE, X_CO_f.data());
       glUniform3fv(u_albedo_, 1, instance.color_rgb.data());
+      const SurfacePattern& pattern = instance.pattern;
+      glUniform3fv(u_albedo2_, 1, pattern.second_rgb.data());
+      glUniform1i(u_pattern_, static_cast<GLint>(pattern.kind));
+      glUniform1f(u_pattern_scale_, std::max(1e-4f, pattern.scale_m));
+      const Eigen::Vector3f axis = pattern.axis.normalized();
+      glUniform3fv(u_pattern_axis_, 1, axis.data());
+      glUniform2fv(u_pattern_band_, 1, pattern.band_m.data());
       glUniform1ui(u_instance_id_, instance.instance_id);
       if (mesh.cull_face != 0) {
         glEnable(GL_CULL_FACE);
@@ -403,10 +464,16 @@ class EglRgbdRenderer final : public RgbdRenderer {
   GLint u_X_CO_ = -1;
   GLint u_window_to_ray_ = -1;
   GLint u_albedo_ = -1;
+  GLint u_albedo2_ = -1;
+  GLint u_pattern_ = -1;
+  GLint u_pattern_scale_ = -1;
+  GLint u_pattern_axis_ = -1;
+  GLint u_pattern_band_ = -1;
   GLint u_instance_id_ = -1;
   GLint u_light_direction_C_ = -1;
+  GLint u_light_color_ = -1;
+  GLint u_light_count_ = -1;
   GLint u_ambient_ = -1;
-  GLint u_intensity_ = -1;
   std::vector<GpuMesh> meshes_;
   RenderTargets targets_;
 };

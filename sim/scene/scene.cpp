@@ -1,6 +1,7 @@
 #include "sim/scene/scene.h"
 
 #include <cmath>
+#include <limits>
 
 #include "perception/core/error.h"
 #include "perception/core/random.h"
@@ -51,6 +52,111 @@ void Footprint(const ObjectModel& model, const Eigen::Matrix3d& R_WO, double* ra
     const Eigen::Vector3d p = R_WO * p_O;
     *radius_m = std::max(*radius_m, p.head<2>().norm());
     *min_z_m = std::min(*min_z_m, p.z());
+  }
+}
+
+// A colour temperature's tint, from warm (t = 0, about 3000 K) through white to cool (t = 1,
+// about 7500 K), normalised to its largest channel.
+Eigen::Vector3f LightTint(double t) {
+  const Eigen::Vector3f warm(1.0f, 0.78f, 0.56f), cool(0.80f, 0.88f, 1.0f);
+  const Eigen::Vector3f white = Eigen::Vector3f::Ones();
+  const Eigen::Vector3f tint = t < 0.5 ? Eigen::Vector3f(warm + (white - warm) * float(2 * t))
+                                       : Eigen::Vector3f(white + (cool - white) * float(2 * t - 1));
+  return tint / tint.maxCoeff();
+}
+
+// A second colour near `base` (a grain or a speckle of the same material) or a random one.
+Eigen::Vector3f SecondColor(const Eigen::Vector3f& base, Random* random) {
+  if (random->Uniform() < 0.5) return (base * static_cast<float>(random->Uniform(0.5, 0.85)));
+  return RandomColor(random);
+}
+
+SurfacePattern TablePattern(const Eigen::Vector3f& base, Random* random) {
+  SurfacePattern pattern;
+  const int kind = random->Index(4);  // plain, wood, checker, speckle (laminate, cloth)
+  pattern.second_rgb = SecondColor(base, random);
+  if (kind == 1) {
+    pattern.kind = SurfacePattern::Kind::kStripes;
+    pattern.second_rgb = base * static_cast<float>(random->Uniform(0.55, 0.8));
+    pattern.scale_m = static_cast<float>(random->Uniform(0.008, 0.04));
+    const double angle = random->Uniform(0.0, M_PI);
+    pattern.axis = Eigen::Vector3f(std::cos(angle), std::sin(angle), 0.0f);
+  } else if (kind == 2) {
+    pattern.kind = SurfacePattern::Kind::kChecker;
+    pattern.scale_m = static_cast<float>(random->Uniform(0.03, 0.1));
+  } else if (kind == 3) {
+    pattern.kind = SurfacePattern::Kind::kSpeckle;
+    pattern.scale_m = static_cast<float>(random->Uniform(0.003, 0.03));
+  }
+  return pattern;
+}
+
+SurfacePattern ObjectPattern(const ObjectModel& model, const Eigen::Vector3f& base,
+                             Random* random) {
+  SurfacePattern pattern;
+  const int kind = random->Index(5);  // plain, checker, stripes, speckle, label band
+  pattern.second_rgb = SecondColor(base, random);
+  pattern.scale_m = static_cast<float>(random->Uniform(0.005, 0.03));
+  if (kind == 1) {
+    pattern.kind = SurfacePattern::Kind::kChecker;
+  } else if (kind == 2) {
+    pattern.kind = SurfacePattern::Kind::kStripes;
+    pattern.axis = random->Uniform() < 0.5 ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
+  } else if (kind == 3) {
+    pattern.kind = SurfacePattern::Kind::kSpeckle;
+  } else if (kind == 4) {
+    double low = std::numeric_limits<double>::infinity(), high = -low;
+    for (const Eigen::Vector3d& p : model.mesh.vertices_O) {
+      low = std::min(low, p.z());
+      high = std::max(high, p.z());
+    }
+    const double a = random->Uniform(0.15, 0.6), b = random->Uniform(0.1, 0.4);
+    pattern.kind = SurfacePattern::Kind::kBand;
+    pattern.second_rgb = RandomColor(random);
+    pattern.band_m =
+        Eigen::Vector2f(low + a * (high - low), low + std::min(0.95, a + b) * (high - low));
+  }
+  return pattern;
+}
+
+// The appearance parts of `scene` that `options` switch on, from their own stream.
+void RandomizeAppearance(const ObjectLibrary& library, const AppearanceRandomization& options,
+                         Random* random, SceneDescription* scene) {
+  if (options.textures) {
+    scene->table_pattern = TablePattern(scene->table_color_rgb, random);
+    for (SceneObject& object : scene->objects) {
+      object.pattern = ObjectPattern(ModelOf(object, library), object.color_rgb, random);
+    }
+  }
+  if (options.lights) {
+    scene->light.color_rgb = LightTint(random->Uniform());
+    const int extra = random->Index(3);
+    for (int k = 0; k < extra; ++k) {
+      RenderLight light;
+      const double azimuth = random->Uniform(0.0, 2.0 * M_PI);
+      const double elevation = random->Uniform(15.0, 90.0) * M_PI / 180.0;
+      light.direction_W =
+          -Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
+                           std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      light.intensity = random->Uniform(0.1, 0.5);
+      light.ambient = 0.0;
+      light.color_rgb = LightTint(random->Uniform());
+      scene->extra_lights.push_back(light);
+    }
+  }
+  if (options.camera_effects) {
+    ColorCameraEffects& effects = scene->color_effects;
+    effects.enabled = true;
+    effects.exposure = static_cast<float>(random->Uniform(0.7, 1.3));
+    for (int c = 0; c < 3; ++c) {
+      effects.white_balance[c] = static_cast<float>(random->Uniform(0.85, 1.15));
+    }
+    effects.blur_sigma_px =
+        random->Uniform() < 0.5 ? 0.0f : static_cast<float>(random->Uniform(0.3, 1.2));
+    effects.noise_sigma = static_cast<float>(random->Uniform(0.0, 6.0));
+    effects.shift_u_px = random->Index(5) - 2;
+    effects.shift_v_px = random->Index(5) - 2;
+    effects.seed = scene->seed ^ 0xc01011eULL;
   }
 }
 
@@ -160,6 +266,8 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
   placement.look_at_offset_m = Eigen::Vector3d(
       random.Uniform(-0.01, 0.01), random.Uniform(-0.01, 0.01), random.Uniform(-0.01, 0.01));
   placement.roll_rad = random.Uniform(-5.0, 5.0) * M_PI / 180.0;
+  Random look(seed ^ 0xa99ea2a4ceULL);
+  RandomizeAppearance(library, options.appearance, &look, &scene);
   return scene;
 }
 

@@ -11,6 +11,7 @@
 #include "perception/model/object_library.h"
 #include "sim/physics/physics_world.h"
 #include "sim/render/camera_presets.h"
+#include "sim/render/color_camera_model.h"
 #include "sim/render/rgbd_renderer.h"
 
 namespace meshgrasp::sim {
@@ -23,6 +24,7 @@ struct SceneObject {
   ObjectModel distractor_model;  ///< the primitive, when `distractor`
   Eigen::Isometry3d X_WO_drop = Eigen::Isometry3d::Identity();  ///< pose released above the table
   Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};
+  SurfacePattern pattern;  ///< over color_rgb (AppearanceRandomization::textures)
 };
 
 /// The camera looks at the first object's settled centre from a point on a sphere around it.
@@ -39,10 +41,35 @@ struct SceneDescription {
   std::vector<SceneObject> objects;  ///< the first is the target the camera looks at
   TableDescription table;
   Eigen::Vector3f table_color_rgb = {0.55f, 0.45f, 0.35f};
+  SurfacePattern table_pattern;
   RenderLight light;
+  std::vector<RenderLight> extra_lights;  ///< AppearanceRandomization::lights
+  ColorCameraEffects color_effects;       ///< AppearanceRandomization::camera_effects
   CameraPreset camera;
   CameraPlacement camera_placement;
   bool sensor_noise = true;
+};
+
+/// Domain randomisation of how a scene looks, each part switchable: the rendered world is
+/// otherwise flat-coloured under one white light, and a classifier trained on it learns the flat
+/// colours' edges. Drawn from a stream of its own (seeded by the scene's seed), so that switching a
+/// part changes no object pose, camera or other draw.
+struct AppearanceRandomization {
+  /// Procedural patterns: the table wood, checker, speckle or plain; each object plain, checker,
+  /// stripes, speckle or a print-like label band.
+  bool textures = true;
+  /// The main light's colour temperature and up to two more lights of their own direction,
+  /// colour and intensity.
+  bool lights = true;
+  /// Exposure, white balance, blur, gain noise and a colour image 0..2 px off the depth image.
+  bool camera_effects = true;
+
+  /// Every part off: the flat-coloured world of one white light.
+  static AppearanceRandomization Plain() { return {false, false, false}; }
+  bool operator==(const AppearanceRandomization& other) const {
+    return textures == other.textures && lights == other.lights &&
+           camera_effects == other.camera_effects;
+  }
 };
 
 struct SceneRandomization {
@@ -54,6 +81,7 @@ struct SceneRandomization {
   double camera_elevation_max_rad = 80.0 * M_PI / 180.0;
   double placement_radius_m = 0.25;  ///< objects start within this radius of the table centre
   bool allow_lying = true;           ///< lying poses for objects that can lie (see RestingPoses)
+  AppearanceRandomization appearance;
 
   /// Throws InputError naming the field.
   void Validate(const ObjectLibrary& library) const;

@@ -93,6 +93,7 @@ RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
   render.intrinsics = scene.camera.intrinsics;
   render.X_WC = settled.X_WC;
   render.light = scene.light;
+  render.extra_lights = scene.extra_lights;
   if (with_table) {
     if (table_mesh_ < 0 || table_size_m_ != scene.table.size_m ||
         table_thickness_m_ != scene.table.thickness_m) {
@@ -107,6 +108,7 @@ RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
     table.mesh = table_mesh_;
     table.X_WO.translation() = Eigen::Vector3d(0, 0, scene.table.top_z_m);
     table.color_rgb = scene.table_color_rgb;
+    table.pattern = scene.table_pattern;
     table.instance_id = 0;
     render.instances.push_back(table);
   }
@@ -117,6 +119,7 @@ RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
     instance.mesh = MeshFor(ModelOf(object, library), object.distractor);
     instance.X_WO = settled.X_WO[i];
     instance.color_rgb = object.color_rgb;
+    instance.pattern = object.pattern;
     instance.instance_id = static_cast<std::uint16_t>(i + 1);
     render.instances.push_back(instance);
   }
@@ -139,6 +142,8 @@ SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledSce
   SceneFrame frame;
   frame.frame.intrinsics = scene.camera.intrinsics;
   frame.frame.color_rgb = std::move(output.color_rgb);
+  ApplyColorCameraEffects(scene.color_effects, output.width_px, output.height_px,
+                          &frame.frame.color_rgb);
   DepthSensorOptions sensor;
   sensor.noise = scene.sensor_noise;
   sensor.seed = scene.seed ^ 0x5eed5e75ULL;

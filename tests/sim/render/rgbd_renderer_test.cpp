@@ -285,6 +285,60 @@ TEST_F(RgbdRendererTest, ShadesAlbedoWithAmbientAndDiffuse) {
   EXPECT_NEAR(out.color_rgb[3 * i + 2], 0.3 * 255, 1.0);
 }
 
+// A checker pattern shows both its colours on a plane, in squares of its scale; a band pattern
+// its second colour between its heights only; a second light adds its colour.
+TEST_F(RgbdRendererTest, PatternsAndExtraLightsShadeTheAlbedo) {
+  const int plane = renderer_->AddMesh(Rectangle(10.0, 10.0), {});
+  RenderInstance instance;
+  instance.mesh = plane;
+  instance.instance_id = 1;
+  instance.color_rgb = {1.0f, 1.0f, 1.0f};
+  instance.X_WO.translation() = Eigen::Vector3d(0, 0, 2.0);
+  RenderScene scene = SceneWith({instance});
+  scene.light.direction_W = Eigen::Vector3d(0, 0, 1);
+  scene.light.ambient = 0.0;
+  scene.light.intensity = 1.0;
+  const RenderOutput plain = renderer_->Render(scene);
+
+  scene.instances[0].pattern.kind = SurfacePattern::Kind::kChecker;
+  scene.instances[0].pattern.second_rgb = {0.0f, 0.0f, 0.0f};
+  scene.instances[0].pattern.scale_m = 0.5f;
+  const RenderOutput checker = renderer_->Render(scene);
+  int white = 0, black = 0;
+  for (size_t i = 0; i < checker.instance.size(); ++i) {
+    if (checker.instance[i] == 0) continue;
+    white += checker.color_rgb[3 * i] > 250;
+    black += checker.color_rgb[3 * i] < 5;
+    EXPECT_EQ(checker.depth_m[i], plain.depth_m[i]);  // the pattern changes colour only
+  }
+  EXPECT_GT(white, 1000);
+  EXPECT_GT(black, 1000);
+  EXPECT_EQ(white + black, std::count_if(checker.instance.begin(), checker.instance.end(),
+                                         [](std::uint16_t id) { return id != 0; }));
+
+  // A band across x in [-0.1, 0.1] m of the plane's own frame: the image centre column.
+  scene.instances[0].pattern.kind = SurfacePattern::Kind::kBand;
+  scene.instances[0].pattern.axis = Eigen::Vector3f::UnitX();
+  scene.instances[0].pattern.band_m = Eigen::Vector2f(-0.1f, 0.1f);
+  const RenderOutput band = renderer_->Render(scene);
+  const int centre = TestIntrinsics().width_px / 2;
+  EXPECT_LT(band.color_rgb[3 * Index(band, centre, 240)], 5);
+  EXPECT_GT(band.color_rgb[3 * Index(band, 20, 240)], 250);
+
+  // A red second light along the view adds to red only.
+  scene.instances[0].pattern = SurfacePattern();
+  scene.light.intensity = 0.5;
+  RenderLight red;
+  red.direction_W = Eigen::Vector3d(0, 0, 1);
+  red.intensity = 0.25;
+  red.color_rgb = {1.0f, 0.0f, 0.0f};
+  scene.extra_lights = {red};
+  const RenderOutput lit = renderer_->Render(scene);
+  const size_t i = Index(lit, 100, 400);
+  EXPECT_NEAR(lit.color_rgb[3 * i + 0], 0.75 * 255, 1.0);
+  EXPECT_NEAR(lit.color_rgb[3 * i + 1], 0.5 * 255, 1.0);
+}
+
 // Distance from p to the surface of an axis-aligned box of half-size h centred at the origin.
 double DistanceToBoxSurface(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
   const Eigen::Vector3d q = p.cwiseAbs() - h;

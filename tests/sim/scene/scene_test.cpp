@@ -36,6 +36,40 @@ TEST_F(SceneTest, SameSeedSameSceneOtherSeedOther) {
   EXPECT_FALSE(a.objects[0].X_WO_drop.isApprox(c.objects[0].X_WO_drop, 1e-9));
 }
 
+// The appearance is drawn from a stream of its own: switching it off changes no pose, colour or
+// camera, and with it on a scene draws patterns, lights and camera effects, the same per seed.
+TEST_F(SceneTest, AppearanceLeavesGeometryAlone) {
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  SceneRandomization plain = FiveObjects();
+  plain.appearance = AppearanceRandomization::Plain();
+  int patterned = 0, extra_lights = 0, effects = 0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const SceneDescription on = RandomScene(*library_, FiveObjects(), camera, seed);
+    const SceneDescription again = RandomScene(*library_, FiveObjects(), camera, seed);
+    const SceneDescription off = RandomScene(*library_, plain, camera, seed);
+    ASSERT_EQ(on.objects.size(), off.objects.size());
+    for (size_t i = 0; i < on.objects.size(); ++i) {
+      EXPECT_TRUE(on.objects[i].X_WO_drop.isApprox(off.objects[i].X_WO_drop, 0.0));
+      EXPECT_EQ(on.objects[i].color_rgb, off.objects[i].color_rgb);
+      EXPECT_EQ(off.objects[i].pattern.kind, SurfacePattern::Kind::kPlain);
+      EXPECT_EQ(on.objects[i].pattern.kind, again.objects[i].pattern.kind);
+      patterned += on.objects[i].pattern.kind != SurfacePattern::Kind::kPlain;
+    }
+    EXPECT_EQ(on.camera_placement.distance_m, off.camera_placement.distance_m);
+    EXPECT_EQ(on.light.direction_W, off.light.direction_W);
+    EXPECT_TRUE(off.extra_lights.empty());
+    EXPECT_FALSE(off.color_effects.enabled);
+    EXPECT_EQ(off.light.color_rgb, Eigen::Vector3f::Ones());
+    extra_lights += static_cast<int>(on.extra_lights.size());
+    effects += on.color_effects.enabled;
+    EXPECT_EQ(on.color_effects.shift_u_px, again.color_effects.shift_u_px);
+    EXPECT_LE(std::abs(on.color_effects.shift_u_px), 2);
+  }
+  EXPECT_GT(patterned, 80);  // of 160 objects, four in five kinds are patterns
+  EXPECT_GT(extra_lights, 10);
+  EXPECT_EQ(effects, 20);
+}
+
 TEST_F(SceneTest, RandomisedWithinTheDocumentedRanges) {
   const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
   for (std::uint64_t seed = 0; seed < 50; ++seed) {
