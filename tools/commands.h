@@ -26,8 +26,8 @@ void RegisterTrialCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 
-/// The domain-randomisation switches (sim::AppearanceRandomization) as flags: --no-textures,
-/// --no-extra-lights, --no-camera-effects and --plain-appearance (all three).
+/// The domain-randomisation switches (sim::AppearanceRandomization) as flags: --textures,
+/// --extra-lights, --camera-effects and --randomize-appearance (all three).
 void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appearance);
 /// Their part of a configuration record: {"textures", "lights", "camera_effects"}.
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance);

@@ -41,18 +41,18 @@ void ProgressReporter::Update(int done, int total) {
 
 void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appearance) {
   command->add_flag(
-      "--no-textures", [appearance](std::int64_t) { appearance->textures = false; },
-      "Plain colours: no procedural table and object patterns");
+      "--textures", [appearance](std::int64_t) { appearance->textures = true; },
+      "Procedural table and object patterns (wood, checker, speckle, label bands)");
   command->add_flag(
-      "--no-extra-lights", [appearance](std::int64_t) { appearance->lights = false; },
-      "One white light: no colour temperature, no further lights");
+      "--extra-lights", [appearance](std::int64_t) { appearance->lights = true; },
+      "A colour temperature for the light and up to two more lights");
   command->add_flag(
-      "--no-camera-effects", [appearance](std::int64_t) { appearance->camera_effects = false; },
-      "The colour image as rendered: no exposure, white balance, blur, noise or misregistration");
+      "--camera-effects", [appearance](std::int64_t) { appearance->camera_effects = true; },
+      "Exposure, white balance, blur, noise and a colour image 0..2 px off the depth image");
   command->add_flag(
-      "--plain-appearance",
-      [appearance](std::int64_t) { *appearance = sim::AppearanceRandomization::Plain(); },
-      "All three: the flat-coloured world of one white light");
+      "--randomize-appearance",
+      [appearance](std::int64_t) { *appearance = sim::AppearanceRandomization::All(); },
+      "All three");
 }
 
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance) {

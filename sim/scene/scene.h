@@ -50,22 +50,25 @@ struct SceneDescription {
   bool sensor_noise = true;
 };
 
-/// Domain randomisation of how a scene looks, each part switchable: the rendered world is
-/// otherwise flat-coloured under one white light, and a classifier trained on it learns the flat
-/// colours' edges. Drawn from a stream of its own (seeded by the scene's seed), so that switching a
-/// part changes no object pose, camera or other draw.
+/// Domain randomisation of how a scene looks, each part switchable; without it the rendered world
+/// is flat-coloured under one white light. Drawn from a stream of its own (seeded by the scene's
+/// seed), so that switching a part changes no object pose, camera or other draw. Off by default:
+/// classifiers trained with textures or camera effects named fewer real objects right than ones
+/// trained without (DEVELOPERS.md, issue 16), lights changed nothing.
 struct AppearanceRandomization {
   /// Procedural patterns: the table wood, checker, speckle or plain; each object plain, checker,
   /// stripes, speckle or a print-like label band.
-  bool textures = true;
+  bool textures = false;
   /// The main light's colour temperature and up to two more lights of their own direction,
   /// colour and intensity.
-  bool lights = true;
+  bool lights = false;
   /// Exposure, white balance, blur, gain noise and a colour image 0..2 px off the depth image.
-  bool camera_effects = true;
+  bool camera_effects = false;
 
-  /// Every part off: the flat-coloured world of one white light.
+  /// Every part off: the flat-coloured world of one white light (the default).
   static AppearanceRandomization Plain() { return {false, false, false}; }
+  /// Every part on.
+  static AppearanceRandomization All() { return {true, true, true}; }
   bool operator==(const AppearanceRandomization& other) const {
     return textures == other.textures && lights == other.lights &&
            camera_effects == other.camera_effects;

@@ -41,11 +41,12 @@ TEST_F(SceneTest, SameSeedSameSceneOtherSeedOther) {
 TEST_F(SceneTest, AppearanceLeavesGeometryAlone) {
   const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
   SceneRandomization plain = FiveObjects();
-  plain.appearance = AppearanceRandomization::Plain();
+  SceneRandomization randomised = FiveObjects();
+  randomised.appearance = AppearanceRandomization::All();
   int patterned = 0, extra_lights = 0, effects = 0;
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
-    const SceneDescription on = RandomScene(*library_, FiveObjects(), camera, seed);
-    const SceneDescription again = RandomScene(*library_, FiveObjects(), camera, seed);
+    const SceneDescription on = RandomScene(*library_, randomised, camera, seed);
+    const SceneDescription again = RandomScene(*library_, randomised, camera, seed);
     const SceneDescription off = RandomScene(*library_, plain, camera, seed);
     ASSERT_EQ(on.objects.size(), off.objects.size());
     for (size_t i = 0; i < on.objects.size(); ++i) {
