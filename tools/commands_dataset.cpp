@@ -77,6 +77,11 @@ void RegisterDatagenCommand(CLI::App& app) {
   command->add_option("--views", flags->options.views_per_scene, "Views per scene")
       ->capture_default_str();
   AddAppearanceFlags(command, &flags->options.appearance);
+  command
+      ->add_option("--tumble", flags->options.tumble_fraction,
+                   "Share of objects released in a random orientation, to rest on any stable "
+                   "face (a mug on its side, a box on its large face)")
+      ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);

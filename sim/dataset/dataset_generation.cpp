@@ -59,6 +59,7 @@ json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
           {"crop_label_fraction", options.crop_label_fraction},
           {"objects", objects},
           {"appearance", AppearanceJson(options.appearance)},
+          {"tumble_fraction", options.tumble_fraction},
           {"segmentation",
            {{"topk", s.topk},
             {"depth_jump_m", s.depth_jump_m},
@@ -111,6 +112,7 @@ SceneDescription DrawScene(const ObjectLibrary& library, const DatasetOptions& o
   randomization->objects.assign(names.begin(), names.begin() + object_count);
   randomization->distractors = random->Index(options.max_distractors + 1);
   randomization->appearance = options.appearance;
+  randomization->tumble_fraction = options.tumble_fraction;
   return RandomScene(library, *randomization, camera, random->Fork());
 }
 
@@ -297,6 +299,9 @@ void DatasetOptions::Validate() const {
   if (max_distractors < 0) throw InputError("", "DatasetOptions.max_distractors", "at least 0");
   if (!(crop_label_fraction > 0.0 && crop_label_fraction <= 1.0)) {
     throw InputError("", "DatasetOptions.crop_label_fraction", "must be in (0, 1]");
+  }
+  if (!(tumble_fraction >= 0.0 && tumble_fraction <= 1.0)) {
+    throw InputError("", "--tumble", "must be in [0, 1]");
   }
   segmentation.Validate();
 }

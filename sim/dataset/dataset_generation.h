@@ -33,6 +33,7 @@ struct DatasetOptions {
   int max_distractors = 3;             ///< distractor primitives per scene: 0..max_distractors
   SegmentationOptions segmentation;    ///< Algorithm 1, for the crops
   AppearanceRandomization appearance;  ///< how the scenes look (domain randomisation)
+  double tumble_fraction = 0.0;        ///< SceneRandomization::tumble_fraction
   /// Fraction of a segment's pixels an object must cover for the crop to carry its label.
   double crop_label_fraction = 0.5;
 

@@ -165,6 +165,9 @@ void RandomizeAppearance(const ObjectLibrary& library, const AppearanceRandomiza
 void SceneRandomization::Validate(const ObjectLibrary& library) const {
   if (objects.empty()) throw InputError("", "--object", "at least one object is needed");
   for (const std::string& name : objects) library.Get(name, "--object");
+  if (!(tumble_fraction >= 0.0 && tumble_fraction <= 1.0)) {
+    throw InputError("", "--tumble", "must be in [0, 1], got " + std::to_string(tumble_fraction));
+  }
   if (distractors < 0 || distractors > 20) {
     throw InputError("", "--distractors", "must be 0..20, got " + std::to_string(distractors));
   }
@@ -215,6 +218,7 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
   }
 
   std::vector<Eigen::Vector3d> placed;  // x, y, footprint radius
+  Random tumble(seed ^ 0x7b3b1e5eedULL);
   for (size_t i = 0; i < objects.size(); ++i) {
     SceneObject& object = objects[i];
     const ObjectModel& model = ModelOf(object, library);
@@ -222,8 +226,16 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
     const Eigen::Matrix3d R_rest = options.allow_lying
                                        ? resting[random.Index(static_cast<int>(resting.size()))]
                                        : resting.front();
-    const Eigen::Matrix3d R_WO =
+    Eigen::Matrix3d R_WO =
         Eigen::AngleAxisd(random.Uniform(0.0, 2.0 * M_PI), Eigen::Vector3d::UnitZ()) * R_rest;
+    if (options.tumble_fraction > 0.0 && tumble.Uniform() < options.tumble_fraction) {
+      // A uniform rotation (Shoemake 1992: a unit quaternion from three uniforms).
+      const double u1 = tumble.Uniform(), u2 = tumble.Uniform(), u3 = tumble.Uniform();
+      const Eigen::Quaterniond q(
+          std::sqrt(u1) * std::cos(2 * M_PI * u3), std::sqrt(1 - u1) * std::sin(2 * M_PI * u2),
+          std::sqrt(1 - u1) * std::cos(2 * M_PI * u2), std::sqrt(u1) * std::sin(2 * M_PI * u3));
+      R_WO = q.toRotationMatrix();
+    }
     double radius = 0.0, min_z = 0.0;
     Footprint(model, R_WO, &radius, &min_z);
     // The target lands near the table centre; the others around it without overlapping. The

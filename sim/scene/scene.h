@@ -84,6 +84,11 @@ struct SceneRandomization {
   double camera_elevation_max_rad = 80.0 * M_PI / 180.0;
   double placement_radius_m = 0.25;  ///< objects start within this radius of the table centre
   bool allow_lying = true;           ///< lying poses for objects that can lie (see RestingPoses)
+  /// Share of objects, in [0, 1], released in a uniformly random orientation instead of a
+  /// RestingPoses one, to come to rest on whichever stable face physics gives them: any object,
+  /// with or without a symmetry (a mug on its side, a box on its large face, a teapot on its
+  /// back). Drawn from a stream of its own, so that 0 changes no other draw.
+  double tumble_fraction = 0.0;
   AppearanceRandomization appearance;
 
   /// Throws InputError naming the field.

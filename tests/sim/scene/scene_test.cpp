@@ -71,6 +71,40 @@ TEST_F(SceneTest, AppearanceLeavesGeometryAlone) {
   EXPECT_EQ(effects, 20);
 }
 
+// Tumbling releases objects in random orientations from a stream of its own: at 0 nothing
+// changes, at 1 objects without a symmetry (the cup, the teapot) are released off upright too
+// (and the placements that follow differ, their footprints being others).
+TEST_F(SceneTest, TumbleReleasesAnyObjectInAnyOrientation) {
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  SceneRandomization tumbled = FiveObjects();
+  tumbled.tumble_fraction = 1.0;
+  int off_upright = 0, asymmetric = 0;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    SceneRandomization none = FiveObjects();
+    none.tumble_fraction = 0.0;
+    const SceneDescription base = RandomScene(*library_, FiveObjects(), camera, seed);
+    const SceneDescription zero = RandomScene(*library_, none, camera, seed);
+    const SceneDescription a = RandomScene(*library_, tumbled, camera, seed);
+    const SceneDescription b = RandomScene(*library_, tumbled, camera, seed);
+    EXPECT_EQ(zero.camera_placement.distance_m, base.camera_placement.distance_m);
+    for (size_t i = 0; i < base.objects.size(); ++i) {
+      EXPECT_TRUE(zero.objects[i].X_WO_drop.isApprox(base.objects[i].X_WO_drop, 0.0));
+      EXPECT_TRUE(a.objects[i].X_WO_drop.isApprox(b.objects[i].X_WO_drop, 0.0));
+      const double up = (a.objects[i].X_WO_drop.linear() * Eigen::Vector3d::UnitZ()).z();
+      const bool no_symmetry =
+          !a.objects[i].distractor &&
+          library_->Get(a.objects[i].name, "object").symmetry.type == Symmetry::Type::kNone;
+      if (no_symmetry && up < 0.9) ++asymmetric;
+      off_upright += up < 0.9;
+    }
+  }
+  EXPECT_GT(off_upright, 50);  // of 80 objects, nearly all
+  EXPECT_GT(asymmetric, 10);   // the cup and the teapot among them (20 releases)
+  SceneRandomization bad = FiveObjects();
+  bad.tumble_fraction = 1.5;
+  EXPECT_THROW(RandomScene(*library_, bad, camera, 0), InputError);
+}
+
 TEST_F(SceneTest, RandomisedWithinTheDocumentedRanges) {
   const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
   for (std::uint64_t seed = 0; seed < 50; ++seed) {
