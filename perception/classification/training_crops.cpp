@@ -12,6 +12,7 @@
 #include "perception/classification/crops_file.h"
 #include "perception/core/error.h"
 #include "perception/core/json_file.h"
+#include "perception/frame/bop_dataset.h"
 #include "perception/frame/frame_io.h"
 
 namespace meshgrasp {
@@ -20,33 +21,13 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// A BOP image key ("12") as its number; InputError naming the file and key otherwise.
-int ImageNumber(const fs::path& file, const std::string& key) {
-  size_t end = 0;
-  int image = -1;
-  try {
-    image = std::stoi(key, &end);
-  } catch (const std::exception&) {
-    end = 0;
-  }
-  if (end == 0 || end != key.size() || image < 0) {
-    throw InputError(file.string(), key, "expected an image number as the key");
-  }
-  return image;
-}
-
-// The scene's name in a crop ("train/000003"), for splitting by scene.
-std::string SceneName(const fs::path& scene) {
-  return (scene.parent_path().filename() / scene.filename()).string();
-}
-
 // Image `image_key` of a scene: colour, depth, and the camera from its scene_camera.json entry.
 // `size` is the dataset's image size (its camera.json), or 0 x 0 to take it from the depth image.
 RgbdFrame ReadSceneImage(const fs::path& scene, const JsonObjectReader& cameras,
                          const std::string& image_key, std::pair<int, int> size) {
   const JsonObjectReader entry = cameras.Object(image_key);
   const std::vector<double> K = entry.Numbers("cam_K", 9);
-  const std::string name = BopIndex(ImageNumber(cameras.file(), image_key));
+  const std::string name = BopIndex(ParseBopKey(cameras.file(), image_key, "an image number"));
   fs::path color_path = scene / "rgb" / (name + ".png");
   if (!fs::exists(color_path)) color_path = scene / "rgb" / (name + ".jpg");
   const fs::path depth_path = scene / "depth" / (name + ".png");
@@ -85,7 +66,7 @@ LabelledCrop WrittenCrop(const fs::path& scene, const CropRecord& record, const 
     crop.object_index = record.gt_index;
     crop.object_share = record.object_share;
   }
-  crop.scene = SceneName(scene);
+  crop.scene = BopSceneName(scene.string());
   crop.name = record.name;
   return crop;
 }
@@ -150,14 +131,14 @@ void MakeCrops(const fs::path& scene, const TrainingCropOptions& options, std::p
   const json cameras_json = ReadJsonFile(camera_file), gt_json = ReadJsonFile(gt_file);
   const JsonObjectReader cameras(camera_file, cameras_json), gt(gt_file, gt_json);
   for (const auto& [image_key, camera_entry] : cameras_json.items()) {
-    const int image = ImageNumber(camera_file, image_key);
+    const int image = ParseBopKey(camera_file, image_key, "an image number");
     const std::string name = BopIndex(image);
     const RgbdFrame frame = ReadSceneImage(scene, cameras, image_key, size);
     const std::vector<VisibleObject> visible = ReadVisibleObjects(scene, gt, image_key, name);
     const SegmentationResult segments = SegmentDepth(frame, options.segmentation);
     for (const Segment& segment : segments.segments) {
       LabelledCrop crop = MakeSegmentCrop(frame, segment);
-      crop.scene = SceneName(scene);
+      crop.scene = BopSceneName(scene.string());
       crop.name = name + "_" + BopIndex(static_cast<int>(&segment - segments.segments.data()));
       crop.image = image;
       for (size_t g = 0; g < visible.size(); ++g) {

@@ -184,16 +184,7 @@ ObjectMap ReadObjectMap(const std::string& path, const ObjectLibrary& library) {
   const JsonObjectReader reader(path, file);
   ObjectMap map;
   for (const auto& [key, value] : file.items()) {
-    size_t end = 0;
-    int obj_id = -1;
-    try {
-      obj_id = std::stoi(key, &end);
-    } catch (const std::exception&) {
-      end = 0;
-    }
-    if (end == 0 || end != key.size() || obj_id < 0) {
-      reader.Fail(key, "expected an obj_id (a number) as the key");
-    }
+    const int obj_id = ParseBopKey(path, key, "an obj_id (a number)");
     const std::string name = reader.String(key);
     const ObjectModel* model = library.Find(name);
     if (model == nullptr) {

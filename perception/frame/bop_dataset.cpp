@@ -16,27 +16,26 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// A BOP image key ("12") as its number; InputError naming the file and key otherwise.
-int ImageNumber(const std::string& file, const std::string& key) {
-  size_t end = 0;
-  int image = -1;
-  try {
-    image = std::stoi(key, &end);
-  } catch (const std::exception&) {
-    end = 0;
-  }
-  if (end == 0 || end != key.size() || image < 0) {
-    throw InputError(file, key, "expected an image number as the key");
-  }
-  return image;
-}
+}  // namespace
 
-// The scene's name as the split and the scene folder ("test/000048").
-std::string SceneName(const fs::path& scene) {
+std::string BopSceneName(const std::string& scene_dir) {
+  const fs::path scene(scene_dir);
   return (scene.parent_path().filename() / scene.filename()).string();
 }
 
-}  // namespace
+int ParseBopKey(const std::string& file, const std::string& key, const std::string& what) {
+  size_t end = 0;
+  int number = -1;
+  try {
+    number = std::stoi(key, &end);
+  } catch (const std::exception&) {
+    end = 0;
+  }
+  if (end == 0 || end != key.size() || number < 0) {
+    throw InputError(file, key, "expected " + what + " as the key");
+  }
+  return number;
+}
 
 struct BopScene::Files {
   std::string camera_file, gt_file;
@@ -95,9 +94,10 @@ BopScene::BopScene(const std::string& scene_dir, std::pair<int, int> image_size)
   const JsonObjectReader cameras(files->camera_file, files->cameras);
   const JsonObjectReader gt(files->gt_file, files->gt);
   for (const auto& [key, entry] : files->cameras.items()) {
-    images_.push_back(ImageNumber(files->camera_file, key));
+    images_.push_back(ParseBopKey(files->camera_file, key, "an image number"));
   }
-  for (const auto& [key, entry] : files->gt.items()) ImageNumber(files->gt_file, key);
+  for (const auto& [key, entry] : files->gt.items())
+    ParseBopKey(files->gt_file, key, "an image number");
   std::sort(images_.begin(), images_.end());
   files_ = std::move(files);
 }
@@ -127,7 +127,7 @@ BopImage BopScene::ReadImage(int image, bool read_masks) const {
   camera.intrinsics.Validate(files.camera_file + ": " + entry.Path("cam_K"));
 
   BopImage out;
-  out.scene = SceneName(scene);
+  out.scene = BopSceneName(scene);
   out.image = image;
   out.frame = ReadRgbdFrame(color_path.string(), depth_path.string(), camera);
   const JsonObjectReader gt(files.gt_file, files.gt);

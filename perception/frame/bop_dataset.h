@@ -22,6 +22,13 @@
 
 namespace meshgrasp {
 
+/// A BOP file's numeric key (an image number "12" in scene_camera.json, an obj_id in an object
+/// map) as its number; throws InputError naming `file` and the key, saying it expected `what`.
+int ParseBopKey(const std::string& file, const std::string& key, const std::string& what);
+
+/// A scene folder's name as its split and itself ("test/000048").
+std::string BopSceneName(const std::string& scene_dir);
+
 /// The split folders a BOP dataset may have, in the order FindBopSplit prefers them.
 inline constexpr const char* kBopSplits[] = {"test", "val", "train", "train_pbr"};
 
