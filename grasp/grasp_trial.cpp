@@ -315,7 +315,7 @@ TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target
     found.outcomes.push_back(std::move(outcome));
     found.methods.push_back(std::move(detection));
   }
-  CheckClassifiedPose(target, rgbd, *shared, &found, result);
+  CheckClassifiedPose(target, rgbd, cloud, &found, result);
   return found;
 }
 
@@ -323,15 +323,13 @@ void TrialRunner::CheckClassifiedPose(const ObjectModel& target, const RgbdFrame
                                       const SegmentCloud& cloud, TargetDetection* found,
                                       TrialResult* result) {
   // The pose check the pipeline applies before a classified class stands (DetectWithClassifier),
-  // on the proposed registration of the decided class: when it fails, the segment is background
-  // for every column that takes the trial's class.
+  // on the proposed registration of the decided class to its segment: when it fails, the segment
+  // is background for every column that takes the trial's class.
   if (classifier_ == nullptr || !result->classified) return;
   for (size_t m = 0; m < found->outcomes.size(); ++m) {
     if (found->outcomes[m].method != RegistrationMethod::kProposed) continue;
-    const RegistrationResult& registration = found->methods[m].registration;
-    if (registration.status != RegistrationStatus::kOk) return;
-    result->pose_check = CheckPose(frame, database_->Get(target).features.cloud, target.diameter_m,
-                                   cloud.cloud, registration.X_CM, options_.detector.pose_check);
+    result->pose_check = CheckRegisteredPose(frame, database_->Get(target), cloud,
+                                             found->methods[m].registration, options_.detector);
     if (result->pose_check.passed) return;
     result->predicted_class = 0;
     result->predicted_name = "background";

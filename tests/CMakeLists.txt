@@ -136,7 +136,7 @@ add_dependencies(cli_classifier_test meshgrasp)
 
 # `meshgrasp evaluate` on a small datagen dataset, with a classifier `meshgrasp train` makes.
 meshgrasp_add_test(cli_evaluate_test SOURCES tools/cli_evaluate_test.cpp
-  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 30)
+  LIBS meshgrasp_perception nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 30)
 target_compile_definitions(cli_evaluate_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_evaluate_test meshgrasp)
 

@@ -29,7 +29,7 @@ void RegisterEvaluateCommand(CLI::App& app);
 /// The domain-randomisation switches (sim::AppearanceRandomization) as flags: --textures,
 /// --extra-lights, --camera-effects and --randomize-appearance (all three).
 void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appearance);
-/// Their part of a configuration record: {"textures", "lights", "camera_effects"}.
+/// Their part of a configuration record (sim::AppearanceRandomization::Fields).
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance);
 
 /// Progress of a long run on stderr: a redrawn bar on a terminal, a line per tenth otherwise.

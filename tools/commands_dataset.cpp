@@ -56,9 +56,9 @@ void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appeara
 }
 
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance) {
-  return {{"textures", appearance.textures},
-          {"lights", appearance.lights},
-          {"camera_effects", appearance.camera_effects}};
+  nlohmann::json config = nlohmann::json::object();
+  for (const auto& [name, on] : appearance.Fields()) config[name] = on;
+  return config;
 }
 
 void RegisterDatagenCommand(CLI::App& app) {

@@ -13,6 +13,24 @@
 
 namespace meshgrasp::tools {
 
+namespace {
+
+// Main segment `index` of `segmentation`: its pixels, box, Distance and the support surface it
+// stands on.
+nlohmann::json SegmentJson(const SegmentationResult& segmentation, int index) {
+  const Segment& segment = segmentation.segments[index];
+  return {{"index", index},
+          {"pixels", segment.pixel_count},
+          {"x", segment.x},
+          {"y", segment.y},
+          {"w", segment.w},
+          {"h", segment.h},
+          {"distance_m", segment.distance_m},
+          {"support_plane", segment.support_plane}};
+}
+
+}  // namespace
+
 nlohmann::json DetectionsJson(const FrameDetections& detections) {
   nlohmann::json list = nlohmann::json::array();
   for (const Detection& detection : detections.detections) {
@@ -28,7 +46,6 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
                        {"h", region.rect.h},
                        {"hidden", region.hidden}});
     }
-    const Segment& segment = detections.segmentation.segments[detection.segment];
     nlohmann::json rotation = nlohmann::json::array();
     for (int k = 0; k < 9; ++k) rotation.push_back(R(k / 3, k % 3));
     const PoseCheck& check = detection.pose_check;
@@ -52,14 +69,7 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
                     {"rmse_mm", r.inlier_rmse_m * 1000.0},
                     {"ransac_iterations", r.ransac_iterations},
                     {"icp_iterations", r.icp_iterations},
-                    {"segment",
-                     {{"index", detection.segment},
-                      {"pixels", segment.pixel_count},
-                      {"x", segment.x},
-                      {"y", segment.y},
-                      {"w", segment.w},
-                      {"h", segment.h},
-                      {"distance_m", segment.distance_m}}},
+                    {"segment", SegmentJson(detections.segmentation, detection.segment)},
                     {"grasp_rects", rects}});
   }
   return list;
@@ -144,15 +154,7 @@ void RegisterDetectCommand(CLI::App& app) {
                          : DetectWithClassifier(frame, library, *svm, &database, options);
     nlohmann::json segments = nlohmann::json::array();
     for (size_t k = 0; k < detections.segmentation.segments.size(); ++k) {
-      const Segment& segment = detections.segmentation.segments[k];
-      segments.push_back({{"index", k},
-                          {"pixels", segment.pixel_count},
-                          {"x", segment.x},
-                          {"y", segment.y},
-                          {"w", segment.w},
-                          {"h", segment.h},
-                          {"distance_m", segment.distance_m},
-                          {"support_plane", segment.support_plane}});
+      segments.push_back(SegmentJson(detections.segmentation, static_cast<int>(k)));
     }
     const nlohmann::json out{{"detections", DetectionsJson(detections)},
                              {"segments", segments},

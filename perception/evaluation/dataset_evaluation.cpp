@@ -145,24 +145,24 @@ void EvaluateSample(const RgbdFrame& frame, const BopObject& truth, const Object
     results.push_back(std::move(result));
   }
   // The pipeline's pose check before a classified class stands (DetectWithClassifier), on the
-  // proposed registration of the decided class: when it fails, the segment is background for
-  // every method that takes this class.
-  for (const SampleMethodResult& result : results) {
-    if (classifier == nullptr || !sample->classified) break;
-    if (result.method != RegistrationMethod::kProposed) continue;
-    if (result.registration.status != RegistrationStatus::kOk) break;
-    sample->pose_check = CheckPose(frame, prepared.features.cloud, model.diameter_m, shared->cloud,
-                                   result.registration.X_CM, detector.pose_check);
-    if (sample->pose_check.passed) break;
-    sample->predicted_class = 0;
-    sample->classified = false;
-    for (SampleMethodResult& other : results) {
-      if (other.method == RegistrationMethod::kPaper) continue;
-      other.predicted_class = 0;
-      other.classified = false;
-      other.jaccard = 0.0;
+  // proposed registration of the decided class to its segment: when it fails, the segment is
+  // background for every method that takes this class.
+  const auto proposed = std::find_if(results.begin(), results.end(), [](const auto& result) {
+    return result.method == RegistrationMethod::kProposed;
+  });
+  if (classifier != nullptr && sample->classified && proposed != results.end()) {
+    sample->pose_check =
+        CheckRegisteredPose(frame, prepared, cloud, proposed->registration, detector);
+    if (!sample->pose_check.passed) {
+      sample->predicted_class = 0;
+      sample->classified = false;
+      for (SampleMethodResult& result : results) {
+        if (result.method == RegistrationMethod::kPaper) continue;
+        result.predicted_class = 0;
+        result.classified = false;
+        result.jaccard = 0.0;
+      }
     }
-    break;
   }
   for (const RegistrationMethod method : options.methods) {  // back in the options' order
     for (SampleMethodResult& result : results) {

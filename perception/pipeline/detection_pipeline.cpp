@@ -434,6 +434,14 @@ Detection DetectInSegment(const RgbdFrame& frame, const SegmentationResult& segm
   return detection;
 }
 
+PoseCheck CheckRegisteredPose(const RgbdFrame& frame, const PreparedModel& model,
+                              const SegmentCloud& segment, const RegistrationResult& registration,
+                              const DetectorOptions& options) {
+  if (registration.status != RegistrationStatus::kOk) return PoseCheck{};
+  return CheckPose(frame, model.features.cloud, model.model->diameter_m, segment.cloud,
+                   registration.X_CM, options.pose_check);
+}
+
 FrameDetections DetectObject(const RgbdFrame& frame, const ObjectModel& model,
                              ModelDatabase* database, const DetectorOptions& given) {
   const DetectorOptions options =
@@ -529,16 +537,13 @@ FrameDetections DetectWithClassifier(const RgbdFrame& frame, const ObjectLibrary
         DetectInSegment(frame, out.segmentation, static_cast<int>(s), cloud, database->Get(*model),
                         options.method, options, &out.timing);
     detection.score = decision.score;
-    if (detection.registration.status == RegistrationStatus::kOk) {
-      detection.pose_check =
-          CheckPose(frame, database->Get(*model).features.cloud, model->diameter_m, cloud.cloud,
-                    detection.registration.X_CM, options.pose_check);
-      if (!detection.pose_check.passed) {
-        detection.rejected_class_id = detection.class_id;
-        detection.class_id = 0;
-        detection.class_name = "background";
-        detection.regions.clear();
-      }
+    detection.pose_check =
+        CheckRegisteredPose(frame, database->Get(*model), cloud, detection.registration, options);
+    if (!detection.pose_check.passed) {
+      detection.rejected_class_id = detection.class_id;
+      detection.class_id = 0;
+      detection.class_name = "background";
+      detection.regions.clear();
     }
     out.detections.push_back(std::move(detection));
   }

@@ -264,6 +264,14 @@ Detection DetectInSegment(const RgbdFrame& frame, const SegmentationResult& segm
                           RegistrationMethod method, const DetectorOptions& options,
                           DetectionTiming* timing = nullptr, std::vector<int>* merged = nullptr);
 
+/// The pose check (DetectorOptions::pose_check, CheckPose) of `registration`, the pose of `model`
+/// registered to the segment whose cloud is `segment`; passes when the registration failed (no
+/// pose to check). The one rule DetectWithClassifier, the grasp trial and `evaluate` apply before
+/// a classified class stands.
+PoseCheck CheckRegisteredPose(const RgbdFrame& frame, const PreparedModel& model,
+                              const SegmentCloud& segment, const RegistrationResult& registration,
+                              const DetectorOptions& options);
+
 /// With the class known (`--object`): registers `model` to every main segment and reports each,
 /// best first. An empty or all-black depth image gives no detections. options.method kPaper runs
 /// the paper's pipeline (PaperPipelineOptions), here and in DetectWithClassifier.

@@ -26,6 +26,13 @@ constexpr std::uint8_t kRemoved = 2;  // support plane or below it: in no region
 constexpr std::uint8_t kOnPlane = 1;
 constexpr std::uint8_t kBelowPlane = 2;
 
+// Region growing's criterion: two neighbouring readings are depth-connected when they differ by
+// less than depth_jump_m plus depth_jump_per_m per metre of the nearer one. Symmetric in the two
+// pixels, so it generates an equivalence and the regions do not depend on the scan order.
+bool DepthConnected(float zi, float zj, float jump_m, float jump_per_m) {
+  return std::abs(zi - zj) < jump_m + jump_per_m * std::min(zi, zj);
+}
+
 // One connected region of Algorithm 1; its pixels are order[begin, begin + count) of the
 // region-growing queue, which is never rewound and so doubles as the per-region pixel list.
 struct Region {
@@ -160,14 +167,11 @@ void GrowRegions(const RgbdFrame& frame, const SegmentationOptions& options, Buf
       region.min_v = std::min(region.min_v, v);
       region.max_v = std::max(region.max_v, v);
       region.depth_sum_m += zi;
-      // The criterion is symmetric in the two pixels (the jump allowed at the nearer depth), so
-      // it is an equivalence's generator and the regions do not depend on the scan order.
       const auto visit = [&](int j) {
         if (state[j] != kUnvisited) return;
         const float zj = CleanDepth(depth_m[j]);
         const bool connected =
-            region.black ? zj == 0.0f
-                         : zj > 0.0f && std::abs(zi - zj) < jump_m + jump_per_m * std::min(zi, zj);
+            region.black ? zj == 0.0f : zj > 0.0f && DepthConnected(zi, zj, jump_m, jump_per_m);
         if (!connected) return;
         state[j] = kVisited;
         queue[tail++] = j;
@@ -251,8 +255,8 @@ void PrepareWorkspace(int pixels, Buffers* buffers) {
 
 // The further support surfaces (SegmentationOptions::further_support_planes): planes parallel to
 // the dominant one among the pixels left; of each, the 4-connected patches of its pixels with at
-// least support_min_area_m2 of surface are removed as the dominant plane is. Stops at the first
-// plane without such a patch.
+// least support_min_area_m2 of surface and support_min_standing_px pixels standing on them are
+// removed as the dominant plane is. Stops at the first plane without such a patch.
 void RemoveFurtherSupportSurfaces(const RgbdFrame& frame, const SegmentationOptions& options,
                                   Buffers* buffers, SegmentationResult* result) {
   const CameraIntrinsics& intrinsics = frame.intrinsics;
@@ -319,7 +323,7 @@ void RemoveFurtherSupportSurfaces(const RgbdFrame& frame, const SegmentationOpti
           const int label = buffers->surface_labels.ptr<std::int32_t>(v + dv)[u + du];
           if (label == 0 || label == touched) continue;
           const float zj = CleanDepth(frame.depth_m[i + dv * width + du]);
-          if (std::abs(zi - zj) >= jump_m + jump_per_m * std::min(zi, zj)) continue;
+          if (!DepthConnected(zi, zj, jump_m, jump_per_m)) continue;
           ++standing[label];
           touched = label;
         }

@@ -25,10 +25,10 @@ using nlohmann::json;
 
 constexpr const char* kFormat = "meshgrasp-bop-1";
 
-json AppearanceJson(const AppearanceRandomization& appearance) {
-  return {{"textures", appearance.textures},
-          {"lights", appearance.lights},
-          {"camera_effects", appearance.camera_effects}};
+json AppearanceRecord(const AppearanceRandomization& appearance) {
+  json record = json::object();
+  for (const auto& [name, on] : appearance.Fields()) record[name] = on;
+  return record;
 }
 
 json RowMajor(const Eigen::Matrix3d& R) {
@@ -58,7 +58,7 @@ json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
           {"max_distractors", options.max_distractors},
           {"crop_label_fraction", options.crop_label_fraction},
           {"objects", objects},
-          {"appearance", AppearanceJson(options.appearance)},
+          {"appearance", AppearanceRecord(options.appearance)},
           {"tumble_fraction", options.tumble_fraction},
           {"segmentation",
            {{"topk", s.topk},
@@ -300,9 +300,7 @@ void DatasetOptions::Validate() const {
   if (!(crop_label_fraction > 0.0 && crop_label_fraction <= 1.0)) {
     throw InputError("", "DatasetOptions.crop_label_fraction", "must be in (0, 1]");
   }
-  if (!(tumble_fraction >= 0.0 && tumble_fraction <= 1.0)) {
-    throw InputError("", "--tumble", "must be in [0, 1]");
-  }
+  SceneRandomization::ValidateTumbleFraction(tumble_fraction);
   segmentation.Validate();
 }
 

@@ -162,12 +162,16 @@ void RandomizeAppearance(const ObjectLibrary& library, const AppearanceRandomiza
 
 }  // namespace
 
-void SceneRandomization::Validate(const ObjectLibrary& library) const {
-  if (objects.empty()) throw InputError("", "--object", "at least one object is needed");
-  for (const std::string& name : objects) library.Get(name, "--object");
+void SceneRandomization::ValidateTumbleFraction(double tumble_fraction) {
   if (!(tumble_fraction >= 0.0 && tumble_fraction <= 1.0)) {
     throw InputError("", "--tumble", "must be in [0, 1], got " + std::to_string(tumble_fraction));
   }
+}
+
+void SceneRandomization::Validate(const ObjectLibrary& library) const {
+  if (objects.empty()) throw InputError("", "--object", "at least one object is needed");
+  for (const std::string& name : objects) library.Get(name, "--object");
+  ValidateTumbleFraction(tumble_fraction);
   if (distractors < 0 || distractors > 20) {
     throw InputError("", "--distractors", "must be 0..20, got " + std::to_string(distractors));
   }

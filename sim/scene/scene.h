@@ -4,8 +4,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "perception/model/object_library.h"
@@ -69,6 +71,11 @@ struct AppearanceRandomization {
   static AppearanceRandomization Plain() { return {false, false, false}; }
   /// Every part on.
   static AppearanceRandomization All() { return {true, true, true}; }
+  /// Each switch with its name in configuration records: "textures", "lights",
+  /// "camera_effects".
+  std::array<std::pair<const char*, bool>, 3> Fields() const {
+    return {{{"textures", textures}, {"lights", lights}, {"camera_effects", camera_effects}}};
+  }
   bool operator==(const AppearanceRandomization& other) const {
     return textures == other.textures && lights == other.lights &&
            camera_effects == other.camera_effects;
@@ -89,6 +96,9 @@ struct SceneRandomization {
   /// with or without a symmetry (a mug on its side, a box on its large face, a teapot on its
   /// back). Drawn from a stream of its own, so that 0 changes no other draw.
   double tumble_fraction = 0.0;
+
+  /// Throws InputError naming "--tumble" for a tumble_fraction outside [0, 1].
+  static void ValidateTumbleFraction(double tumble_fraction);
   AppearanceRandomization appearance;
 
   /// Throws InputError naming the field.

@@ -5,11 +5,11 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 
+#include "perception/core/json_file.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
@@ -18,12 +18,6 @@ namespace {
 
 using meshgrasp::testing::RunMeshgrasp;
 using nlohmann::json;
-
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  return json::parse(in);
-}
 
 // Sample-weighted share of `key` (per method `method`, or the class's own figure) over classes.
 double Overall(const json& table, const std::string& key, const std::string& method = "") {
@@ -50,7 +44,7 @@ TEST(CliEvaluateTest, ScoresADatagenDatasetPerObject) {
                                 dir.File("classifier.yml") + " --json " + dir.File("table.json"));
   std::printf("%s\n", run.output.c_str());
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const json table = ReadJson(dir.File("table.json"));
+  const json table = ReadJsonFile(dir.File("table.json"));
   EXPECT_EQ(table["config"]["split"], "train");
   EXPECT_EQ(table["config"]["methods"], json::array({"proposed"}));
   EXPECT_EQ(table["config"]["classes"]["source"], "classifier");
@@ -96,7 +90,7 @@ TEST(CliEvaluateTest, ScoresADatagenDatasetPerObject) {
                                   "icp-withnormals,proposed --json " +
                                   dir.File("given.json"));
   ASSERT_EQ(given.exit_code, 0) << given.output;
-  const json given_table = ReadJson(dir.File("given.json"));
+  const json given_table = ReadJsonFile(dir.File("given.json"));
   EXPECT_EQ(given_table["config"]["classes"]["source"], "given");
   EXPECT_EQ(given_table["config"]["methods"], json::array({"proposed", "icp_withnormals"}));
   EXPECT_EQ(given_table["dataset"]["images"].get<int>(), 4);

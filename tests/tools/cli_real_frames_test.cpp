@@ -7,13 +7,13 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "perception/core/json_file.h"
 #include "perception/frame/frame_io.h"
 #include "tests/support/run_command.h"
 
@@ -27,12 +27,6 @@ const std::set<std::string> kFiveClasses = {"cup", "can", "teapot", "box", "bott
 
 std::string FrameDir(const std::string& name) {
   return std::string(MESHGRASP_REAL_FRAMES) + "/" + name;
-}
-
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  return json::parse(in);
 }
 
 struct Detected {
@@ -72,7 +66,7 @@ class RealFramesTest : public ::testing::Test {
     EXPECT_EQ(run.exit_code, 0) << run.output;
     Detected detected;
     if (run.exit_code != 0) return detected;
-    detected.detections = ReadJson(out)["detections"];
+    detected.detections = ReadJsonFile(out)["detections"];
     detected.segments = ReadLabelPng(labels, &detected.width, &detected.height);
     return detected;
   }
