@@ -17,6 +17,7 @@ meshgrasp_add_library(meshgrasp_sim
     render/color_camera_model.cpp
     render/depth_sensor_model.cpp
     render/egl_context.cpp
+    render/image_blur.cpp
     render/gl_program.cpp
     render/rgbd_renderer_egl.cpp
     scene/scene.cpp

@@ -42,6 +42,9 @@ std::vector<CameraPreset> BuiltInPresets() {
     d435.sensor.max_range_m = 3.0;
     d435.sensor.depth_unit_m = 0.001;
     d435.sensor.baseline_m = 0.05;
+    // The stereo matcher's window correlates the noise: 6 px brings the 7 x 7 plane-fit residual
+    // to the real D435-class frames' (DEVELOPERS.md, depth statistics).
+    d435.sensor.noise_correlation_px = 6.0;
     d435.source = "Intel D400 datasheet: 50 mm baseline, 0.3-3 m; typical 640x480 calibration";
     presets.push_back(d435);
   }
@@ -54,6 +57,10 @@ std::vector<CameraPreset> BuiltInPresets() {
     kinect.sensor.max_range_m = 4.0;
     kinect.sensor.depth_unit_m = 0.001;
     kinect.sensor.baseline_m = 0.075;
+    // Disparity in 1/8 px of the ~580 px IR camera (0.113 px at 525 px) and the correlation
+    // window's noise: the real Xtion-class frames' residuals (DEVELOPERS.md, depth statistics).
+    kinect.sensor.noise_correlation_px = 6.0;
+    kinect.sensor.disparity_step_px = 0.113;
     kinect.source = "OpenNI/TUM RGB-D defaults fx=fy=525; Kinect range 0.8-4 m, 7.5 cm baseline";
     presets.push_back(kinect);
   }
@@ -109,6 +116,8 @@ CameraPreset LoadCameraPreset(const std::string& name_or_file) {
   number("baseline_m", &preset.sensor.baseline_m);
   number("axial_noise_scale", &preset.sensor.axial_noise_scale);
   number("lateral_noise_scale", &preset.sensor.lateral_noise_scale);
+  number("noise_correlation_px", &preset.sensor.noise_correlation_px);
+  number("disparity_step_px", &preset.sensor.disparity_step_px);
   preset.intrinsics.Validate(file);
   preset.sensor.Validate(file);
   return preset;

@@ -5,42 +5,9 @@
 
 #include "perception/core/error.h"
 #include "perception/core/random.h"
+#include "sim/render/image_blur.h"
 
 namespace meshgrasp::sim {
-namespace {
-
-// Separable Gaussian blur of one float plane, edges clamped.
-void Blur(float sigma, int width, int height, std::vector<float>* plane) {
-  const int radius = std::max(1, static_cast<int>(std::ceil(2.5f * sigma)));
-  std::vector<float> kernel(2 * radius + 1);
-  float sum = 0.0f;
-  for (int k = -radius; k <= radius; ++k) {
-    kernel[k + radius] = std::exp(-0.5f * k * k / (sigma * sigma));
-    sum += kernel[k + radius];
-  }
-  for (float& w : kernel) w /= sum;
-  std::vector<float> tmp(plane->size());
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < width; ++u) {
-      float acc = 0.0f;
-      for (int k = -radius; k <= radius; ++k) {
-        acc += kernel[k + radius] * (*plane)[v * width + std::clamp(u + k, 0, width - 1)];
-      }
-      tmp[v * width + u] = acc;
-    }
-  }
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < width; ++u) {
-      float acc = 0.0f;
-      for (int k = -radius; k <= radius; ++k) {
-        acc += kernel[k + radius] * tmp[std::clamp(v + k, 0, height - 1) * width + u];
-      }
-      (*plane)[v * width + u] = acc;
-    }
-  }
-}
-
-}  // namespace
 
 void ApplyColorCameraEffects(const ColorCameraEffects& effects, int width, int height,
                              std::vector<std::uint8_t>* rgb) {
@@ -69,7 +36,7 @@ void ApplyColorCameraEffects(const ColorCameraEffects& effects, int width, int h
             gain * (*rgb)[(static_cast<size_t>(from_v) * width + from_u) * 3 + c];
       }
     }
-    if (effects.blur_sigma_px > 0.0f) Blur(effects.blur_sigma_px, width, height, &plane);
+    if (effects.blur_sigma_px > 0.0f) GaussianBlurPlane(effects.blur_sigma_px, width, height, &plane);
     for (size_t i = 0; i < pixels; ++i) {
       float value = plane[i];
       if (!deviates.empty()) {

@@ -6,6 +6,7 @@
 
 #include "perception/core/error.h"
 #include "perception/core/random.h"
+#include "sim/render/image_blur.h"
 
 namespace meshgrasp::sim {
 
@@ -25,6 +26,14 @@ void DepthSensorSpec::Validate(const std::string& source) const {
         "edge_dropout_probability", edge_dropout_probability);
   check(axial_noise_scale >= 0.0, "axial_noise_scale", axial_noise_scale);
   check(lateral_noise_scale >= 0.0, "lateral_noise_scale", lateral_noise_scale);
+  check(std::isfinite(noise_correlation_px) && noise_correlation_px >= 0.0 &&
+            noise_correlation_px <= 64.0,
+        "noise_correlation_px", noise_correlation_px);
+  check(std::isfinite(disparity_step_px) && disparity_step_px >= 0.0 && disparity_step_px <= 1.0,
+        "disparity_step_px", disparity_step_px);
+  if (disparity_step_px > 0.0 && !(baseline_m > 0.0)) {
+    throw InputError(source, "disparity_step_px", "needs a baseline_m above 0");
+  }
 }
 
 double AxialNoiseSigma(double z_m, double theta_rad) {
@@ -49,7 +58,13 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
   const size_t count = static_cast<size_t>(width) * height;
   MESHGRASP_DEMAND(clean_depth_m.size() == count && cos_incidence.size() == count);
   const auto in_range = [&spec](float z) { return z >= spec.min_range_m && z <= spec.max_range_m; };
-  const auto quantise = [&spec](double z) {
+  // z from a disparity in whole steps of disparity_step_px, then the output unit.
+  const double fb = intrinsics.fx_px * spec.baseline_m;
+  const auto quantise = [&spec, fb](double z) {
+    if (spec.disparity_step_px > 0.0) {
+      const double steps = std::max(1.0, std::round(fb / z / spec.disparity_step_px));
+      z = fb / (steps * spec.disparity_step_px);
+    }
     return static_cast<float>(std::round(z / spec.depth_unit_m) * spec.depth_unit_m);
   };
   std::vector<float> measured(count, 0.0f);
@@ -114,24 +129,56 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
     }
   }
   // 3. Lateral noise (the reading comes from a neighbouring ray) and axial noise, then
-  // quantisation.
+  // quantisation. Independent noise draws per pixel. Correlated noise takes three Gaussian random
+  // fields (white noise blurred and rescaled to unit variance, from a stream of their own): the
+  // axial deviate and a smooth lateral displacement, read bilinearly within a surface (so a plane
+  // stays a plane) and from the nearest valid pixel across a depth edge (so edges wobble).
+  std::vector<float> axial_field, u_field, v_field;
+  if (spec.noise_correlation_px > 0.0) {
+    Random field_random(options.seed ^ 0xc0aa37edULL);
+    for (std::vector<float>* field : {&axial_field, &u_field, &v_field}) {
+      field->resize(count);
+      for (float& f : *field) f = static_cast<float>(field_random.Normal());
+      const double std_left =
+          GaussianBlurPlane(static_cast<float>(spec.noise_correlation_px), width, height, field);
+      for (float& f : *field) f = static_cast<float>(f / std_left);
+    }
+  }
+  const bool correlated = !axial_field.empty();
+  const auto at = [width](int u, int v) { return static_cast<size_t>(v) * width + u; };
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
-      const size_t i = static_cast<size_t>(v) * width + u;
+      const size_t i = at(u, v);
       if (!valid[i]) continue;
       const double theta = std::acos(std::clamp(static_cast<double>(cos_incidence[i]), 0.0, 1.0));
       const double sigma_l = spec.lateral_noise_scale * LateralNoiseSigmaPx(theta);
-      const int su =
-          std::clamp(static_cast<int>(std::lround(u + sigma_l * random.Normal())), 0, width - 1);
-      const int sv =
-          std::clamp(static_cast<int>(std::lround(v + sigma_l * random.Normal())), 0, height - 1);
-      const size_t j = static_cast<size_t>(sv) * width + su;
+      const double x = std::clamp(u + sigma_l * (correlated ? u_field[i] : random.Normal()), 0.0,
+                                  width - 1.0);
+      const double y = std::clamp(v + sigma_l * (correlated ? v_field[i] : random.Normal()), 0.0,
+                                  height - 1.0);
+      const size_t j = at(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)));
       const size_t source = valid[j] ? j : i;
-      const double z = clean_depth_m[source];
+      double z = clean_depth_m[source];
+      if (correlated) {
+        const int u0 = std::min(static_cast<int>(x), width - 2), v0 = std::min(static_cast<int>(y), height - 2);
+        const size_t c[4] = {at(u0, v0), at(u0 + 1, v0), at(u0, v0 + 1), at(u0 + 1, v0 + 1)};
+        float low = clean_depth_m[c[0]], high = low;
+        bool all_valid = true;
+        for (size_t k : c) {
+          all_valid = all_valid && valid[k];
+          low = std::min(low, clean_depth_m[k]);
+          high = std::max(high, clean_depth_m[k]);
+        }
+        if (all_valid && high - low < spec.edge_jump_m) {
+          const double a = x - u0, b = y - v0;
+          z = (1 - b) * ((1 - a) * clean_depth_m[c[0]] + a * clean_depth_m[c[1]]) +
+              b * ((1 - a) * clean_depth_m[c[2]] + a * clean_depth_m[c[3]]);
+        }
+      }
       const double theta_source =
           std::acos(std::clamp(static_cast<double>(cos_incidence[source]), 0.0, 1.0));
-      const double noisy =
-          z + spec.axial_noise_scale * AxialNoiseSigma(z, theta_source) * random.Normal();
+      const double deviate = correlated ? axial_field[i] : random.Normal();
+      const double noisy = z + spec.axial_noise_scale * AxialNoiseSigma(z, theta_source) * deviate;
       if (noisy > 0.0) measured[i] = quantise(noisy);
     }
   }

@@ -3,7 +3,10 @@
 // range limits (out-of-range pixels read 0, the paper's black pixels), axial and lateral noise
 // (Nguyen, Izadi, Lovell 2012, "Modeling Kinect sensor noise for improved 3D reconstruction and
 // tracking"), dropout at grazing angles and in the projector's shadow along depth edges, and
-// quantisation to the sensor's depth unit. Seeded: the same seed gives the same image.
+// quantisation to the sensor's depth unit. Where the spec asks, the axial noise is spatially
+// correlated (a window matcher's neighbours share most of their window) and the depth comes from
+// a disparity quantised to a sub-pixel step (a structured-light sensor's output). Seeded: the
+// same seed gives the same image.
 
 #include <cstdint>
 #include <string>
@@ -28,6 +31,12 @@ struct DepthSensorSpec {
   double edge_dropout_probability = 0.5;
   double axial_noise_scale = 1.0;    ///< multiplies sigma_z
   double lateral_noise_scale = 1.0;  ///< multiplies sigma_L
+  /// The axial noise is a Gaussian random field of this correlation length (the Gaussian
+  /// kernel's sigma, px) with sigma_z per pixel; 0: independent per pixel.
+  double noise_correlation_px = 0.0;
+  /// The sensor measures disparity d = fx baseline / z in steps of this many pixels and reports
+  /// z from the step: depth steps grow as z^2. 0: no disparity quantisation.
+  double disparity_step_px = 0.0;
 
   /// Throws InputError naming `source` and the field.
   void Validate(const std::string& source = "DepthSensorSpec") const;

@@ -109,6 +109,113 @@ TEST(DepthSensorModelTest, ProjectorShadowBesideDepthEdges) {
   for (int u = 300; u < 330; ++u) EXPECT_GT(measured[row + u], 0.0f) << u;
 }
 
+// The residual of a 7 x 7 plane fit (the local noise a registration sees) against the spread about
+// the truth (sigma_z), on a slanted plane: independent noise leaves both about sigma_z; a field
+// correlated over 6 px keeps sigma_z per pixel but leaves a fraction of it in the window, and a
+// smooth lateral displacement keeps the plane a plane.
+struct PlaneNoise {
+  double spread_m = 0.0;
+  double window_residual_m = 0.0;
+};
+
+PlaneNoise MeasurePlaneNoise(double correlation_px) {
+  const CameraIntrinsics k = Vga();
+  const int w = k.width_px, h = k.height_px;
+  std::vector<float> clean(static_cast<size_t>(w) * h), cos_incidence(clean.size(), 0.9f);
+  // z = 1 m rising 1 mm per column: a plane the lateral noise would roughen if read per pixel.
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) clean[static_cast<size_t>(v) * w + u] = 0.8f + 0.001f * u;
+  }
+  DepthSensorSpec spec;
+  spec.max_range_m = 2.0;
+  spec.depth_unit_m = 0.00001;
+  spec.noise_correlation_px = correlation_px;
+  const std::vector<float> measured = ApplyDepthSensorModel(spec, k, clean, cos_incidence, {true, 5});
+  PlaneNoise noise;
+  double sum_sq = 0.0, residual_sum = 0.0;
+  int count = 0, windows = 0;
+  for (size_t i = 0; i < measured.size(); ++i) {
+    if (measured[i] <= 0.0f) continue;
+    sum_sq += (measured[i] - clean[i]) * (measured[i] - clean[i]);
+    ++count;
+  }
+  noise.spread_m = std::sqrt(sum_sq / count);
+  for (int v = 20; v + 20 < h; v += 16) {
+    for (int u = 20; u + 20 < w; u += 16) {
+      // z = a du + b dv + c over the symmetric window: the three fits decouple.
+      double c = 0.0, a = 0.0, b = 0.0, du2 = 0.0;
+      bool all = true;
+      for (int dv = -3; dv <= 3; ++dv) {
+        for (int du = -3; du <= 3; ++du) {
+          const float z = measured[static_cast<size_t>(v + dv) * w + u + du];
+          all = all && z > 0.0f;
+          c += z;
+          a += du * z;
+          b += dv * z;
+          du2 += du * du;
+        }
+      }
+      if (!all) continue;
+      c /= 49.0;
+      a /= du2;
+      b /= du2;
+      double r2 = 0.0;
+      for (int dv = -3; dv <= 3; ++dv) {
+        for (int du = -3; du <= 3; ++du) {
+          const double r = measured[static_cast<size_t>(v + dv) * w + u + du] - (a * du + b * dv + c);
+          r2 += r * r;
+        }
+      }
+      residual_sum += std::sqrt(r2 / 46.0);
+      ++windows;
+    }
+  }
+  noise.window_residual_m = residual_sum / windows;
+  return noise;
+}
+
+TEST(DepthSensorModelTest, CorrelatedNoiseKeepsSigmaZButLeavesLittleInAWindow) {
+  const PlaneNoise independent = MeasurePlaneNoise(0.0);
+  const PlaneNoise correlated = MeasurePlaneNoise(6.0);
+  const double sigma = AxialNoiseSigma(1.0, std::acos(0.9));
+  // Independent: lateral reads of a 1 mm/px slope add to sigma_z in the window as everywhere.
+  EXPECT_GT(independent.window_residual_m, 0.8 * sigma);
+  // Correlated: about sigma_z per pixel (the plane's depth runs 0.8-1.44 m, so sigma_z varies).
+  EXPECT_GT(correlated.spread_m, 0.6 * sigma);
+  EXPECT_LT(correlated.spread_m, 1.6 * sigma);
+  EXPECT_LT(correlated.window_residual_m, 0.25 * correlated.spread_m);
+}
+
+// With a disparity step, a depth reading is fx b / (k step) for a whole k.
+TEST(DepthSensorModelTest, DisparityStepsMakeDepthLevelsGrowAsZSquared) {
+  const CameraIntrinsics k = Vga();
+  const size_t n = static_cast<size_t>(k.width_px) * k.height_px;
+  std::vector<float> clean(n), cos_incidence(n, 1.0f);
+  for (size_t i = 0; i < n; ++i) clean[i] = 1.0f + 1.0f * static_cast<float>(i) / n;
+  DepthSensorSpec spec;
+  spec.max_range_m = 3.0;
+  spec.depth_unit_m = 1e-6;
+  spec.baseline_m = 0.075;
+  spec.disparity_step_px = 0.125;
+  const std::vector<float> measured = ApplyDepthSensorModel(spec, k, clean, cos_incidence, {false, 0});
+  const double fb = k.fx_px * spec.baseline_m;
+  for (size_t i = 0; i < n; i += 997) {
+    ASSERT_GT(measured[i], 0.0f);
+    const double steps = fb / measured[i] / spec.disparity_step_px;
+    EXPECT_NEAR(steps, std::round(steps), 1e-3) << measured[i];
+    // Within half a step of the truth: a step is z^2 step / (fx b), 4.2 mm at 1.5 m.
+    const double z = clean[i];
+    EXPECT_LE(std::abs(measured[i] - z), 0.5 * z * z * spec.disparity_step_px / fb * 1.01 + 1e-6);
+  }
+  spec.baseline_m = 0.0;
+  try {
+    spec.Validate("cam.json");
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "disparity_step_px");
+  }
+}
+
 TEST(DepthSensorModelTest, SameSeedSameImageOtherSeedOther) {
   const CameraIntrinsics k = Vga();
   const size_t n = static_cast<size_t>(k.width_px) * k.height_px;
