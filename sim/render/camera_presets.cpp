@@ -45,6 +45,10 @@ std::vector<CameraPreset> BuiltInPresets() {
     // The stereo matcher's window correlates the noise: 6 px brings the 7 x 7 plane-fit residual
     // to the real D435-class frames' (DEVELOPERS.md, depth statistics).
     d435.sensor.noise_correlation_px = 6.0;
+    // Dark surfaces return little of the projector's pattern (DEVELOPERS.md: the real frames'
+    // holes by grey level).
+    d435.sensor.dark_grey = 0.15;
+    d435.sensor.dark_dropout_probability = 0.6;
     d435.source = "Intel D400 datasheet: 50 mm baseline, 0.3-3 m; typical 640x480 calibration";
     presets.push_back(d435);
   }
@@ -61,6 +65,8 @@ std::vector<CameraPreset> BuiltInPresets() {
     // window's noise: the real Xtion-class frames' residuals (DEVELOPERS.md, depth statistics).
     kinect.sensor.noise_correlation_px = 6.0;
     kinect.sensor.disparity_step_px = 0.113;
+    kinect.sensor.dark_grey = 0.15;
+    kinect.sensor.dark_dropout_probability = 0.6;
     kinect.source = "OpenNI/TUM RGB-D defaults fx=fy=525; Kinect range 0.8-4 m, 7.5 cm baseline";
     presets.push_back(kinect);
   }
@@ -118,6 +124,8 @@ CameraPreset LoadCameraPreset(const std::string& name_or_file) {
   number("lateral_noise_scale", &preset.sensor.lateral_noise_scale);
   number("noise_correlation_px", &preset.sensor.noise_correlation_px);
   number("disparity_step_px", &preset.sensor.disparity_step_px);
+  number("dark_grey", &preset.sensor.dark_grey);
+  number("dark_dropout_probability", &preset.sensor.dark_dropout_probability);
   preset.intrinsics.Validate(file);
   preset.sensor.Validate(file);
   return preset;

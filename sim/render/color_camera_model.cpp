@@ -36,7 +36,8 @@ void ApplyColorCameraEffects(const ColorCameraEffects& effects, int width, int h
             gain * (*rgb)[(static_cast<size_t>(from_v) * width + from_u) * 3 + c];
       }
     }
-    if (effects.blur_sigma_px > 0.0f) GaussianBlurPlane(effects.blur_sigma_px, width, height, &plane);
+    if (effects.blur_sigma_px > 0.0f)
+      GaussianBlurPlane(effects.blur_sigma_px, width, height, &plane);
     for (size_t i = 0; i < pixels; ++i) {
       float value = plane[i];
       if (!deviates.empty()) {

@@ -31,9 +31,55 @@ void DepthSensorSpec::Validate(const std::string& source) const {
         "noise_correlation_px", noise_correlation_px);
   check(std::isfinite(disparity_step_px) && disparity_step_px >= 0.0 && disparity_step_px <= 1.0,
         "disparity_step_px", disparity_step_px);
+  check(dark_grey >= 0.0 && dark_grey <= 1.0, "dark_grey", dark_grey);
+  check(dark_dropout_probability >= 0.0 && dark_dropout_probability <= 1.0,
+        "dark_dropout_probability", dark_dropout_probability);
   if (disparity_step_px > 0.0 && !(baseline_m > 0.0)) {
     throw InputError(source, "disparity_step_px", "needs a baseline_m above 0");
   }
+}
+
+namespace {
+
+// A Gaussian random field of unit variance and correlation length `sigma_px`: white noise on a
+// grid `step` times coarser than the image, blurred there by sigma / step (a full-resolution blur
+// costs more than the render), read bilinearly, and rescaled to unit variance over the image.
+std::vector<float> CorrelatedField(double sigma_px, int width, int height, Random* random) {
+  const int step = std::max(1, static_cast<int>(sigma_px / 2.0));
+  const int cw = width / step + 2, ch = height / step + 2;
+  std::vector<float> coarse(static_cast<size_t>(cw) * ch);
+  for (float& f : coarse) f = static_cast<float>(random->Normal());
+  GaussianBlurPlane(static_cast<float>(sigma_px / step), cw, ch, &coarse);
+  std::vector<float> field(static_cast<size_t>(width) * height);
+  double sum_sq = 0.0;
+  for (int v = 0; v < height; ++v) {
+    const double y = static_cast<double>(v) / step;
+    const int y0 = static_cast<int>(y);
+    const double b = y - y0;
+    for (int u = 0; u < width; ++u) {
+      const double x = static_cast<double>(u) / step;
+      const int x0 = static_cast<int>(x);
+      const double a = x - x0;
+      const size_t c = static_cast<size_t>(y0) * cw + x0;
+      const double value = (1 - b) * ((1 - a) * coarse[c] + a * coarse[c + 1]) +
+                           b * ((1 - a) * coarse[c + cw] + a * coarse[c + cw + 1]);
+      field[static_cast<size_t>(v) * width + u] = static_cast<float>(value);
+      sum_sq += value * value;
+    }
+  }
+  const double scale = 1.0 / std::sqrt(std::max(1e-30, sum_sq / field.size()));
+  for (float& f : field) f = static_cast<float>(f * scale);
+  return field;
+}
+
+}  // namespace
+
+std::vector<float> GreyLevels(const std::vector<std::uint8_t>& rgb) {
+  std::vector<float> grey(rgb.size() / 3);
+  for (size_t i = 0; i < grey.size(); ++i) {
+    grey[i] = (rgb[3 * i] + rgb[3 * i + 1] + rgb[3 * i + 2]) / (3.0f * 255.0f);
+  }
+  return grey;
 }
 
 double AxialNoiseSigma(double z_m, double theta_rad) {
@@ -128,6 +174,23 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
       if (at_edge && random.Uniform() < spec.edge_dropout_probability) valid[i] = 0;
     }
   }
+  // 2b. Dark surfaces, in blobs where the noise is correlated (a uniform deviate from a field).
+  if (options.grey != nullptr && spec.dark_grey > 0.0 && spec.dark_dropout_probability > 0.0) {
+    MESHGRASP_DEMAND(options.grey->size() == count);
+    std::vector<float> blobs;
+    if (spec.noise_correlation_px > 0.0) {
+      Random blob_random(options.seed ^ 0xda4cb10bULL);
+      blobs = CorrelatedField(spec.noise_correlation_px, width, height, &blob_random);
+    }
+    for (size_t i = 0; i < count; ++i) {
+      const double grey = (*options.grey)[i];
+      if (!valid[i] || grey >= spec.dark_grey) continue;
+      const double p = spec.dark_dropout_probability * (1.0 - grey / spec.dark_grey);
+      const double uniform =
+          blobs.empty() ? random.Uniform() : 0.5 * std::erfc(-blobs[i] / std::sqrt(2.0));
+      if (uniform < p) valid[i] = 0;
+    }
+  }
   // 3. Lateral noise (the reading comes from a neighbouring ray) and axial noise, then
   // quantisation. Independent noise draws per pixel. Correlated noise takes three Gaussian random
   // fields (white noise blurred and rescaled to unit variance, from a stream of their own): the
@@ -137,11 +200,7 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
   if (spec.noise_correlation_px > 0.0) {
     Random field_random(options.seed ^ 0xc0aa37edULL);
     for (std::vector<float>* field : {&axial_field, &u_field, &v_field}) {
-      field->resize(count);
-      for (float& f : *field) f = static_cast<float>(field_random.Normal());
-      const double std_left =
-          GaussianBlurPlane(static_cast<float>(spec.noise_correlation_px), width, height, field);
-      for (float& f : *field) f = static_cast<float>(f / std_left);
+      *field = CorrelatedField(spec.noise_correlation_px, width, height, &field_random);
     }
   }
   const bool correlated = !axial_field.empty();
@@ -152,15 +211,16 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
       if (!valid[i]) continue;
       const double theta = std::acos(std::clamp(static_cast<double>(cos_incidence[i]), 0.0, 1.0));
       const double sigma_l = spec.lateral_noise_scale * LateralNoiseSigmaPx(theta);
-      const double x = std::clamp(u + sigma_l * (correlated ? u_field[i] : random.Normal()), 0.0,
-                                  width - 1.0);
-      const double y = std::clamp(v + sigma_l * (correlated ? v_field[i] : random.Normal()), 0.0,
-                                  height - 1.0);
+      const double x =
+          std::clamp(u + sigma_l * (correlated ? u_field[i] : random.Normal()), 0.0, width - 1.0);
+      const double y =
+          std::clamp(v + sigma_l * (correlated ? v_field[i] : random.Normal()), 0.0, height - 1.0);
       const size_t j = at(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)));
       const size_t source = valid[j] ? j : i;
       double z = clean_depth_m[source];
       if (correlated) {
-        const int u0 = std::min(static_cast<int>(x), width - 2), v0 = std::min(static_cast<int>(y), height - 2);
+        const int u0 = std::min(static_cast<int>(x), width - 2),
+                  v0 = std::min(static_cast<int>(y), height - 2);
         const size_t c[4] = {at(u0, v0), at(u0 + 1, v0), at(u0, v0 + 1), at(u0 + 1, v0 + 1)};
         float low = clean_depth_m[c[0]], high = low;
         bool all_valid = true;

@@ -37,6 +37,11 @@ struct DepthSensorSpec {
   /// The sensor measures disparity d = fx baseline / z in steps of this many pixels and reports
   /// z from the step: depth steps grow as z^2. 0: no disparity quantisation.
   double disparity_step_px = 0.0;
+  /// Dark surfaces return little of the projector's light: a pixel whose grey level (0..1, the
+  /// colour image's) is below `dark_grey` drops with a probability rising linearly to
+  /// `dark_dropout_probability` at black, in blobs of noise_correlation_px. 0: off.
+  double dark_grey = 0.0;
+  double dark_dropout_probability = 0.0;
 
   /// Throws InputError naming `source` and the field.
   void Validate(const std::string& source = "DepthSensorSpec") const;
@@ -53,7 +58,13 @@ double LateralNoiseSigmaPx(double theta_rad);
 struct DepthSensorOptions {
   bool noise = true;  ///< false: an ideal sensor (range limits and quantisation only)
   std::uint64_t seed = 0;
+  /// Grey level 0..1 per pixel of the colour image, for the dark-surface dropout; nullptr: no
+  /// dark-surface dropout.
+  const std::vector<float>* grey = nullptr;
 };
+
+/// The grey level 0..1 of each pixel of a row-major RGB image (the mean of its channels).
+std::vector<float> GreyLevels(const std::vector<std::uint8_t>& rgb);
 
 /// Applies the sensor model. `clean_depth_m` is z along the optical axis (0 = nothing hit) and
 /// `cos_incidence` |cos theta| per pixel, both row-major at `intrinsics`. Returns the measured

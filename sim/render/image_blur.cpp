@@ -7,7 +7,7 @@
 
 namespace meshgrasp::sim {
 
-double GaussianBlurPlane(float sigma_px, int width, int height, std::vector<float>* plane) {
+void GaussianBlurPlane(float sigma_px, int width, int height, std::vector<float>* plane) {
   MESHGRASP_DEMAND(sigma_px > 0.0f && plane != nullptr &&
                    plane->size() == static_cast<size_t>(width) * height);
   const int radius = std::max(1, static_cast<int>(std::ceil(2.5f * sigma_px)));
@@ -17,11 +17,7 @@ double GaussianBlurPlane(float sigma_px, int width, int height, std::vector<floa
     kernel[k + radius] = std::exp(-0.5f * k * k / (sigma_px * sigma_px));
     sum += kernel[k + radius];
   }
-  double square_sum = 0.0;
-  for (float& w : kernel) {
-    w /= sum;
-    square_sum += static_cast<double>(w) * w;
-  }
+  for (float& w : kernel) w /= sum;
   std::vector<float> tmp(plane->size());
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
@@ -41,8 +37,6 @@ double GaussianBlurPlane(float sigma_px, int width, int height, std::vector<floa
       (*plane)[v * width + u] = acc;
     }
   }
-  // Separable: the 2D kernel's squared L2 norm is the square of the 1D one's.
-  return square_sum;
 }
 
 }  // namespace meshgrasp::sim

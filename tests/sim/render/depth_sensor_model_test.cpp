@@ -130,7 +130,8 @@ PlaneNoise MeasurePlaneNoise(double correlation_px) {
   spec.max_range_m = 2.0;
   spec.depth_unit_m = 0.00001;
   spec.noise_correlation_px = correlation_px;
-  const std::vector<float> measured = ApplyDepthSensorModel(spec, k, clean, cos_incidence, {true, 5});
+  const std::vector<float> measured =
+      ApplyDepthSensorModel(spec, k, clean, cos_incidence, {true, 5});
   PlaneNoise noise;
   double sum_sq = 0.0, residual_sum = 0.0;
   int count = 0, windows = 0;
@@ -162,7 +163,8 @@ PlaneNoise MeasurePlaneNoise(double correlation_px) {
       double r2 = 0.0;
       for (int dv = -3; dv <= 3; ++dv) {
         for (int du = -3; du <= 3; ++du) {
-          const double r = measured[static_cast<size_t>(v + dv) * w + u + du] - (a * du + b * dv + c);
+          const double r =
+              measured[static_cast<size_t>(v + dv) * w + u + du] - (a * du + b * dv + c);
           r2 += r * r;
         }
       }
@@ -197,7 +199,8 @@ TEST(DepthSensorModelTest, DisparityStepsMakeDepthLevelsGrowAsZSquared) {
   spec.depth_unit_m = 1e-6;
   spec.baseline_m = 0.075;
   spec.disparity_step_px = 0.125;
-  const std::vector<float> measured = ApplyDepthSensorModel(spec, k, clean, cos_incidence, {false, 0});
+  const std::vector<float> measured =
+      ApplyDepthSensorModel(spec, k, clean, cos_incidence, {false, 0});
   const double fb = k.fx_px * spec.baseline_m;
   for (size_t i = 0; i < n; i += 997) {
     ASSERT_GT(measured[i], 0.0f);
