@@ -27,7 +27,7 @@ void RegisterMergeCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 
 /// The domain-randomisation switches (sim::AppearanceRandomization) as flags: --textures,
-/// --extra-lights, --camera-effects and --randomize-appearance (all three).
+/// --extra-lights, --camera-effects, --room and --randomize-appearance (all four).
 void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appearance);
 /// Their part of a configuration record (sim::AppearanceRandomization::Fields).
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance);

@@ -50,9 +50,12 @@ void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appeara
       "--camera-effects", [appearance](std::int64_t) { appearance->camera_effects = true; },
       "Exposure, white balance, blur, noise and a colour image 0..2 px off the depth image");
   command->add_flag(
+      "--room", [appearance](std::int64_t) { appearance->room = true; },
+      "A room around the table: its legs, a floor, walls, shelves, furniture and boxes on it");
+  command->add_flag(
       "--randomize-appearance",
       [appearance](std::int64_t) { *appearance = sim::AppearanceRandomization::All(); },
-      "All three");
+      "All four");
 }
 
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance) {
@@ -81,6 +84,10 @@ void RegisterDatagenCommand(CLI::App& app) {
       ->add_option("--tumble", flags->options.tumble_fraction,
                    "Share of objects released in a random orientation, to rest on any stable "
                    "face (a mug on its side, a box on its large face)")
+      ->capture_default_str();
+  command
+      ->add_option("--supports", flags->options.support_fraction,
+                   "Share of scenes whose target stands on a stand or a tray of its own")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   command->callback([flags]() {

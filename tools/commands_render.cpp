@@ -9,6 +9,7 @@
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "sim/dataset/bop_format.h"
+#include "sim/render/depth_sensor_model.h"
 #include "sim/scene/scene_simulation.h"
 #include "tools/commands.h"
 
@@ -56,10 +57,17 @@ void WriteRenderedFrame(const sim::SceneDescription& scene, const sim::SettledSc
        {{"mask.png", "obj_id (class id) per pixel, 0 = background"},
         {"instances.png", "scene object index + 1 per pixel (see objects), 0 = none"},
         {"grasp_regions.png", "grasp region index + 1 of the object shown, 0 = none"},
-        {"depth_clean.png", "true depth without the sensor model, depth_scale units"}}}};
+        {"depth_clean.png",
+         "true depth within the sensor's range (0 beyond), without its noise or dropout, "
+         "depth_scale units"}}}};
   WriteColorPng(path("color.png"), w, h, frame.frame.color_rgb);
   WriteDepthPng(path("depth.png"), w, h, frame.frame.depth_m, camera.depth_scale_mm);
-  WriteDepthPng(path("depth_clean.png"), w, h, frame.clean_depth_m, camera.depth_scale_mm);
+  // The ideal sensor: its range and unit, so that a room far beyond the range (which a 16-bit
+  // image at 1/32 mm cannot hold) reads 0 as it does in depth.png.
+  const std::vector<float> ideal_depth_m =
+      sim::ApplyDepthSensorModel(scene.camera.sensor, scene.camera.intrinsics, frame.clean_depth_m,
+                                 std::vector<float>(frame.clean_depth_m.size(), 1.0f), {false, 0});
+  WriteDepthPng(path("depth_clean.png"), w, h, ideal_depth_m, camera.depth_scale_mm);
   WriteLabelPng(path("mask.png"), w, h, object_ids);
   WriteLabelPng(path("instances.png"), w, h, frame.instance);
   WriteLabelPng(path("grasp_regions.png"), w, h, frame.region);
@@ -77,6 +85,7 @@ void RegisterRenderCommand(CLI::App& app) {
     std::string camera = sim::kDefaultCameraPreset;
     bool no_noise = false;
     int distractors = 0;
+    double supports = 0.0;
     std::vector<std::string> objects_dirs;
     sim::AppearanceRandomization appearance;
   };
@@ -95,6 +104,10 @@ void RegisterRenderCommand(CLI::App& app) {
   command->add_flag("--no-noise", flags->no_noise, "Ideal depth: no sensor noise or dropout");
   command->add_option("--distractors", flags->distractors, "Distractor objects")
       ->capture_default_str();
+  command
+      ->add_option("--supports", flags->supports,
+                   "Chance that the object stands on a stand or a tray of its own (0..1)")
+      ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   AddAppearanceFlags(command, &flags->appearance);
   command->callback([flags]() {
@@ -104,6 +117,7 @@ void RegisterRenderCommand(CLI::App& app) {
     randomization.objects = {flags->object};
     randomization.distractors = flags->distractors;
     randomization.appearance = flags->appearance;
+    randomization.support_fraction = flags->supports;
     sim::SceneDescription scene = sim::RandomScene(library, randomization, camera, flags->seed);
     scene.sensor_noise = !flags->no_noise;
     sim::CollisionGeometryCache geometry;

@@ -60,6 +60,7 @@ json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
           {"objects", objects},
           {"appearance", AppearanceRecord(options.appearance)},
           {"tumble_fraction", options.tumble_fraction},
+          {"support_fraction", options.support_fraction},
           {"segmentation",
            {{"topk", s.topk},
             {"depth_jump_m", s.depth_jump_m},
@@ -113,6 +114,7 @@ SceneDescription DrawScene(const ObjectLibrary& library, const DatasetOptions& o
   randomization->distractors = random->Index(options.max_distractors + 1);
   randomization->appearance = options.appearance;
   randomization->tumble_fraction = options.tumble_fraction;
+  randomization->support_fraction = options.support_fraction;
   return RandomScene(library, *randomization, camera, random->Fork());
 }
 
@@ -301,6 +303,7 @@ void DatasetOptions::Validate() const {
     throw InputError("", "DatasetOptions.crop_label_fraction", "must be in (0, 1]");
   }
   SceneRandomization::ValidateTumbleFraction(tumble_fraction);
+  SceneRandomization::ValidateFraction(support_fraction, "--supports");
   segmentation.Validate();
 }
 

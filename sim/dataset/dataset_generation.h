@@ -34,6 +34,7 @@ struct DatasetOptions {
   SegmentationOptions segmentation;    ///< Algorithm 1, for the crops
   AppearanceRandomization appearance;  ///< how the scenes look (domain randomisation)
   double tumble_fraction = 0.0;        ///< SceneRandomization::tumble_fraction
+  double support_fraction = 0.0;       ///< SceneRandomization::support_fraction
   /// Fraction of a segment's pixels an object must cover for the crop to carry its label.
   double crop_label_fraction = 0.5;
 

@@ -44,6 +44,9 @@ struct SurfacePattern {
 struct RenderInstance {
   int mesh = -1;  ///< id returned by RgbdRenderer::AddMesh
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  /// Per-axis scale of the mesh in its own frame, applied before X_WO, each > 0 (the room's
+  /// furniture is one unit box uploaded once).
+  Eigen::Vector3f scale = Eigen::Vector3f::Ones();
   Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};  ///< albedo, 0..1
   SurfacePattern pattern;                          ///< over the albedo; plain by default
   std::uint16_t instance_id = 0;                   ///< written to the instance mask; 0 = none

@@ -66,6 +66,7 @@ layout(location = 1) in vec3 n_O;   // meaningful on provoking vertices only
 layout(location = 2) in uint label; // likewise
 uniform mat4 clip_from_O;  // projection * X_CO, composed in double on the CPU
 uniform mat4 X_CO;         // object pose in the camera frame (rigid)
+uniform vec3 scale_O;      // per-axis scale of the mesh in its own frame, > 0
 uniform vec3 light_direction_C[4];  // unit, the direction light travels; [0] the main light
 uniform vec3 light_color[4];        // colour x intensity
 uniform int light_count;
@@ -75,8 +76,13 @@ flat out vec3 shade;
 flat out uint region;
 out vec3 surface_O;
 void main() {
-  vec3 p_C = (X_CO * vec4(p_O, 1.0)).xyz;
-  n_C = mat3(X_CO) * n_O;  // rotation only: normals need no inverse-transpose
+  vec3 p_S = p_O * scale_O;
+  vec3 p_C = (X_CO * vec4(p_S, 1.0)).xyz;
+  // A diagonal scale's inverse transpose divides the normal; the rotation needs nothing. An
+  // unscaled mesh keeps its normals bit for bit.
+  vec3 n_S = n_O / scale_O;
+  bool scaled = any(notEqual(scale_O, vec3(1.0)));
+  n_C = mat3(X_CO) * (scaled && dot(n_S, n_S) > 0.0 ? normalize(n_S) : n_O);
   // Two-sided lighting: open meshes (a plane) may show their back; light the side we see.
   vec3 n_seen = dot(n_C, p_C) > 0.0 ? -n_C : n_C;
   shade = ambient + light_color[0] * max(0.0, dot(n_seen, -light_direction_C[0]));
@@ -84,8 +90,8 @@ void main() {
     shade += light_color[i] * max(0.0, dot(n_seen, -light_direction_C[i]));
   }
   region = label;
-  surface_O = p_O;
-  gl_Position = clip_from_O * vec4(p_O, 1.0);
+  surface_O = p_S;
+  gl_Position = clip_from_O * vec4(p_S, 1.0);
 }
 )glsl";
 
@@ -191,6 +197,7 @@ class EglRgbdRenderer final : public RgbdRenderer {
     const auto location = [this](const char* name) { return UniformLocation(program_, name); };
     u_clip_from_O_ = location("clip_from_O");
     u_X_CO_ = location("X_CO");
+    u_scale_O_ = location("scale_O");
     u_window_to_ray_ = location("window_to_ray");
     u_albedo_ = location("albedo");
     u_albedo2_ = location("albedo2");
@@ -373,6 +380,7 @@ class EglRgbdRenderer final : public RgbdRenderer {
     for (const RenderInstance& instance : scene.instances) {
       const GpuMesh& mesh = meshes_[instance.mesh];
       if (mesh.index_count == 0) continue;
+      MESHGRASP_DEMAND((instance.scale.array() > 0.0f).all());
       // Composed in double so that a camera and object far from the world origin lose no
       // precision before the float cast.
       const Eigen::Matrix4d X_CO = (X_CW * instance.X_WO).matrix();
@@ -381,6 +389,7 @@ class EglRgbdRenderer final : public RgbdRenderer {
       // Eigen is column-major, as GL expects.
       glUniformMatrix4fv(u_clip_from_O_, 1, GL_FALSE, clip_from_O.data());
       glUniformMatrix4fv(u_X_CO_, 1, GL_FALSE, X_CO_f.data());
+      glUniform3fv(u_scale_O_, 1, instance.scale.data());
       glUniform3fv(u_albedo_, 1, instance.color_rgb.data());
       const SurfacePattern& pattern = instance.pattern;
       glUniform3fv(u_albedo2_, 1, pattern.second_rgb.data());
@@ -462,6 +471,7 @@ class EglRgbdRenderer final : public RgbdRenderer {
   GLuint program_ = 0;
   GLint u_clip_from_O_ = -1;
   GLint u_X_CO_ = -1;
+  GLint u_scale_O_ = -1;
   GLint u_window_to_ray_ = -1;
   GLint u_albedo_ = -1;
   GLint u_albedo2_ = -1;

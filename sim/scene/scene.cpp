@@ -43,6 +43,28 @@ ObjectModel MakeDistractor(int index, Random* random) {
   return model;
 }
 
+// A stand or a tray for the target to stand on: a box with its base at z = 0, a distractor.
+ObjectModel MakeSupport(int index, Random* random) {
+  ObjectModel model;
+  model.name = "distractor_" + std::to_string(index);
+  model.class_id = 0;
+  model.friction = 0.6;
+  Eigen::Vector3d size;
+  // At least 0.02 m2 of top, the least the segmentation takes for a support
+  // (SegmentationOptions::support_min_area_m2): a smaller one is, by design, a box.
+  if (random->Uniform() < 0.5) {  // a stand
+    const double side = random->Uniform(0.16, 0.3);
+    size = Eigen::Vector3d(side, side * random->Uniform(0.8, 1.0), random->Uniform(0.04, 0.15));
+  } else {  // a tray
+    size = Eigen::Vector3d(random->Uniform(0.25, 0.4), random->Uniform(0.18, 0.3),
+                           random->Uniform(0.012, 0.025));
+  }
+  model.mass_kg = 1.0 + 4.0 * size.prod() / 0.01;  // heavy enough not to tip under the target
+  model.mesh = GridBox(size, {0.0, 0.0, 0.5 * size.z()}, 0.02).mesh;
+  model.diameter_m = ComputeDiameter(model.mesh);
+  return model;
+}
+
 // Radius of the object's footprint about its origin, and its lowest point, in orientation R_WO.
 void Footprint(const ObjectModel& model, const Eigen::Matrix3d& R_WO, double* radius_m,
                double* min_z_m) {
@@ -119,6 +141,116 @@ SurfacePattern ObjectPattern(const ObjectModel& model, const Eigen::Vector3f& ba
   return pattern;
 }
 
+// A pale wall or floor colour: a grey with a tint.
+Eigen::Vector3f SurfaceColor(double low, double high, Random* random) {
+  const float grey = static_cast<float>(random->Uniform(low, high));
+  Eigen::Vector3f color;
+  for (int c = 0; c < 3; ++c) color[c] = grey * static_cast<float>(random->Uniform(0.85, 1.0));
+  return color;
+}
+
+RoomBox MakeRoomBox(const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& size_m,
+                    const Eigen::Vector3f& color, bool textures, Random* random) {
+  RoomBox box;
+  box.X_WB = X_WB;
+  box.size_m = size_m;
+  box.color_rgb = color;
+  if (textures) box.pattern = TablePattern(color, random);
+  return box;
+}
+
+Eigen::Isometry3d BoxPose(const Eigen::Vector3d& center_W, double yaw_rad) {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WB.translation() = center_W;
+  return X_WB;
+}
+
+// The room around the table: its four legs, a floor, four walls of a room (rotated and off-centre
+// at random), furniture and shelves along the walls, small boxes on the furniture. Every part
+// stays beyond the farthest camera `options` can place (its horizontal reach from the target plus
+// a margin), so no view is blocked, and below or beside the table top, so no object touches it.
+std::vector<RoomBox> RandomRoom(const TableDescription& table, const SceneRandomization& options,
+                                const Eigen::Vector3f& table_color, bool textures, Random* random) {
+  std::vector<RoomBox> room;
+  const double height = random->Uniform(0.70, 0.78);  // floor to table top
+  const double floor_z = table.top_z_m - height;
+  const double leg = 0.05, leg_length = height - table.thickness_m;
+  for (const double sx : {-1.0, 1.0}) {
+    for (const double sy : {-1.0, 1.0}) {
+      const Eigen::Vector3d center(sx * (0.5 * table.size_m.x() - 0.04 - 0.5 * leg),
+                                   sy * (0.5 * table.size_m.y() - 0.04 - 0.5 * leg),
+                                   floor_z + 0.5 * leg_length);
+      room.push_back(MakeRoomBox(BoxPose(center, 0.0), {leg, leg, leg_length}, table_color * 0.8f,
+                                 false, random));
+    }
+  }
+  // The target settles within a few centimetres of the table centre; 0.15 m covers a roll.
+  const double camera_reach =
+      options.camera_distance_max_m * std::cos(options.camera_elevation_min_rad) + 0.15;
+  const double band = 0.6;  // furniture and shelves stand this close to a wall
+  const double clearance = std::max(camera_reach, 0.5 * table.size_m.norm()) + 0.1 + band;
+  const double yaw = random->Uniform(0.0, 2.0 * M_PI);
+  const Eigen::Vector2d offset(random->Uniform(-0.3, 0.3), random->Uniform(-0.3, 0.3));
+  const Eigen::Vector2d half(clearance + std::abs(offset.x()) + random->Uniform(0.0, 1.5),
+                             clearance + std::abs(offset.y()) + random->Uniform(0.0, 1.5));
+  const Eigen::Rotation2Dd R(yaw);
+  const auto to_world = [&](double x, double y, double z) {
+    const Eigen::Vector2d xy = R * (offset + Eigen::Vector2d(x, y));
+    return Eigen::Vector3d(xy.x(), xy.y(), z);
+  };
+  const double floor_thickness = 0.02, wall_height = random->Uniform(2.3, 3.0), wall = 0.05;
+  room.push_back(MakeRoomBox(BoxPose(to_world(0, 0, floor_z - 0.5 * floor_thickness), yaw),
+                             {2 * half.x() + 0.2, 2 * half.y() + 0.2, floor_thickness},
+                             SurfaceColor(0.2, 0.7, random), textures, random));
+  const Eigen::Vector3f wall_color = SurfaceColor(0.55, 0.95, random);
+  for (int side = 0; side < 4; ++side) {
+    const bool along_x = side < 2;  // walls at y = +-half.y run along x
+    const double sign = side % 2 == 0 ? 1.0 : -1.0;
+    const double length = along_x ? 2 * half.x() : 2 * half.y();
+    const double distance = along_x ? half.y() : half.x();
+    // The wall's frame: x along it, y into the room.
+    const double wall_yaw = yaw + (along_x ? 0.0 : 0.5 * M_PI) + (sign > 0 ? M_PI : 0.0);
+    const auto at = [&](double along, double in, double z) {
+      const double u = along, w = distance - in;
+      return along_x ? to_world(sign > 0 ? -u : u, sign * w, z)
+                     : to_world(sign * w, sign > 0 ? u : -u, z);
+    };
+    room.push_back(MakeRoomBox(BoxPose(at(0.0, -0.5 * wall, floor_z + 0.5 * wall_height), wall_yaw),
+                               {length + 2 * wall, wall, wall_height}, wall_color, textures,
+                               random));
+    // Furniture: cabinets, chairs, boxes against the wall; sometimes a shelf above.
+    const int pieces = random->Index(3);
+    for (int k = 0; k < pieces; ++k) {
+      const Eigen::Vector3d size(random->Uniform(0.3, 1.0), random->Uniform(0.25, band),
+                                 random->Uniform(0.3, 1.4));
+      const double along = random->Uniform(-0.5, 0.5) * std::max(0.0, length - size.x());
+      const Eigen::Vector3d center = at(along, 0.5 * size.y() + 0.01, floor_z + 0.5 * size.z());
+      room.push_back(
+          MakeRoomBox(BoxPose(center, wall_yaw), size, RandomColor(random), textures, random));
+      const int items = random->Index(3);
+      for (int m = 0; m < items; ++m) {
+        const Eigen::Vector3d item(random->Uniform(0.05, 0.25), random->Uniform(0.05, 0.2),
+                                   random->Uniform(0.05, 0.3));
+        const double item_along = along + random->Uniform(-0.4, 0.4) * (size.x() - item.x());
+        const double item_in = 0.01 + random->Uniform(0.0, size.y() - item.y()) + 0.5 * item.y();
+        room.push_back(
+            MakeRoomBox(BoxPose(at(item_along, item_in, floor_z + size.z() + 0.5 * item.z()),
+                                wall_yaw + random->Uniform(-0.5, 0.5)),
+                        item, RandomColor(random), textures, random));
+      }
+    }
+    if (random->Uniform() < 0.3) {
+      const Eigen::Vector3d size(random->Uniform(0.6, 1.6), random->Uniform(0.2, 0.35), 0.03);
+      const double along = random->Uniform(-0.5, 0.5) * std::max(0.0, length - size.x());
+      room.push_back(MakeRoomBox(
+          BoxPose(at(along, 0.5 * size.y(), floor_z + random->Uniform(1.0, 1.9)), wall_yaw), size,
+          RandomColor(random), textures, random));
+    }
+  }
+  return room;
+}
+
 // The appearance parts of `scene` that `options` switch on, from their own stream.
 void RandomizeAppearance(const ObjectLibrary& library, const AppearanceRandomization& options,
                          Random* random, SceneDescription* scene) {
@@ -162,9 +294,9 @@ void RandomizeAppearance(const ObjectLibrary& library, const AppearanceRandomiza
 
 }  // namespace
 
-void SceneRandomization::ValidateTumbleFraction(double tumble_fraction) {
-  if (!(tumble_fraction >= 0.0 && tumble_fraction <= 1.0)) {
-    throw InputError("", "--tumble", "must be in [0, 1], got " + std::to_string(tumble_fraction));
+void SceneRandomization::ValidateFraction(double fraction, const char* flag) {
+  if (!(fraction >= 0.0 && fraction <= 1.0)) {
+    throw InputError("", flag, "must be in [0, 1], got " + std::to_string(fraction));
   }
 }
 
@@ -172,6 +304,7 @@ void SceneRandomization::Validate(const ObjectLibrary& library) const {
   if (objects.empty()) throw InputError("", "--object", "at least one object is needed");
   for (const std::string& name : objects) library.Get(name, "--object");
   ValidateTumbleFraction(tumble_fraction);
+  ValidateFraction(support_fraction, "--supports");
   if (distractors < 0 || distractors > 20) {
     throw InputError("", "--distractors", "must be 0..20, got " + std::to_string(distractors));
   }
@@ -223,7 +356,30 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
 
   std::vector<Eigen::Vector3d> placed;  // x, y, footprint radius
   Random tumble(seed ^ 0x7b3b1e5eedULL);
-  for (size_t i = 0; i < objects.size(); ++i) {
+  // The target's support, last of the objects: placed first, at the table centre, yawed.
+  Random support(seed ^ 0x5c99e7ULL);
+  double support_top_m = 0.0;
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  Eigen::Vector2d support_half = Eigen::Vector2d::Zero();
+  if (options.support_fraction > 0.0 && support.Uniform() < options.support_fraction) {
+    SceneObject object;
+    object.distractor = true;
+    object.distractor_model = MakeSupport(static_cast<int>(objects.size()), &support);
+    object.name = object.distractor_model.name;
+    const AxisAlignedBox box = ComputeBoundingBox(object.distractor_model.mesh);
+    support_half = 0.5 * box.Size().head<2>();
+    support_top_m = box.max.z();
+    X_WS.linear() =
+        Eigen::AngleAxisd(support.Uniform(0.0, 2.0 * M_PI), Eigen::Vector3d::UnitZ()).matrix();
+    X_WS.translation() = Eigen::Vector3d(support.Uniform(-0.03, 0.03), support.Uniform(-0.03, 0.03),
+                                         scene.table.top_z_m + kDropHeightM);
+    object.X_WO_drop = X_WS;
+    object.color_rgb = RandomColor(&support);
+    placed.emplace_back(X_WS.translation().x(), X_WS.translation().y(), support_half.norm());
+    objects.push_back(std::move(object));
+  }
+  const bool on_support = support_top_m > 0.0;
+  for (size_t i = 0; i < objects.size() - (on_support ? 1 : 0); ++i) {
     SceneObject& object = objects[i];
     const ObjectModel& model = ModelOf(object, library);
     const std::vector<Eigen::Matrix3d> resting = RestingPoses(model);
@@ -242,10 +398,19 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
     }
     double radius = 0.0, min_z = 0.0;
     Footprint(model, R_WO, &radius, &min_z);
-    // The target lands near the table centre; the others around it without overlapping. The
-    // search widens its ring as attempts fail, so it always ends.
+    // The target lands near the table centre (on its support, where it has one, as far inside
+    // its top as its footprint allows); the others around it without overlapping. The search
+    // widens its ring as attempts fail, so it always ends.
     Eigen::Vector2d xy = Eigen::Vector2d::Zero();
-    for (int attempt = 0;; ++attempt) {
+    double base_z = scene.table.top_z_m;
+    if (i == 0 && on_support) {
+      const Eigen::Vector2d room = (support_half.array() - radius).max(0.0).matrix();
+      const Eigen::Vector3d p_S(support.Uniform(-1.0, 1.0) * room.x(),
+                                support.Uniform(-1.0, 1.0) * room.y(), 0.0);
+      xy = (X_WS * p_S).head<2>();
+      base_z = X_WS.translation().z() + support_top_m;
+    }
+    for (int attempt = 0; !(i == 0 && on_support); ++attempt) {
       const double reach = (i == 0 ? 0.05 : options.placement_radius_m) * (1.0 + 0.02 * attempt);
       const double angle = random.Uniform(0.0, 2.0 * M_PI);
       const double r = reach * std::sqrt(random.Uniform());
@@ -258,8 +423,7 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
     }
     placed.emplace_back(xy.x(), xy.y(), radius);
     object.X_WO_drop.linear() = R_WO;
-    object.X_WO_drop.translation() =
-        Eigen::Vector3d(xy.x(), xy.y(), scene.table.top_z_m - min_z + kDropHeightM);
+    object.X_WO_drop.translation() = Eigen::Vector3d(xy.x(), xy.y(), base_z - min_z + kDropHeightM);
     object.color_rgb = RandomColor(&random);
   }
   scene.objects = std::move(objects);
@@ -284,6 +448,11 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
   placement.roll_rad = random.Uniform(-5.0, 5.0) * M_PI / 180.0;
   Random look(seed ^ 0xa99ea2a4ceULL);
   RandomizeAppearance(library, options.appearance, &look, &scene);
+  if (options.appearance.room) {
+    Random room(seed ^ 0x4003b0c5ULL);
+    scene.room =
+        RandomRoom(scene.table, options, scene.table_color_rgb, options.appearance.textures, &room);
+  }
   return scene;
 }
 

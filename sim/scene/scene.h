@@ -29,6 +29,15 @@ struct SceneObject {
   SurfacePattern pattern;  ///< over color_rgb (AppearanceRandomization::textures)
 };
 
+/// A box of the room around the table (floor, wall, shelf, furniture, a table leg): seen by the
+/// camera, labelled background, not in the physics world (nothing of it reaches the table top).
+struct RoomBox {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< the box's centre and axes
+  Eigen::Vector3d size_m = Eigen::Vector3d::Ones();
+  Eigen::Vector3f color_rgb = {0.7f, 0.7f, 0.7f};
+  SurfacePattern pattern;
+};
+
 /// The camera looks at the first object's settled centre from a point on a sphere around it.
 struct CameraPlacement {
   double distance_m = 0.6;                                     ///< from the look-at point
@@ -44,6 +53,7 @@ struct SceneDescription {
   TableDescription table;
   Eigen::Vector3f table_color_rgb = {0.55f, 0.45f, 0.35f};
   SurfacePattern table_pattern;
+  std::vector<RoomBox> room;  ///< AppearanceRandomization::room; empty: a void beyond the table
   RenderLight light;
   std::vector<RenderLight> extra_lights;  ///< AppearanceRandomization::lights
   ColorCameraEffects color_effects;       ///< AppearanceRandomization::camera_effects
@@ -66,19 +76,25 @@ struct AppearanceRandomization {
   bool lights = false;
   /// Exposure, white balance, blur, gain noise and a colour image 0..2 px off the depth image.
   bool camera_effects = false;
+  /// A room around the table: its legs, a floor, one or two walls behind it, shelves, and
+  /// furniture on the floor (cabinets, chairs, boxes), in the depth image as in the colour one.
+  bool room = false;
 
   /// Every part off: the flat-coloured world of one white light (the default).
-  static AppearanceRandomization Plain() { return {false, false, false}; }
+  static AppearanceRandomization Plain() { return {false, false, false, false}; }
   /// Every part on.
-  static AppearanceRandomization All() { return {true, true, true}; }
+  static AppearanceRandomization All() { return {true, true, true, true}; }
   /// Each switch with its name in configuration records: "textures", "lights",
-  /// "camera_effects".
-  std::array<std::pair<const char*, bool>, 3> Fields() const {
-    return {{{"textures", textures}, {"lights", lights}, {"camera_effects", camera_effects}}};
+  /// "camera_effects", "room".
+  std::array<std::pair<const char*, bool>, 4> Fields() const {
+    return {{{"textures", textures},
+             {"lights", lights},
+             {"camera_effects", camera_effects},
+             {"room", room}}};
   }
   bool operator==(const AppearanceRandomization& other) const {
     return textures == other.textures && lights == other.lights &&
-           camera_effects == other.camera_effects;
+           camera_effects == other.camera_effects && room == other.room;
   }
 };
 
@@ -97,8 +113,18 @@ struct SceneRandomization {
   /// back). Drawn from a stream of its own, so that 0 changes no other draw.
   double tumble_fraction = 0.0;
 
+  /// Share of scenes, in [0, 1], whose target stands on a support of its own on the table: a
+  /// small stand (12-25 cm square, 4-15 cm high) or a tray (25-40 x 18-30 cm, 1.2-2.5 cm high),
+  /// a distractor (background) that physics settles with the target on it. Drawn from a stream
+  /// of its own, so that 0 changes no other draw.
+  double support_fraction = 0.0;
+
+  /// Throws InputError naming `flag` for a fraction outside [0, 1].
+  static void ValidateFraction(double fraction, const char* flag);
   /// Throws InputError naming "--tumble" for a tumble_fraction outside [0, 1].
-  static void ValidateTumbleFraction(double tumble_fraction);
+  static void ValidateTumbleFraction(double tumble_fraction) {
+    ValidateFraction(tumble_fraction, "--tumble");
+  }
   AppearanceRandomization appearance;
 
   /// Throws InputError naming the field.

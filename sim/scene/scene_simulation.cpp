@@ -111,6 +111,20 @@ RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
     table.pattern = scene.table_pattern;
     table.instance_id = 0;
     render.instances.push_back(table);
+    if (!scene.room.empty() && room_mesh_ < 0) {
+      room_mesh_ = renderer_->AddMesh(
+          GridBox(Eigen::Vector3d::Ones(), Eigen::Vector3d::Zero(), 0.5).mesh, {});
+    }
+    for (const RoomBox& box : scene.room) {
+      RenderInstance instance;
+      instance.mesh = room_mesh_;
+      instance.X_WO = box.X_WB;
+      instance.scale = box.size_m.cast<float>();
+      instance.color_rgb = box.color_rgb;
+      instance.pattern = box.pattern;
+      instance.instance_id = 0;
+      render.instances.push_back(instance);
+    }
   }
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     if (only >= 0 && static_cast<int>(i) != only) continue;
@@ -141,12 +155,15 @@ SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledSce
 
   SceneFrame frame;
   frame.frame.intrinsics = scene.camera.intrinsics;
+  // The sensor's dark-surface dropout sees the surfaces' shade, not the colour camera's effects.
+  const std::vector<float> grey = GreyLevels(output.color_rgb);
   frame.frame.color_rgb = std::move(output.color_rgb);
   ApplyColorCameraEffects(scene.color_effects, output.width_px, output.height_px,
                           &frame.frame.color_rgb);
   DepthSensorOptions sensor;
   sensor.noise = scene.sensor_noise;
   sensor.seed = scene.seed ^ 0x5eed5e75ULL;
+  sensor.grey = &grey;
   frame.frame.depth_m = ApplyDepthSensorModel(scene.camera.sensor, scene.camera.intrinsics,
                                               output.depth_m, output.cos_incidence, sensor);
   frame.clean_depth_m = std::move(output.depth_m);

@@ -72,6 +72,7 @@ class SceneRenderer {
   std::unique_ptr<RgbdRenderer> renderer_;
   std::map<std::string, int> mesh_ids_;
   int table_mesh_ = -1;
+  int room_mesh_ = -1;  ///< the unit box every RoomBox scales
   Eigen::Vector2d table_size_m_ = Eigen::Vector2d::Zero();
   double table_thickness_m_ = 0.0;
 };

@@ -231,6 +231,36 @@ TEST_F(RgbdRendererTest, BoxFrontFaceDepthAndPerFaceRegions) {
   EXPECT_NEAR(pixels, expected, 0.02 * expected);
 }
 
+// A unit sphere scaled per axis renders as the ellipsoid of those radii: the same pixels, depth
+// and (the normals divided by the scale) incidence.
+TEST_F(RgbdRendererTest, ScaledUnitSphereRendersAsTheEllipsoid) {
+  const Eigen::Vector3d size(0.15, 0.1, 0.05);
+  const int sized = renderer_->AddMesh(meshgrasp::Icosphere(size, 3), {});
+  const int unit = renderer_->AddMesh(meshgrasp::Icosphere(Eigen::Vector3d::Ones(), 3), {});
+  RenderInstance a;
+  a.mesh = sized;
+  a.instance_id = 1;
+  a.X_WO.linear() = (Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()) *
+                     Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY()))
+                        .toRotationMatrix();
+  a.X_WO.translation() = Eigen::Vector3d(0.02, -0.01, 1.0);
+  RenderInstance b = a;
+  b.mesh = unit;
+  b.scale = size.cast<float>();
+  const RenderOutput with_size = renderer_->Render(SceneWith({a}));
+  const RenderOutput scaled = renderer_->Render(SceneWith({b}));
+  int pixels = 0, differ = 0;
+  for (size_t i = 0; i < with_size.depth_m.size(); ++i) {
+    if (with_size.instance[i] != scaled.instance[i]) ++differ;
+    if (with_size.instance[i] == 0 || scaled.instance[i] == 0) continue;
+    ++pixels;
+    ASSERT_NEAR(scaled.depth_m[i], with_size.depth_m[i], 1e-5);
+    ASSERT_NEAR(scaled.cos_incidence[i], with_size.cos_incidence[i], 1e-4);
+  }
+  EXPECT_GT(pixels, 5000);
+  EXPECT_LT(differ, pixels / 200);  // rasterisation ties on the silhouette only
+}
+
 TEST_F(RgbdRendererTest, RegionLabelsArePerTriangle) {
   // One label per triangle of a rectangle: the diagonal separates them, nothing is interpolated.
   const int square = renderer_->AddMesh(Rectangle(0.4, 0.4), {11, 22});

@@ -150,6 +150,32 @@ TEST_F(SceneSimulationTest, SettledObjectsRestOnTheTable) {
   }
 }
 
+// A target released onto its stand or tray settles on its top, the support on the table.
+TEST_F(SceneSimulationTest, TargetSettlesOnItsSupport) {
+  int stood = 0;
+  for (const char* name : {"cup", "can", "teapot", "box", "bottle"}) {
+    SceneRandomization options;
+    options.objects = {name};
+    options.support_fraction = 1.0;
+    const SceneDescription scene =
+        RandomScene(*library_, options, LoadCameraPreset(kDefaultCameraPreset), 3);
+    const SettledScene settled = SettleScene(scene, *library_, geometry_);
+    EXPECT_TRUE(settled.settle.settled) << name;
+    const auto lowest = [&](size_t i) {
+      double min_z = 1e9;
+      for (const auto& p_O : ModelOf(scene.objects[i], *library_).mesh.vertices_O)
+        min_z = std::min(min_z, (settled.X_WO[i] * p_O).z());
+      return min_z;
+    };
+    const size_t support = scene.objects.size() - 1;
+    const double top = ComputeBoundingBox(scene.objects[support].distractor_model.mesh).max.z();
+    EXPECT_NEAR(lowest(support), 0.0, 0.002) << name;
+    // On the top, not fallen beside it onto the table.
+    if (std::abs(lowest(0) - top) < 0.003) ++stood;
+  }
+  EXPECT_GE(stood, 4);  // a teapot overhanging a small stand may tip off
+}
+
 TEST_F(SceneSimulationTest, SameSeedIdenticalImagesOtherSeedOther) {
   const SceneDescription a = Scene("teapot", 11, 2);
   const SceneFrame first = renderer_->Render(a, SettleScene(a, *library_, geometry_), *library_);
@@ -160,6 +186,34 @@ TEST_F(SceneSimulationTest, SameSeedIdenticalImagesOtherSeedOther) {
   const SceneDescription b = Scene("teapot", 12, 2);
   const SceneFrame other = renderer_->Render(b, SettleScene(b, *library_, geometry_), *library_);
   EXPECT_NE(first.frame.depth_m, other.frame.depth_m);
+}
+
+// With the room, a low camera sees walls and furniture far behind the table, labelled background;
+// without it, nothing lies beyond the table.
+TEST_F(SceneSimulationTest, RoomIsSeenBeyondTheTableAndLabelledBackground) {
+  for (const bool room : {false, true}) {
+    SceneRandomization options;
+    options.objects = {"box"};
+    options.appearance.room = room;
+    SceneDescription scene =
+        RandomScene(*library_, options, LoadCameraPreset(kDefaultCameraPreset), 21);
+    scene.camera_placement.elevation_rad = 0.35;
+    scene.camera_placement.distance_m = 0.9;
+    const SceneFrame frame =
+        renderer_->Render(scene, SettleScene(scene, *library_, geometry_), *library_);
+    int far = 0;
+    for (size_t p = 0; p < frame.clean_depth_m.size(); ++p) {
+      if (frame.clean_depth_m[p] > 1.6f) {
+        ++far;
+        EXPECT_EQ(frame.instance[p], 0);
+      }
+    }
+    if (room) {
+      EXPECT_GT(far, static_cast<int>(frame.clean_depth_m.size() / 10)) << "walls behind";
+    } else {
+      EXPECT_EQ(far, 0);
+    }
+  }
 }
 
 TEST_F(SceneSimulationTest, CameraLooksAtTheTargetFromThePlacement) {

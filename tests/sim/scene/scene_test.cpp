@@ -61,6 +61,10 @@ TEST_F(SceneTest, AppearanceLeavesGeometryAlone) {
     EXPECT_TRUE(off.extra_lights.empty());
     EXPECT_FALSE(off.color_effects.enabled);
     EXPECT_EQ(off.light.color_rgb, Eigen::Vector3f::Ones());
+    EXPECT_TRUE(off.room.empty());
+    EXPECT_GE(on.room.size(), 9u);  // four legs, a floor, four walls
+    ASSERT_EQ(on.room.size(), again.room.size());
+    EXPECT_TRUE(on.room.back().X_WB.isApprox(again.room.back().X_WB, 0.0));
     extra_lights += static_cast<int>(on.extra_lights.size());
     effects += on.color_effects.enabled;
     EXPECT_EQ(on.color_effects.shift_u_px, again.color_effects.shift_u_px);
@@ -103,6 +107,81 @@ TEST_F(SceneTest, TumbleReleasesAnyObjectInAnyOrientation) {
   SceneRandomization bad = FiveObjects();
   bad.tumble_fraction = 1.5;
   EXPECT_THROW(RandomScene(*library_, bad, camera, 0), InputError);
+}
+
+// Every box of the room stays out of the way: below the table top under it (the legs, the floor),
+// or horizontally beyond the farthest camera the ranges can place (the walls, furniture, shelves,
+// the boxes on them), whatever the seed.
+TEST_F(SceneTest, RoomStaysBelowTheTableTopOrBeyondEveryCamera) {
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  SceneRandomization options = FiveObjects();
+  options.appearance.room = true;
+  const double reach = options.camera_distance_max_m * std::cos(options.camera_elevation_min_rad);
+  int beyond = 0;
+  for (std::uint64_t seed = 0; seed < 30; ++seed) {
+    const SceneDescription scene = RandomScene(*library_, options, camera, seed);
+    for (const RoomBox& box : scene.room) {
+      const Eigen::Vector3d half = 0.5 * box.size_m;
+      // The table centre's nearest point on the box, in the box frame (its xy only).
+      const Eigen::Vector3d origin_B = box.X_WB.inverse() * Eigen::Vector3d::Zero();
+      Eigen::Vector3d nearest_B = origin_B.cwiseMax(-half).cwiseMin(half);
+      nearest_B.z() = origin_B.z();
+      const double horizontal = (box.X_WB.linear() * (nearest_B - origin_B)).head<2>().norm();
+      double top_z = -1e9;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d c((corner & 1 ? 1 : -1) * half.x(), (corner & 2 ? 1 : -1) * half.y(),
+                                (corner & 4 ? 1 : -1) * half.z());
+        top_z = std::max(top_z, (box.X_WB * c).z());
+      }
+      const bool under_table = top_z <= scene.table.top_z_m - scene.table.thickness_m + 1e-9;
+      const bool beyond_cameras = horizontal > reach + 0.1;
+      EXPECT_TRUE(under_table || beyond_cameras)
+          << "seed " << seed << " box at " << box.X_WB.translation().transpose();
+      beyond += beyond_cameras;
+    }
+  }
+  EXPECT_GT(beyond, 30 * 4);  // the walls at least
+}
+
+// A support is drawn from a stream of its own: at 0 no scene changes; at 1 every target is
+// released onto a stand or tray (the last object, a distractor) within its top, and the other
+// objects keep clear of it.
+TEST_F(SceneTest, SupportsCarryTheTargetAndChangeNothingAtZero) {
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  SceneRandomization zero = FiveObjects();
+  zero.support_fraction = 0.0;
+  SceneRandomization always = FiveObjects();
+  always.support_fraction = 1.0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const SceneDescription plain = RandomScene(*library_, FiveObjects(), camera, seed);
+    const SceneDescription off = RandomScene(*library_, zero, camera, seed);
+    ASSERT_EQ(plain.objects.size(), off.objects.size());
+    for (size_t i = 0; i < off.objects.size(); ++i) {
+      EXPECT_TRUE(plain.objects[i].X_WO_drop.isApprox(off.objects[i].X_WO_drop, 0.0));
+    }
+    const SceneDescription on = RandomScene(*library_, always, camera, seed);
+    ASSERT_EQ(on.objects.size(), off.objects.size() + 1);
+    const SceneObject& support = on.objects.back();
+    ASSERT_TRUE(support.distractor);
+    const AxisAlignedBox box = ComputeBoundingBox(support.distractor_model.mesh);
+    const Eigen::Vector3d target_S =
+        support.X_WO_drop.inverse() * on.objects.front().X_WO_drop.translation();
+    EXPECT_LE(std::abs(target_S.x()), 0.5 * box.Size().x() + 1e-9) << "seed " << seed;
+    EXPECT_LE(std::abs(target_S.y()), 0.5 * box.Size().y() + 1e-9) << "seed " << seed;
+    double target_min_z = 1e9;
+    for (const Eigen::Vector3d& p_O : ModelOf(on.objects.front(), *library_).mesh.vertices_O) {
+      target_min_z = std::min(target_min_z, (on.objects.front().X_WO_drop * p_O).z());
+    }
+    EXPECT_GT(target_min_z, support.X_WO_drop.translation().z() + box.max.z());
+    for (size_t i = 1; i + 1 < on.objects.size(); ++i) {
+      const double gap = (on.objects[i].X_WO_drop.translation() - support.X_WO_drop.translation())
+                             .head<2>()
+                             .norm();
+      EXPECT_GT(gap, 0.5 * box.Size().head<2>().norm()) << "seed " << seed << " object " << i;
+    }
+  }
+  always.support_fraction = 1.5;
+  EXPECT_THROW(RandomScene(*library_, always, camera, 0), InputError);
 }
 
 TEST_F(SceneTest, RandomisedWithinTheDocumentedRanges) {
