@@ -14,7 +14,7 @@ meshgrasp_add_library(meshgrasp_core
 
 # model: meshes, mesh files, object models and the library (the paper's Models, Eq. 1).
 meshgrasp_add_library(meshgrasp_model
-  SOURCES model/triangle_mesh.cpp model/mesh_primitives.cpp model/mesh_io.cpp
+  SOURCES model/triangle_mesh.cpp model/mesh_primitives.cpp model/mesh_io.cpp model/mesh_file_check.cpp
     model/object_model.cpp model/object_library.cpp
   PUBLIC_LIBS meshgrasp_core
   PRIVATE_LIBS assimp::assimp nlohmann_json::nlohmann_json)

@@ -19,10 +19,13 @@ class InputError : public std::runtime_error {
 
   const std::string& file() const { return file_; }
   const std::string& field() const { return field_; }
+  /// The message alone, without the file and field what() puts before it.
+  const std::string& message() const { return message_; }
 
  private:
   std::string file_;
   std::string field_;
+  std::string message_;
 };
 
 /// A broken internal invariant: a bug in meshgrasp, not in the caller's input.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "perception/core/error.h"
 #include "tests/support/temp_dir.h"
 
@@ -79,6 +81,89 @@ TEST(MeshIoTest, BadFilesNameTheFile) {
 TEST(MeshIoTest, UnsupportedExtensionIsRefused) {
   testing::TempDir dir;
   EXPECT_THROW(SaveMesh(Octahedron(), dir.File("mesh.xyz")), InputError);
+}
+
+void ExpectRefused(const std::string& file, const std::string& field,
+                   const std::string& expected_text, const MeshImportLimits& limits = {}) {
+  try {
+    LoadMesh(file, 1.0, limits);
+    FAIL() << "no error for " << file;
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), file);
+    EXPECT_EQ(error.field(), field) << error.what();
+    EXPECT_NE(std::string(error.what()).find(expected_text), std::string::npos) << error.what();
+  }
+}
+
+const char* kAsciiHeader =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+    "property float z\n";
+
+// The header checks refuse by name what the importer would stall on or read past: a file cut
+// inside its header (this one stalled assimp for over a minute), bodies shorter than the
+// counts, unknown types, a binary STL that overstates its triangles.
+TEST(MeshIoTest, HeaderChecksRefuseCutAndOverstatedFiles) {
+  testing::TempDir dir;
+  ExpectRefused(dir.Write("cut.ply", std::string(kAsciiHeader) + "element face 4608"), "header",
+                "no end_header");
+  ExpectRefused(dir.Write("short.ply", std::string(kAsciiHeader) +
+                                           "element face 1000\nproperty list uchar int "
+                                           "vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+                                           "3 0 1 2\n"),
+                "element face", "a cut file");
+  ExpectRefused(dir.Write("type.ply",
+                          "ply\nformat ascii 1.0\nelement vertex 3\n"
+                          "property quad x\nend_header\n"),
+                "element vertex", "'quad' unknown");
+  ExpectRefused(dir.Write("count.ply",
+                          "ply\nformat ascii 1.0\nelement vertex -3\n"
+                          "property float x\nend_header\n"),
+                "element vertex", "not a whole number");
+  ExpectRefused(dir.Write("binary.ply",
+                          "ply\nformat binary_little_endian 1.0\n"
+                          "element vertex 100\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n" +
+                              std::string(120, '\0')),
+                "element vertex", "1200 bytes");
+  std::string stl(84, '\0');
+  stl[80] = 10;  // 10 triangles claimed, none present
+  ExpectRefused(dir.Write("short.stl", stl), "triangle count", "needs 584 bytes");
+  ExpectRefused(dir.Write("binary.obj", std::string("v 0 0 0\0\0\1", 11)), "", "NUL bytes");
+}
+
+// Files that aborted the process inside assimp (an assertion in TriangulateProcess) or stalled
+// it, found by mutating the built-in can.ply, each now an InputError naming it; the process
+// lives on.
+TEST(MeshIoTest, FilesThatCrashedTheImporterAreInputErrors) {
+  const std::filesystem::path corpus =
+      std::filesystem::path(MESHGRASP_SOURCE_DIR) / "tests" / "data" / "corrupt_meshes";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(corpus)) {
+    if (entry.path().extension() != ".ply") continue;
+    ++files;
+    MeshImportLimits limits;
+    limits.timeout_s = 10.0;
+    EXPECT_THROW(LoadMesh(entry.path().string(), 1.0, limits), InputError) << entry.path();
+  }
+  EXPECT_GE(files, 1);
+}
+
+// The limits end the child, not this process: an import given no time is stopped, one given no
+// memory fails; both as InputErrors naming the file. The same file loads with the defaults.
+TEST(MeshIoTest, ImportLimitsStopTheChildNotTheProcess) {
+  const std::string can = std::string(MESHGRASP_SOURCE_DIR) + "/scenes/objects/can.ply";
+  MeshImportLimits no_time;
+  no_time.timeout_s = 1e-4;
+  ExpectRefused(can, "", "did not finish within", no_time);
+  MeshImportLimits no_memory;
+  no_memory.memory_bytes = 0;
+  try {
+    LoadMesh(can, 1.0, no_memory);
+    FAIL() << "loaded without memory";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), can);
+  }
+  EXPECT_EQ(LoadMesh(can).triangles.size(), 4608u);
 }
 
 }  // namespace
