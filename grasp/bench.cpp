@@ -181,6 +181,11 @@ BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classif
   run.renderer = runner.RendererDescription();
   const auto start = std::chrono::steady_clock::now();
   for (size_t k = 0; k < plan.size(); ++k) {
+    if (options.skip && options.skip(plan[k])) continue;
+    if (options.stop && options.stop()) {
+      run.stopped = true;
+      break;
+    }
     run.trials.push_back({plan[k], runner.Run(plan[k].object, plan[k].seed)});
     if (trial_done) {
       trial_done(run.trials.back(), static_cast<int>(k + 1), static_cast<int>(plan.size()));

@@ -104,6 +104,11 @@ struct BenchOptions {
   std::uint64_t seed = 0;  ///< the bench seed every other seed derives from
   BenchShard shard;
   TrialOptions trial;
+  /// Planned trials for which this returns true are not run (a resumed run's finished ones); may
+  /// be empty.
+  std::function<bool(const BenchTrialSpec&)> skip;
+  /// Asked before each trial; true stops the run there (an interrupted run); may be empty.
+  std::function<bool()> stop;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -115,12 +120,14 @@ struct BenchTrial {
 };
 
 struct BenchRun {
-  std::vector<BenchTrial> trials;  ///< PlanBenchTrials' order
+  std::vector<BenchTrial> trials;  ///< PlanBenchTrials' order, less the skipped
+  bool stopped = false;            ///< BenchOptions::stop ended the run early
   double loop_s = 0.0;             ///< the trial loop's wall time
   std::string renderer;            ///< the renderer's description (SceneRenderer::Description)
 };
 
-/// Called after each trial with it and the count of the shard's trials done and in all.
+/// Called after each trial with it and the count of the shard's trials done and in all (the
+/// skipped ones counted done).
 using BenchTrialDone = std::function<void(const BenchTrial& trial, int done, int total)>;
 
 /// Runs the trials of `options.shard` (PlanBenchTrials) one after another with one TrialRunner.

@@ -173,6 +173,10 @@ meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600 COST 180)
 target_compile_definitions(cli_bench_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_test meshgrasp)
+meshgrasp_add_test(cli_bench_resume_test SOURCES tools/cli_bench_resume_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 40)
+target_compile_definitions(cli_bench_resume_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_bench_resume_test meshgrasp)
 
 # Every C++ file is formatted as .clang-format says (Debian's clang-format, installed by setup.sh).
 find_program(MESHGRASP_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)

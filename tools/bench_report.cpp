@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -438,6 +440,56 @@ std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
     }
   }
   if (trials.empty()) throw InputError(paths.empty() ? "" : paths.front(), "", "no trials");
+  return trials;
+}
+
+std::vector<json> ReadFinishedTrials(const std::string& path, const json& config) {
+  std::string text;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, "", "cannot open the trials file to resume it");
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::vector<json> trials;
+  std::set<std::pair<std::string, int>> seen;
+  std::size_t pos = 0, whole = 0;  // `whole`: the end of the last complete record
+  for (int number = 1; pos < text.size(); ++number) {
+    const std::size_t newline = text.find('\n', pos);
+    const bool last = newline == std::string::npos;
+    const std::string line = text.substr(pos, last ? std::string::npos : newline - pos);
+    const std::size_t next = last ? text.size() : newline + 1;
+    const std::string where = "line " + std::to_string(number);
+    if (line.find_first_not_of(" \t\r") == std::string::npos) {
+      pos = whole = next;
+      continue;
+    }
+    json record;
+    try {
+      record = json::parse(line);
+    } catch (const json::parse_error& error) {
+      if (last) break;  // the kill cut this record short
+      throw InputError(path, where, std::string("not JSON: ") + error.what());
+    }
+    if (last) break;  // JSON, but its newline was never written: run again
+    for (const char* key : {"object", "index", "config"}) {
+      if (!record.is_object() || !record.contains(key)) {
+        throw InputError(path, where + ": " + key, "missing: not a bench trial record");
+      }
+    }
+    if (record["config"] != config) {
+      throw InputError(path, where + ": config",
+                       "this file holds trials of another bench configuration; resume with the "
+                       "same flags, or write to another --jsonl");
+    }
+    if (!seen.insert({record["object"].get<std::string>(), record["index"].get<int>()}).second) {
+      throw InputError(path, where,
+                       "trial " + record["object"].get<std::string>() + " " +
+                           std::to_string(record["index"].get<int>()) + " appears twice");
+    }
+    trials.push_back(std::move(record));
+    pos = whole = next;
+  }
+  if (whole < text.size()) std::filesystem::resize_file(path, whole);
   return trials;
 }
 

@@ -27,6 +27,13 @@ nlohmann::json TrialMethodKeys(const std::vector<RegistrationMethod>& methods);
 /// for a line that is not a trial record, and for records of different configurations.
 std::vector<nlohmann::json> ReadTrialLines(const std::vector<std::string>& paths);
 
+/// The trials a stopped or killed `bench --jsonl PATH` finished, for resuming it: every complete
+/// line of PATH, each a trial record of `config`, no (object, index) twice (InputError naming the
+/// line otherwise). A last line the kill cut short (no newline, or not JSON) is dropped and cut
+/// from the file, so that appending goes on after the last whole record.
+std::vector<nlohmann::json> ReadFinishedTrials(const std::string& path,
+                                               const nlohmann::json& config);
+
 struct BenchTable {
   nlohmann::json config;
   nlohmann::json json;  ///< the bench JSON contract: config, classes, timing_ms, trials_per_second

@@ -32,6 +32,13 @@ void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appeara
 /// Their part of a configuration record (sim::AppearanceRandomization::Fields).
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance);
 
+/// Thrown by a command that SIGINT or SIGTERM stopped cleanly, its finished work saved; the tool
+/// exits with 128 + the signal's number.
+struct Interrupted {
+  int signal = 0;
+  std::string message;
+};
+
 /// Progress of a long run on stderr: a redrawn bar on a terminal, a line per tenth otherwise.
 class ProgressReporter {
  public:

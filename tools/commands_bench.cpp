@@ -1,11 +1,15 @@
 // `meshgrasp bench` (the main job: Table 1 with grasp success), `meshgrasp trial` (one trial,
 // verbose) and `meshgrasp merge` (shards' JSONL into one table).
+#include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "grasp/bench.h"
 #include "grasp/grasp_trial.h"
@@ -171,6 +175,31 @@ json ClassifierConfig(const grasp::BenchClassifier& made, const BenchFlags& flag
   return config;
 }
 
+// SIGINT and SIGTERM while a bench runs: the handler records the signal, the trial loop stops
+// before its next trial. The previous handlers come back when this goes out of scope.
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction action {};
+    action.sa_handler = [](int signal) { received_ = signal; };
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  static int Received() { return received_; }
+
+ private:
+  static inline volatile std::sig_atomic_t received_ = 0;
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
 void RunBenchCommand(BenchFlags* flags) {
   // Everything that can be refused is checked before the first trial.
   if (flags->bench.trials_per_object < 1) {
@@ -201,17 +230,43 @@ void RunBenchCommand(BenchFlags* flags) {
       [&training](int done, int total) { training.Update(done, total); });
   config["classifier"] = ClassifierConfig(classifier, *flags);
 
-  std::ofstream jsonl;
-  std::string jsonl_partial;
-  if (!flags->jsonl_out.empty()) {
-    // Lines are written as trials finish (an interrupted run keeps its finished trials in
-    // the .partial file); the file gets its name when the run completes.
-    jsonl_partial = flags->jsonl_out + ".partial";
-    jsonl.open(jsonl_partial, std::ios::trunc);
-    if (!jsonl) throw InputError(jsonl_partial, "", "cannot write the trials file");
-  }
-  ProgressReporter progress("trials");
+  // Lines are appended as trials finish, so that a run stopped (SIGINT, SIGTERM: after the
+  // trial at hand) or killed keeps every finished trial; the same command resumes it, running
+  // only the trials the file lacks.
+  const std::vector<grasp::BenchTrialSpec> plan = grasp::PlanBenchTrials(
+      library, flags->bench.trials_per_object, flags->bench.seed, flags->bench.shard);
+  std::map<std::pair<std::string, int>, size_t> plan_order;
+  for (size_t k = 0; k < plan.size(); ++k) plan_order[{plan[k].object, plan[k].index}] = k;
   std::vector<json> trials;
+  std::set<std::pair<std::string, int>> finished;
+  std::ofstream jsonl;
+  if (!flags->jsonl_out.empty()) {
+    if (fs::exists(flags->jsonl_out)) {
+      trials = ReadFinishedTrials(flags->jsonl_out, config);
+      for (const json& record : trials) {
+        const std::pair<std::string, int> key{record["object"].get<std::string>(),
+                                              record["index"].get<int>()};
+        if (plan_order.count(key) == 0) {
+          throw InputError(flags->jsonl_out, "",
+                           "trial " + key.first + " " + std::to_string(key.second) +
+                               " is not one of this run's (another shard or trial count?)");
+        }
+        finished.insert(key);
+      }
+      if (!trials.empty()) {
+        std::fprintf(stderr, "resuming %s: %zu of %zu trials already done\n",
+                     flags->jsonl_out.c_str(), trials.size(), plan.size());
+      }
+    }
+    jsonl.open(flags->jsonl_out, std::ios::app);
+    if (!jsonl) throw InputError(flags->jsonl_out, "", "cannot write the trials file");
+  }
+  flags->bench.skip = [&finished](const grasp::BenchTrialSpec& spec) {
+    return finished.count({spec.object, spec.index}) > 0;
+  };
+  const StopSignals stop_signals;
+  flags->bench.stop = [] { return StopSignals::Received() != 0; };
+  ProgressReporter progress("trials");
   const grasp::BenchRun run = grasp::RunBench(
       library, &classifier.classifier, flags->bench,
       [&](const grasp::BenchTrial& trial, int done, int total) {
@@ -220,6 +275,20 @@ void RunBenchCommand(BenchFlags* flags) {
         progress.Update(done, total);
       },
       &classifier.paper());
+  if (run.stopped) {
+    throw Interrupted{
+        StopSignals::Received(),
+        "stopped by signal " + std::to_string(StopSignals::Received()) + " after " +
+            std::to_string(trials.size()) + " of " + std::to_string(plan.size()) + " trials" +
+            (flags->jsonl_out.empty()
+                 ? " (nothing kept: no --jsonl)"
+                 : "; they are in " + flags->jsonl_out + ", the same command resumes")};
+  }
+  // The table reads the trials in the plan's order, whichever run finished them.
+  std::sort(trials.begin(), trials.end(), [&plan_order](const json& a, const json& b) {
+    return plan_order.at({a["object"].get<std::string>(), a["index"].get<int>()}) <
+           plan_order.at({b["object"].get<std::string>(), b["index"].get<int>()});
+  });
   json table_config = config;
   if (flags->bench.shard.count > 1) table_config["shard"] = flags->shard;
   const BenchTable table = AggregateTrials(trials, library, table_config);
@@ -228,10 +297,6 @@ void RunBenchCommand(BenchFlags* flags) {
               run.renderer.c_str(), table.text.c_str());
   std::printf("Trial loop wall time %.1f s (%.2f trials/s)\n", run.loop_s,
               run.loop_s > 0 ? trials.size() / run.loop_s : 0.0);
-  if (jsonl.is_open()) {
-    jsonl.close();
-    fs::rename(jsonl_partial, flags->jsonl_out);
-  }
   if (!flags->json_out.empty()) {
     WriteTextFileAtomically(flags->json_out, table.json.dump(2) + "\n");
   }

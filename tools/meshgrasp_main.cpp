@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     return app.exit(error);
+  } catch (const meshgrasp::tools::Interrupted& stop) {
+    std::cerr << "meshgrasp: " << stop.message << "\n";
+    return 128 + stop.signal;
   } catch (const meshgrasp::InputError& error) {
     std::cerr << "meshgrasp: error: " << error.what() << "\n";
     return 2;
