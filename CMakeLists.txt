@@ -41,6 +41,27 @@ if(MESHGRASP_USE_LLD)
   endif()
 endif()
 
+# Sanitizers (issue 18): e.g. -DMESHGRASP_SANITIZE=address,undefined. Under ASan, Eigen would
+# switch to its hand-made aligned allocator (Memory.h checks __SANITIZE_ADDRESS__) while Debian's
+# PCL was built without it, so a vector PCL resizes would be freed the wrong way:
+# EIGEN_MALLOC_ALREADY_ALIGNED=1 keeps both on malloc.
+set(MESHGRASP_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...), e.g. address,undefined")
+if(MESHGRASP_SANITIZE)
+  add_compile_options(-fsanitize=${MESHGRASP_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${MESHGRASP_SANITIZE})
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+# libFuzzer targets (tests/fuzz, clang only): the project's code carries libFuzzer's coverage
+# instrumentation, each target links libFuzzer's main.
+option(MESHGRASP_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(MESHGRASP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MESHGRASP_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 include(cmake/MeshgraspHelpers.cmake)
 
 # ---- Modules: perception <- sim <- grasp <- tools ---------------------------------------------

@@ -4,7 +4,9 @@
 #
 #   ./setup.sh run [ARGS...]   set up, build, run the main job on the built-in defaults
 #                              (ARGS, if given, replace the default job's arguments)
-#   ./setup.sh test            set up, build, run the whole test suite (what .ci/run calls)
+#   ./setup.sh test            set up, build, run the whole test suite (what .ci/run calls): the
+#                              suite, then its fast subset under ASan and UBSan (clang, in
+#                              BUILD_DIR-sanitize) and every libFuzzer target for a few seconds
 #   ./setup.sh build           set up and build only
 #
 # Environment: BUILD_DIR (default: build), JOBS (default: number of cores).
@@ -22,7 +24,7 @@ PACKAGES=(
   libbullet-dev libbullet-extras-dev
   libpcl-dev libopencv-dev
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-  libgtest-dev libbenchmark-dev clang-format
+  libgtest-dev libbenchmark-dev clang-format clang libclang-rt-dev
 )
 
 missing=()
@@ -51,7 +53,22 @@ case "$mode" in
     exec "$BUILD_DIR/bin/meshgrasp" bench
     ;;
   test)
-    exec ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    # The sanitizer subset (`ctest -L sanitize`: the tests that need neither the tool nor more
+    # than seconds) under ASan + UBSan, and the fuzz targets, from one clang build.
+    sanitize_dir="${BUILD_DIR}-sanitize"
+    # -O1 and line tables only: a fifth less compile time than RelWithDebInfo, and stack traces
+    # keep their file and line.
+    cmake -S . -B "$sanitize_dir" -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER=clang \
+      -DCMAKE_CXX_COMPILER=clang++ "-DCMAKE_C_FLAGS=-O1 -gline-tables-only" \
+      "-DCMAKE_CXX_FLAGS=-O1 -gline-tables-only" -DMESHGRASP_SANITIZE=address,undefined \
+      -DMESHGRASP_FUZZ=ON -DMESHGRASP_BUILD_BENCHMARKS=OFF
+    cmake --build "$sanitize_dir" -j "$JOBS" --target sanitize_tests fuzzers
+    ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp" \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      ctest --test-dir "$sanitize_dir" -L sanitize --output-on-failure -j "$JOBS"
+    LSAN_OPTIONS="suppressions=$PWD/tests/sanitizer/lsan.supp" \
+      tests/fuzz/run_fuzzers.sh "$sanitize_dir" "$BUILD_DIR"
     ;;
   build)
     ;;

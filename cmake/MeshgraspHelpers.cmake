@@ -36,6 +36,14 @@ function(meshgrasp_add_test name)
     set(ARG_TIMEOUT 300)
   endif()
   set(labels unit ${ARG_LABELS})
+  # The sanitizer subset: every test that needs neither the command-line tool nor more than a
+  # few seconds (no COST, which the tests of 5 s and more in Release carry; not cli or grasp):
+  # each room's own unit tests, under ASan and UBSan in about a minute (`ctest -L sanitize` in a
+  # MESHGRASP_SANITIZE build). The heavy ones run 5-20x slower there.
+  if(NOT ARG_COST AND NOT "cli" IN_LIST ARG_LABELS AND NOT "grasp" IN_LIST ARG_LABELS)
+    list(APPEND labels sanitize)
+    set_property(GLOBAL APPEND PROPERTY MESHGRASP_SANITIZE_TESTS ${name})
+  endif()
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${ARG_TIMEOUT})
   # COST: the test's rough seconds, so that `ctest -j` starts the long ones first on a build
   # that has no timings of its own yet (a clean clone in CI); later runs use the measured ones.

@@ -51,7 +51,7 @@ meshgrasp_add_test(fpfh_features_test SOURCES perception/registration/fpfh_featu
 meshgrasp_add_test(registration_test SOURCES perception/registration/registration_test.cpp
   LIBS meshgrasp_registration)
 meshgrasp_add_test(paper_ransac_test SOURCES perception/registration/paper_ransac_test.cpp
-  LIBS meshgrasp_registration meshgrasp_transfer)
+  LIBS meshgrasp_registration meshgrasp_transfer COST 5)
 meshgrasp_add_test(prerejective_registration_test SOURCES perception/registration/prerejective_registration_test.cpp
   LIBS meshgrasp_registration meshgrasp_transfer)
 meshgrasp_add_test(fast_judge_test SOURCES perception/registration/fast_judge_test.cpp
@@ -77,7 +77,7 @@ meshgrasp_add_test(crop_selection_test SOURCES perception/classification/crop_se
 meshgrasp_add_test(crops_file_test SOURCES perception/classification/crops_file_test.cpp
   LIBS meshgrasp_classification)
 meshgrasp_add_test(fast_registration_test SOURCES perception/registration/fast_registration_test.cpp
-  LIBS meshgrasp_registration meshgrasp_transfer)
+  LIBS meshgrasp_registration meshgrasp_transfer COST 7)
 meshgrasp_add_test(fpfh_ransac_registration_test SOURCES perception/registration/fpfh_ransac_registration_test.cpp
   LIBS meshgrasp_registration meshgrasp_transfer)
 meshgrasp_add_test(hog_svm_classifier_test SOURCES perception/classification/hog_svm_classifier_test.cpp
@@ -106,15 +106,22 @@ meshgrasp_add_test(color_camera_model_test SOURCES sim/render/color_camera_model
   LIBS meshgrasp_sim)
 meshgrasp_add_test(rgbd_renderer_test SOURCES sim/render/rgbd_renderer_test.cpp LIBS meshgrasp_sim)
 meshgrasp_add_test(egl_context_test SOURCES sim/render/egl_context_test.cpp LIBS meshgrasp_sim)
+if(MESHGRASP_SANITIZE)
+  # Mesa's driver is dlclose()d at eglTerminate: LeakSanitizer then reports its allocations from
+  # an "<unknown module>" that no suppression can name. Leak checks stay on everywhere else.
+  set_tests_properties(rgbd_renderer_test egl_context_test PROPERTIES
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()
 meshgrasp_add_test(collision_shapes_test SOURCES sim/physics/collision_shapes_test.cpp
-  LIBS meshgrasp_sim meshgrasp_objectgen)
+  LIBS meshgrasp_sim meshgrasp_objectgen COST 9)
 meshgrasp_add_test(physics_world_test SOURCES sim/physics/physics_world_test.cpp
-  LIBS meshgrasp_sim meshgrasp_objectgen)
+  LIBS meshgrasp_sim meshgrasp_objectgen COST 6)
 meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset/dataset_generation_test.cpp
   LIBS meshgrasp_sim nlohmann_json::nlohmann_json COST 17)
 meshgrasp_add_test(training_crops_test SOURCES perception/classification/training_crops_test.cpp
   LIBS meshgrasp_sim meshgrasp_perception TIMEOUT 900 COST 20)
-meshgrasp_add_test(scene_simulation_test SOURCES sim/scene/scene_simulation_test.cpp LIBS meshgrasp_sim)
+meshgrasp_add_test(scene_simulation_test SOURCES sim/scene/scene_simulation_test.cpp
+  LIBS meshgrasp_sim COST 7)
 meshgrasp_add_test(pose_check_test SOURCES perception/pipeline/pose_check_test.cpp
   LIBS meshgrasp_perception)
 meshgrasp_add_test(detection_pipeline_test SOURCES perception/pipeline/detection_pipeline_test.cpp
@@ -189,3 +196,11 @@ set_tests_properties(format_test PROPERTIES LABELS "unit;format" TIMEOUT 120)
 add_test(NAME layering_test COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
   -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 set_tests_properties(layering_test PROPERTIES LABELS "unit;layering" TIMEOUT 60)
+
+# `cmake --build BUILD --target sanitize_tests`: the tests labelled sanitize, and no more.
+get_property(meshgrasp_sanitize_tests GLOBAL PROPERTY MESHGRASP_SANITIZE_TESTS)
+add_custom_target(sanitize_tests DEPENDS ${meshgrasp_sanitize_tests})
+
+if(MESHGRASP_FUZZ)
+  add_subdirectory(fuzz)
+endif()

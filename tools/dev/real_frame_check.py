@@ -15,7 +15,7 @@ pts={
  'posecnn_ycbv_demo_000002':[('bleach',260,200,'bottle'),('master chef can',355,260,'can'),('soup can lying',440,310,'can'),('sugar box',265,380,'box'),('scissors',120,360,None),('white mug',540,70,'cup'),('ball',525,205,None)],
  'posecnn_ycbv_demo_000003':[('potted meat',220,255,'can'),('soup can',225,400,'can'),('red bowl',380,300,None)],
  'posecnn_ycbv_demo_000004':[('pitcher',300,250,'teapot'),('tuna',270,390,'can'),('mustard',390,380,'bottle')],
- 'posecnn_ycbv_demo_000005':[('cracker box',190,120,'box'),('bleach',170,220,'bottle'),('drill',330,200,None),('sugar box',270,380,'box'),('clamp',430,330,None)],
+ 'posecnn_ycbv_demo_000005':[('cracker box',245,95,'box'),('bleach',170,220,'bottle'),('drill',330,200,None),('sugar box',270,380,'box'),('clamp',430,330,None)],
  '6dofgn_cheezit':[('cheezit',430,200,'box')],
  '6dofgn_blue_mug':[('blue mug',330,260,'cup')],
  '6dofgn_white_bowl':[('white bowl',370,300,None)],

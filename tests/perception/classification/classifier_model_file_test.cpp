@@ -193,7 +193,7 @@ TEST(ClassifierModelFileTest, BrokenFilesAreRefusedByFileAndField) {
   ExpectRefused(edited("doubles.yml", "dt: f", "dt: d"), "svm_0.weights", "1764 finite floats");
   ExpectRefused(edited("rho.yml", "rho: ", "rhi: "), "svm_0.rho", "missing");
   ExpectRefused(dir.Write("truncated.yml", text.substr(0, text.size() / 2)), nullptr, "");
-  ExpectRefused(dir.Write("binary.yml", std::string("\x00\x01\x02 not yaml", 14)), nullptr, "");
+  ExpectRefused(dir.Write("binary.yml", std::string("\x00\x01\x02 not yaml", 12)), nullptr, "");
 }
 
 TEST(ClassifierModelFileTest, UnwritableFolderLeavesNoFile) {

@@ -236,7 +236,7 @@ TEST(HogSvmClassifierTest, CorruptOrForeignFilesAreRefused) {
   };
   expect_refused(dir.File("missing.yml"));
   expect_refused(dir.Write("garbage.yml", "%YAML:1.0\n---\nformat: something-else\n"));
-  expect_refused(dir.Write("binary.yml", std::string("\x00\x01\x02 not yaml", 14)));
+  expect_refused(dir.Write("binary.yml", std::string("\x00\x01\x02 not yaml", 12)));
   // A truncated real model.
   const HogSvmClassifier classifier =
       HogSvmClassifier::Train(MakeCrops(20, 5), kIds, kNames, kGreyOnly);
