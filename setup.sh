@@ -24,8 +24,13 @@ PACKAGES=(
   libbullet-dev libbullet-extras-dev
   libpcl-dev libopencv-dev
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-  libgtest-dev libbenchmark-dev clang-format clang libclang-rt-dev
+  libgtest-dev libbenchmark-dev clang-format
 )
+# The test command's sanitizer build and fuzz targets need clang and its runtimes; the main job
+# does not.
+if [ "$mode" = test ]; then
+  PACKAGES+=(clang libclang-rt-dev)
+fi
 
 missing=()
 for package in "${PACKAGES[@]}"; do

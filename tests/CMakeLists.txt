@@ -181,7 +181,7 @@ meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
 target_compile_definitions(cli_bench_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_test meshgrasp)
 meshgrasp_add_test(cli_bench_resume_test SOURCES tools/cli_bench_resume_test.cpp
-  LIBS nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 40)
+  LIBS meshgrasp_core nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 40)
 target_compile_definitions(cli_bench_resume_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_resume_test meshgrasp)
 

@@ -143,42 +143,34 @@ void CheckPly(const std::string& path) {
       Refuse(path, "element vertex", std::string("the vertex element has no '") + axis + "'");
     }
   }
-  const std::uintmax_t body = size - end;
-  if (format == "ascii") {
-    // Every scalar is a token and every list at least its count: far fewer tokens than that
-    // means a cut file, which the importer would read past.
+  // What the body holds against what the counts need: values for an ASCII body (every scalar is
+  // a token, every list at least its count), bytes for a binary one. Far less means a cut file,
+  // which the importer would read past.
+  const bool ascii = format == "ascii";
+  std::uint64_t held = size - end;
+  if (ascii) {
     std::ifstream in(path, std::ios::binary);
     in.seekg(static_cast<std::streamoff>(end));
-    std::uint64_t tokens = 0;
+    held = 0;
     bool in_token = false;
     char buffer[1 << 16];
     while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) {
       for (std::streamsize i = 0; i < in.gcount(); ++i) {
         const bool space = std::isspace(static_cast<unsigned char>(buffer[i])) != 0;
-        if (!space && !in_token) ++tokens;
+        if (!space && !in_token) ++held;
         in_token = !space;
       }
     }
-    std::uint64_t needed = 0;
-    for (const PlyElement& element : elements) {
-      needed += element.count * element.min_tokens;
-      if (tokens < needed) {
-        Refuse(path, "element " + element.name,
-               std::to_string(element.count) + " " + element.name + " elements need at least " +
-                   std::to_string(needed) + " values in all, the body holds " +
-                   std::to_string(tokens) + " (a cut file?)");
-      }
-    }
-  } else {
-    std::uint64_t needed = 0;
-    for (const PlyElement& element : elements) {
-      needed += element.count * element.min_bytes;
-      if (body < needed) {
-        Refuse(path, "element " + element.name,
-               std::to_string(element.count) + " " + element.name + " elements need at least " +
-                   std::to_string(needed) + " bytes in all, the body holds " +
-                   std::to_string(body) + " (a cut file?)");
-      }
+  }
+  std::uint64_t needed = 0;
+  for (const PlyElement& element : elements) {
+    needed += element.count * (ascii ? element.min_tokens : element.min_bytes);
+    if (held < needed) {
+      const char* unit = ascii ? " values" : " bytes";
+      Refuse(path, "element " + element.name,
+             std::to_string(element.count) + " " + element.name + " elements need at least " +
+                 std::to_string(needed) + unit + " in all, the body holds " + std::to_string(held) +
+                 " (a cut file?)");
     }
   }
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "perception/core/json_file.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
@@ -23,12 +24,6 @@ namespace {
 
 using meshgrasp::testing::RunMeshgrasp;
 using nlohmann::json;
-
-json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  return json::parse(in);
-}
 
 int CountLines(const std::string& path) {
   std::ifstream in(path);
@@ -101,8 +96,8 @@ TEST(CliBenchResumeTest, StoppedOrKilledBenchResumesWithoutLosingATrial) {
   if (after_kill < 10) {
     EXPECT_NE(resumed.output.find("resuming"), std::string::npos) << resumed.output;
   }
-  const json whole = ReadJson(dir.File("whole.json"));
-  const json again = ReadJson(dir.File("resumed.json"));
+  const json whole = ReadJsonFile(dir.File("whole.json"));
+  const json again = ReadJsonFile(dir.File("resumed.json"));
   EXPECT_EQ(whole["classes"], again["classes"]);
   EXPECT_EQ(whole["config"], again["config"]);
   // Every trial once, each line whole.
