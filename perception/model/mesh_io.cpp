@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -154,6 +155,12 @@ std::size_t AddressSpaceBytes() {
 
 [[noreturn]] void RunChild(const std::string& path, double unit_m, const MeshImportLimits& limits,
                            int result_fd, int error_fd) {
+  // A crash here must end this process by its signal, so the parent can name it: handlers the
+  // parent installed (a sanitizer's, libFuzzer's, a crash reporter's) would report it as the
+  // parent's own and exit some other way.
+  for (const int signal : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGXCPU}) {
+    std::signal(signal, SIG_DFL);
+  }
   dup2(error_fd, STDERR_FILENO);
   rlimit memory{};
   memory.rlim_cur = memory.rlim_max = AddressSpaceBytes() + limits.memory_bytes;
