@@ -403,6 +403,27 @@ json TrialMethodKeys(const std::vector<RegistrationMethod>& methods) {
   return keys;
 }
 
+namespace {
+
+// What every reader of trial records asks of one: an object with the keys a table is made from.
+void CheckTrialRecord(const json& record, const std::string& path, const std::string& where) {
+  for (const char* key : {"object", "index", "seed", "config", "methods", "grasp", "classification",
+                          "truth", "timing_ms"}) {
+    if (!record.is_object() || !record.contains(key)) {
+      throw InputError(path, where + ": " + key, "missing: not a bench trial record");
+    }
+  }
+  if (!record["object"].is_string() || !record["index"].is_number_integer()) {
+    throw InputError(path, where + ": object", "object must be a name and index a whole number");
+  }
+}
+
+}  // namespace
+
+TrialKey KeyOf(const json& record) {
+  return {record["object"].get<std::string>(), record["index"].get<int>()};
+}
+
 std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
   std::vector<json> trials;
   json first_config;
@@ -422,12 +443,7 @@ std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
       } catch (const json::parse_error& error) {
         throw InputError(path, where, std::string("not JSON: ") + error.what());
       }
-      for (const char* key : {"object", "index", "seed", "config", "methods", "grasp",
-                              "classification", "truth", "timing_ms"}) {
-        if (!record.is_object() || !record.contains(key)) {
-          throw InputError(path, where + ": " + key, "missing: not a bench trial record");
-        }
-      }
+      CheckTrialRecord(record, path, where);
       if (first_path.empty()) {
         first_path = path;
         first_config = record["config"];
@@ -451,7 +467,7 @@ std::vector<json> ReadFinishedTrials(const std::string& path, const json& config
     text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
   std::vector<json> trials;
-  std::set<std::pair<std::string, int>> seen;
+  std::set<TrialKey> seen;
   std::size_t pos = 0, whole = 0;  // `whole`: the end of the last complete record
   for (int number = 1; pos < text.size(); ++number) {
     const std::size_t newline = text.find('\n', pos);
@@ -471,20 +487,16 @@ std::vector<json> ReadFinishedTrials(const std::string& path, const json& config
       throw InputError(path, where, std::string("not JSON: ") + error.what());
     }
     if (last) break;  // JSON, but its newline was never written: run again
-    for (const char* key : {"object", "index", "config"}) {
-      if (!record.is_object() || !record.contains(key)) {
-        throw InputError(path, where + ": " + key, "missing: not a bench trial record");
-      }
-    }
+    CheckTrialRecord(record, path, where);
     if (record["config"] != config) {
       throw InputError(path, where + ": config",
                        "this file holds trials of another bench configuration; resume with the "
                        "same flags, or write to another --jsonl");
     }
-    if (!seen.insert({record["object"].get<std::string>(), record["index"].get<int>()}).second) {
+    const TrialKey key = KeyOf(record);
+    if (!seen.insert(key).second) {
       throw InputError(path, where,
-                       "trial " + record["object"].get<std::string>() + " " +
-                           std::to_string(record["index"].get<int>()) + " appears twice");
+                       "trial " + key.first + " " + std::to_string(key.second) + " appears twice");
     }
     trials.push_back(std::move(record));
     pos = whole = next;

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grasp/grasp_trial.h"
@@ -26,6 +27,10 @@ nlohmann::json TrialMethodKeys(const std::vector<RegistrationMethod>& methods);
 /// Reads JSONL files of trials (from `bench --jsonl`). Throws InputError naming the file and line
 /// for a line that is not a trial record, and for records of different configurations.
 std::vector<nlohmann::json> ReadTrialLines(const std::vector<std::string>& paths);
+
+/// A trial record's (object, index): which trial of the bench it is.
+using TrialKey = std::pair<std::string, int>;
+TrialKey KeyOf(const nlohmann::json& record);
 
 /// The trials a stopped or killed `bench --jsonl PATH` finished, for resuming it: every complete
 /// line of PATH, each a trial record of `config`, no (object, index) twice (InputError naming the

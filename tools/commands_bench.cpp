@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -235,18 +234,17 @@ void RunBenchCommand(BenchFlags* flags) {
   // only the trials the file lacks.
   const std::vector<grasp::BenchTrialSpec> plan = grasp::PlanBenchTrials(
       library, flags->bench.trials_per_object, flags->bench.seed, flags->bench.shard);
-  std::map<std::pair<std::string, int>, size_t> plan_order;
-  for (size_t k = 0; k < plan.size(); ++k) plan_order[{plan[k].object, plan[k].index}] = k;
+  std::set<TrialKey> planned;
+  for (const grasp::BenchTrialSpec& spec : plan) planned.insert({spec.object, spec.index});
   std::vector<json> trials;
-  std::set<std::pair<std::string, int>> finished;
+  std::set<TrialKey> finished;
   std::ofstream jsonl;
   if (!flags->jsonl_out.empty()) {
     if (fs::exists(flags->jsonl_out)) {
       trials = ReadFinishedTrials(flags->jsonl_out, config);
       for (const json& record : trials) {
-        const std::pair<std::string, int> key{record["object"].get<std::string>(),
-                                              record["index"].get<int>()};
-        if (plan_order.count(key) == 0) {
+        const TrialKey key = KeyOf(record);
+        if (planned.count(key) == 0) {
           throw InputError(flags->jsonl_out, "",
                            "trial " + key.first + " " + std::to_string(key.second) +
                                " is not one of this run's (another shard or trial count?)");
@@ -284,11 +282,6 @@ void RunBenchCommand(BenchFlags* flags) {
                  ? " (nothing kept: no --jsonl)"
                  : "; they are in " + flags->jsonl_out + ", the same command resumes")};
   }
-  // The table reads the trials in the plan's order, whichever run finished them.
-  std::sort(trials.begin(), trials.end(), [&plan_order](const json& a, const json& b) {
-    return plan_order.at({a["object"].get<std::string>(), a["index"].get<int>()}) <
-           plan_order.at({b["object"].get<std::string>(), b["index"].get<int>()});
-  });
   json table_config = config;
   if (flags->bench.shard.count > 1) table_config["shard"] = flags->shard;
   const BenchTable table = AggregateTrials(trials, library, table_config);

@@ -15,7 +15,7 @@ namespace meshgrasp::tools {
 
 namespace {
 
-// Main segment `index` of `segmentation`: its pixels, box, Distance and the support surface it
+// Main segment `index` of `segmentation`: its pixels, box, distance and the support surface it
 // stands on.
 nlohmann::json SegmentJson(const SegmentationResult& segmentation, int index) {
   const Segment& segment = segmentation.segments[index];

@@ -41,6 +41,11 @@ void DepthSensorSpec::Validate(const std::string& source) const {
 
 namespace {
 
+// The bilinear blend of four corner values at fractions (a, b) from the first.
+double Bilinear(double a, double b, double c00, double c10, double c01, double c11) {
+  return (1 - b) * ((1 - a) * c00 + a * c10) + b * ((1 - a) * c01 + a * c11);
+}
+
 // A Gaussian random field of unit variance and correlation length `sigma_px`: white noise on a
 // grid `step` times coarser than the image, blurred there by sigma / step (a full-resolution blur
 // costs more than the render), read bilinearly, and rescaled to unit variance over the image.
@@ -61,8 +66,8 @@ std::vector<float> CorrelatedField(double sigma_px, int width, int height, Rando
       const int x0 = static_cast<int>(x);
       const double a = x - x0;
       const size_t c = static_cast<size_t>(y0) * cw + x0;
-      const double value = (1 - b) * ((1 - a) * coarse[c] + a * coarse[c + 1]) +
-                           b * ((1 - a) * coarse[c + cw] + a * coarse[c + cw + 1]);
+      const double value =
+          Bilinear(a, b, coarse[c], coarse[c + 1], coarse[c + cw], coarse[c + cw + 1]);
       field[static_cast<size_t>(v) * width + u] = static_cast<float>(value);
       sum_sq += value * value;
     }
@@ -177,8 +182,12 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
   // 2b. Dark surfaces, in blobs where the noise is correlated (a uniform deviate from a field).
   if (options.grey != nullptr && spec.dark_grey > 0.0 && spec.dark_dropout_probability > 0.0) {
     MESHGRASP_DEMAND(options.grey->size() == count);
+    bool any_dark = false;
+    for (size_t i = 0; i < count && !any_dark; ++i) {
+      any_dark = valid[i] && (*options.grey)[i] < spec.dark_grey;
+    }
     std::vector<float> blobs;
-    if (spec.noise_correlation_px > 0.0) {
+    if (any_dark && spec.noise_correlation_px > 0.0) {
       Random blob_random(options.seed ^ 0xda4cb10bULL);
       blobs = CorrelatedField(spec.noise_correlation_px, width, height, &blob_random);
     }
@@ -231,8 +240,8 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
         }
         if (all_valid && high - low < spec.edge_jump_m) {
           const double a = x - u0, b = y - v0;
-          z = (1 - b) * ((1 - a) * clean_depth_m[c[0]] + a * clean_depth_m[c[1]]) +
-              b * ((1 - a) * clean_depth_m[c[2]] + a * clean_depth_m[c[3]]);
+          z = Bilinear(a, b, clean_depth_m[c[0]], clean_depth_m[c[1]], clean_depth_m[c[2]],
+                       clean_depth_m[c[3]]);
         }
       }
       const double theta_source =

@@ -21,34 +21,36 @@ Eigen::Vector3f RandomColor(Random* random) {
           static_cast<float>(random->Uniform(0.15, 0.95))};
 }
 
-ObjectModel MakeDistractor(int index, Random* random) {
+// A background object of the scene (labelled 0, not in the library): `mesh` with its base on
+// z = 0, named by its place among the scene's objects.
+ObjectModel BackgroundModel(int index, double mass_kg, TriangleMesh mesh) {
   ObjectModel model;
   model.name = "distractor_" + std::to_string(index);
   model.class_id = 0;
-  model.mass_kg = random->Uniform(0.08, 0.3);
+  model.mass_kg = mass_kg;
   model.friction = 0.6;
-  if (random->Uniform() < 0.5) {
-    const Eigen::Vector3d size(random->Uniform(0.03, 0.08), random->Uniform(0.03, 0.08),
-                               random->Uniform(0.02, 0.08));
-    model.mesh = GridBox(size, {0.0, 0.0, 0.5 * size.z()}, 0.01).mesh;
-  } else {
-    const double radius = random->Uniform(0.015, 0.04);
-    const double height = random->Uniform(0.02, 0.1);
-    std::vector<ProfilePoint> profile{{0.0, 0.0}, {radius, 0.0}, {radius, height}, {0.0, height}};
-    std::vector<int> labels{0, 0, 0};
-    RefineProfile(0.01, &profile, &labels);
-    model.mesh = RevolveProfile(profile, labels, 32).mesh;
-  }
+  model.mesh = std::move(mesh);
   model.diameter_m = ComputeDiameter(model.mesh);
   return model;
 }
 
+ObjectModel MakeDistractor(int index, Random* random) {
+  const double mass_kg = random->Uniform(0.08, 0.3);
+  if (random->Uniform() < 0.5) {
+    const Eigen::Vector3d size(random->Uniform(0.03, 0.08), random->Uniform(0.03, 0.08),
+                               random->Uniform(0.02, 0.08));
+    return BackgroundModel(index, mass_kg, GridBox(size, {0.0, 0.0, 0.5 * size.z()}, 0.01).mesh);
+  }
+  const double radius = random->Uniform(0.015, 0.04);
+  const double height = random->Uniform(0.02, 0.1);
+  std::vector<ProfilePoint> profile{{0.0, 0.0}, {radius, 0.0}, {radius, height}, {0.0, height}};
+  std::vector<int> labels{0, 0, 0};
+  RefineProfile(0.01, &profile, &labels);
+  return BackgroundModel(index, mass_kg, RevolveProfile(profile, labels, 32).mesh);
+}
+
 // A stand or a tray for the target to stand on: a box with its base at z = 0, a distractor.
 ObjectModel MakeSupport(int index, Random* random) {
-  ObjectModel model;
-  model.name = "distractor_" + std::to_string(index);
-  model.class_id = 0;
-  model.friction = 0.6;
   Eigen::Vector3d size;
   // At least 0.02 m2 of top, the least the segmentation takes for a support
   // (SegmentationOptions::support_min_area_m2): a smaller one is, by design, a box.
@@ -59,10 +61,9 @@ ObjectModel MakeSupport(int index, Random* random) {
     size = Eigen::Vector3d(random->Uniform(0.25, 0.4), random->Uniform(0.18, 0.3),
                            random->Uniform(0.012, 0.025));
   }
-  model.mass_kg = 1.0 + 4.0 * size.prod() / 0.01;  // heavy enough not to tip under the target
-  model.mesh = GridBox(size, {0.0, 0.0, 0.5 * size.z()}, 0.02).mesh;
-  model.diameter_m = ComputeDiameter(model.mesh);
-  return model;
+  // Heavy enough not to tip under the target.
+  return BackgroundModel(index, 1.0 + 4.0 * size.prod() / 0.01,
+                         GridBox(size, {0.0, 0.0, 0.5 * size.z()}, 0.02).mesh);
 }
 
 // Radius of the object's footprint about its origin, and its lowest point, in orientation R_WO.
@@ -409,17 +410,18 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
                                 support.Uniform(-1.0, 1.0) * room.y(), 0.0);
       xy = (X_WS * p_S).head<2>();
       base_z = X_WS.translation().z() + support_top_m;
-    }
-    for (int attempt = 0; !(i == 0 && on_support); ++attempt) {
-      const double reach = (i == 0 ? 0.05 : options.placement_radius_m) * (1.0 + 0.02 * attempt);
-      const double angle = random.Uniform(0.0, 2.0 * M_PI);
-      const double r = reach * std::sqrt(random.Uniform());
-      xy = Eigen::Vector2d(r * std::cos(angle), r * std::sin(angle));
-      bool clear = true;
-      for (const Eigen::Vector3d& other : placed) {
-        if ((xy - other.head<2>()).norm() < radius + other.z() + kPlacementGapM) clear = false;
+    } else {
+      for (int attempt = 0;; ++attempt) {
+        const double reach = (i == 0 ? 0.05 : options.placement_radius_m) * (1.0 + 0.02 * attempt);
+        const double angle = random.Uniform(0.0, 2.0 * M_PI);
+        const double r = reach * std::sqrt(random.Uniform());
+        xy = Eigen::Vector2d(r * std::cos(angle), r * std::sin(angle));
+        bool clear = true;
+        for (const Eigen::Vector3d& other : placed) {
+          if ((xy - other.head<2>()).norm() < radius + other.z() + kPlacementGapM) clear = false;
+        }
+        if (clear) break;
       }
-      if (clear) break;
     }
     placed.emplace_back(xy.x(), xy.y(), radius);
     object.X_WO_drop.linear() = R_WO;

@@ -155,15 +155,17 @@ SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledSce
 
   SceneFrame frame;
   frame.frame.intrinsics = scene.camera.intrinsics;
-  // The sensor's dark-surface dropout sees the surfaces' shade, not the colour camera's effects.
-  const std::vector<float> grey = GreyLevels(output.color_rgb);
+  // The sensor's dark-surface dropout sees the surfaces' shade, not the colour camera's effects;
+  // a sensor without it needs no grey levels.
+  const std::vector<float> grey =
+      scene.camera.sensor.dark_grey > 0.0 ? GreyLevels(output.color_rgb) : std::vector<float>();
   frame.frame.color_rgb = std::move(output.color_rgb);
   ApplyColorCameraEffects(scene.color_effects, output.width_px, output.height_px,
                           &frame.frame.color_rgb);
   DepthSensorOptions sensor;
   sensor.noise = scene.sensor_noise;
   sensor.seed = scene.seed ^ 0x5eed5e75ULL;
-  sensor.grey = &grey;
+  sensor.grey = grey.empty() ? nullptr : &grey;
   frame.frame.depth_m = ApplyDepthSensorModel(scene.camera.sensor, scene.camera.intrinsics,
                                               output.depth_m, output.cos_incidence, sensor);
   frame.clean_depth_m = std::move(output.depth_m);
