@@ -2,6 +2,9 @@
 # perception; Bullet stays inside its .cpp files (through sim/bullet_world_internal.h).
 meshgrasp_add_library(meshgrasp_grasp
   SOURCES
+    annotate/antipodal_grasps.cpp
+    annotate/auto_annotation.cpp
+    annotate/mesh_preparation.cpp
     grasp_execution.cpp
     grasp_failure.cpp
     grasp_planner.cpp

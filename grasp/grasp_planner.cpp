@@ -10,30 +10,6 @@
 namespace meshgrasp::grasp {
 namespace {
 
-struct Box {  // axis-aligned in G
-  Eigen::Vector3d min, max;
-  bool Contains(const Eigen::Vector3d& p, double inflation) const {
-    return (p.array() >= min.array() - inflation).all() &&
-           (p.array() <= max.array() + inflation).all();
-  }
-};
-
-// The open gripper's fingers and palm in G, swept back along -z over the approach.
-std::vector<Box> SweptGripper(const GripperGeometry& g, double opening, double palm_depth,
-                              double approach) {
-  const double hx = 0.5 * g.pad_width_m;
-  const double half_pad = 0.5 * g.pad_length_m;
-  const double root = -half_pad - g.palm_clearance_m;
-  const double inner = 0.5 * opening;
-  const double outer = inner + g.finger_thickness_m;
-  std::vector<Box> boxes;
-  boxes.push_back({{-hx, inner, root - approach}, {hx, outer, half_pad}});
-  boxes.push_back({{-hx, -outer, root - approach}, {hx, -inner, half_pad}});
-  const double palm_half_y = 0.5 * g.max_opening_m + g.finger_thickness_m;
-  boxes.push_back({{-hx, -palm_half_y, root - palm_depth - approach}, {hx, palm_half_y, root}});
-  return boxes;
-}
-
 // A frame's symmetric copies: the frame carried by each rotation of the object's symmetry (about
 // its axis in `continuous_steps` steps, or the listed rotations), with the turn in degrees, the
 // identity first. Copies that repeat a frame already listed (same pad centre and approach, and
@@ -111,7 +87,7 @@ const GraspCandidate* GraspPlan::best() const {
 }
 
 GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
-                    const GraspScene& scene, const GripperGeometry& gripper, double palm_depth_m,
+                    const GraspScene& scene, const GripperGeometry& gripper,
                     const GraspPlannerOptions& options) {
   options.Validate();
   MESHGRASP_DEMAND(X_WO.matrix().allFinite());
@@ -141,21 +117,21 @@ GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
       plan.candidates.push_back(candidate);
       continue;
     }
-    const std::vector<Box> boxes =
-        SweptGripper(gripper, frame.opening_width_m, palm_depth_m, options.pregrasp_distance_m);
+    const std::vector<GripperBox> boxes =
+        SweptGripperBoxes(gripper, frame.opening_width_m, options.pregrasp_distance_m);
     candidate.lowest_z_m = std::numeric_limits<double>::infinity();
-    for (const Box& box : boxes) {
+    for (const GripperBox& box : boxes) {
       for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d p_G((corner & 1) ? box.max.x() : box.min.x(),
-                                  (corner & 2) ? box.max.y() : box.min.y(),
-                                  (corner & 4) ? box.max.z() : box.min.z());
+        const Eigen::Vector3d p_G((corner & 1) ? box.max_G.x() : box.min_G.x(),
+                                  (corner & 2) ? box.max_G.y() : box.min_G.y(),
+                                  (corner & 4) ? box.max_G.z() : box.min_G.z());
         candidate.lowest_z_m = std::min(candidate.lowest_z_m, (candidate.X_WG * p_G).z());
       }
     }
     const Eigen::Isometry3d X_GW = candidate.X_WG.inverse();
     for (const Eigen::Vector3d& p_W : scene.seen_points_W) {
       const Eigen::Vector3d p_G = X_GW * p_W;
-      for (const Box& box : boxes) {
+      for (const GripperBox& box : boxes) {
         if (box.Contains(p_G, options.obstacle_inflation_m)) {
           ++candidate.obstacle_points;
           break;

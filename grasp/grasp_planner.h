@@ -70,7 +70,7 @@ struct GraspScene {
 };
 
 GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
-                    const GraspScene& scene, const GripperGeometry& gripper, double palm_depth_m,
+                    const GraspScene& scene, const GripperGeometry& gripper,
                     const GraspPlannerOptions& options);
 
 }  // namespace meshgrasp::grasp

@@ -97,8 +97,7 @@ GraspOutcome AttemptGrasp(const ObjectModel& target, const Eigen::Isometry3d& X_
                           const TrialOptions& options) {
   const Clock::time_point start = Clock::now();
   GraspOutcome outcome;
-  const GraspPlan plan = PlanGrasp(target, X_WO, scene, options.gripper.geometry,
-                                   options.gripper.palm_depth_m, options.planner);
+  const GraspPlan plan = PlanGrasp(target, X_WO, scene, options.gripper.geometry, options.planner);
   for (const GraspCandidate& c : plan.candidates) outcome.feasible_frames += c.rejected.empty();
   if (plan.best() == nullptr) {
     outcome.failure = GraspFailure::kNoFeasibleGrasp;

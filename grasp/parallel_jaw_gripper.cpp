@@ -40,7 +40,6 @@ void GripperOptions::Validate() const {
   geometry.Validate();
   RequirePositive(hand_mass_kg, "hand_mass_kg");
   RequirePositive(finger_mass_kg, "finger_mass_kg");
-  RequirePositive(palm_depth_m, "palm_depth_m");
   RequirePositive(arm_inertia_kgm2, "arm_inertia_kgm2");
   RequirePositive(pad_friction, "pad_friction");
   if (!(std::isfinite(pad_spinning_friction_m) && pad_spinning_friction_m >= 0.0 &&
@@ -170,8 +169,8 @@ ParallelJawGripper::ParallelJawGripper(sim::PhysicsWorld* world, const Eigen::Is
 
   // The hand: a palm box behind the fingers' root; the body frame is G.
   const Eigen::Vector3d palm_size(g.pad_width_m, g.max_opening_m + 2.0 * g.finger_thickness_m,
-                                  options.palm_depth_m);
-  const double palm_z = -half_pad - g.palm_clearance_m - 0.5 * options.palm_depth_m;
+                                  g.palm_depth_m);
+  const double palm_z = -half_pad - g.palm_clearance_m - 0.5 * g.palm_depth_m;
   auto palm = std::make_unique<btBoxShape>(ToBullet(0.5 * palm_size));
   palm->setMargin(margin);
   palm->initializePolyhedralFeatures();

@@ -16,7 +16,8 @@
 // Frames: G as in perception/object_model.h, the origin midway between the pads, z along the
 // approach, y along the closing direction. Geometry as GripperGeometry: pads pad_length along z
 // centred on G's origin, fingers finger_thickness thick outside the pads and reaching back
-// palm_clearance behind them to the palm, a box palm_depth_m deep behind that.
+// palm_clearance behind them to the palm, a box palm_depth_m deep behind that (all
+// GripperGeometry).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -35,7 +36,6 @@ struct GripperOptions {
   /// held by its handle exerts; an arm's reflected inertia keeps it steady (DEVELOPERS.md).
   double arm_inertia_kgm2 = 0.05;
   double finger_mass_kg = 0.1;
-  double palm_depth_m = 0.03;
   /// Coulomb coefficient of the finger pads (rubber); Bullet multiplies it with the object's.
   double pad_friction = 1.0;
   /// Torsional friction of the soft pads (m: torque per newton of normal force, times the

@@ -90,6 +90,11 @@ meshgrasp_add_test(cli_objects_test SOURCES tools/cli_objects_test.cpp
 target_compile_definitions(cli_objects_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_objects_test meshgrasp)
 
+meshgrasp_add_test(cli_annotate_test SOURCES tools/cli_annotate_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS cli)
+target_compile_definitions(cli_annotate_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_annotate_test meshgrasp)
+
 # Every third-party library of the stack compiles, links and does one real thing.
 meshgrasp_add_test(dependency_stack_test SOURCES dependency_stack_test.cpp
   LIBS PkgConfig::BULLET ${PCL_LIBRARIES} opencv_core opencv_imgcodecs OpenGL::EGL
@@ -167,6 +172,8 @@ endif()
 # grasp
 meshgrasp_add_test(grasp_execution_test SOURCES grasp/grasp_execution_test.cpp
   LIBS meshgrasp_grasp LABELS grasp TIMEOUT 600)
+meshgrasp_add_test(auto_annotation_test SOURCES grasp/auto_annotation_test.cpp
+  LIBS meshgrasp_grasp meshgrasp_objectgen)
 meshgrasp_add_test(grasp_planner_test SOURCES grasp/grasp_planner_test.cpp
   LIBS meshgrasp_grasp LABELS grasp)
 meshgrasp_add_test(parallel_jaw_gripper_test SOURCES grasp/parallel_jaw_gripper_test.cpp

@@ -3,6 +3,7 @@ meshgrasp_add_library(meshgrasp_objectgen
   SOURCES
     objectgen/teapot.cpp
     objectgen/objects.cpp
+    objectgen/scan_like.cpp
   PUBLIC_LIBS meshgrasp_model)
 
 # The command-line tool, built as bin/meshgrasp.

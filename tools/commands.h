@@ -17,6 +17,7 @@ namespace meshgrasp::tools {
 
 void RegisterObjectsCommand(CLI::App& app);
 void RegisterGenerateObjectsCommand(CLI::App& app);
+void RegisterAnnotateCommand(CLI::App& app);
 void RegisterRenderCommand(CLI::App& app);
 void RegisterDetectCommand(CLI::App& app);
 void RegisterDatagenCommand(CLI::App& app);
@@ -31,6 +32,13 @@ void RegisterEvaluateCommand(CLI::App& app);
 void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appearance);
 /// Their part of a configuration record (sim::AppearanceRandomization::Fields).
 nlohmann::json AppearanceConfig(const sim::AppearanceRandomization& appearance);
+
+/// Thrown by a command whose work ran but whose verdict is "no" (a check that found problems):
+/// the tool prints the message and exits with `code` (1), not the bad-input status 2.
+struct Failed {
+  int code = 1;
+  std::string message;
+};
 
 /// Thrown by a command that SIGINT or SIGTERM stopped cleanly, its finished work saved; the tool
 /// exits with 128 + the signal's number.

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   meshgrasp::tools::RegisterObjectsCommand(app);
   meshgrasp::tools::RegisterGenerateObjectsCommand(app);
+  meshgrasp::tools::RegisterAnnotateCommand(app);
   meshgrasp::tools::RegisterRenderCommand(app);
   meshgrasp::tools::RegisterDetectCommand(app);
   meshgrasp::tools::RegisterDatagenCommand(app);
@@ -30,6 +31,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     return app.exit(error);
+  } catch (const meshgrasp::tools::Failed& failed) {
+    std::cerr << "meshgrasp: " << failed.message << "\n";
+    return failed.code;
   } catch (const meshgrasp::tools::Interrupted& stop) {
     std::cerr << "meshgrasp: " << stop.message << "\n";
     return 128 + stop.signal;

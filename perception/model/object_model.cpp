@@ -144,6 +144,49 @@ json VectorJson(const Eigen::Vector3d& v) {
   return json::array({Rounded(v.x()), Rounded(v.y()), Rounded(v.z())});
 }
 
+// Mass and friction a real object can have: a density (for a closed mesh, whose volume is known)
+// between aerogel-light foam and heavier than gold, a mass the gripper's class of hands lifts.
+void CheckPlausibleMass(const JsonObjectReader& reader, const ObjectModel& model) {
+  if (model.mass_kg > 50.0) reader.Fail("mass_kg", "above 50 kg: not an object for this gripper");
+  if (model.friction > 3.0)
+    reader.Fail("friction", "above 3: not a Coulomb coefficient of a solid");
+  if (!CheckWatertight(model.mesh).watertight) return;
+  const double volume = ComputeSignedVolume(model.mesh);
+  if (volume <= 0.0) return;
+  const double density = model.mass_kg / volume;
+  if (density < 10.0 || density > 25000.0) {
+    reader.Fail("mass_kg", "gives a density of " + std::to_string(std::lround(density)) +
+                               " kg/m^3 for the mesh's " + std::to_string(volume * 1e6) +
+                               " cm^3 (plausible: 10..25000; are the units right?)");
+  }
+}
+
+// Every frame against the gripper on the object's own surface, as the planner will use it.
+void CheckFramesReach(const std::string& file, const ObjectModel& model,
+                      const ObjectLoadOptions& options) {
+  if (model.grasp_frames.empty()) return;
+  // 20k samples: a few per square centimetre on a hand-sized object, enough that pads inside the
+  // material or a finger through a wall hold samples; fixed seed, so a load is deterministic.
+  const std::vector<SurfaceSample> samples = SampleSurfaceUniform(model.mesh, 20000, 0x5eed);
+  for (size_t i = 0; i < model.grasp_frames.size(); ++i) {
+    const GraspFrame& frame = model.grasp_frames[i];
+    GraspReachOptions reach;
+    reach.approach_m = options.approach_m;
+    const GraspReachReport report = CheckGraspReach(frame, options.gripper, samples, reach);
+    if (report.reachable) continue;
+    std::string what = report.reason;
+    if (report.samples_in_fingers > 0) {
+      what += " (" + std::to_string(report.samples_in_fingers) + " surface samples in the fingers)";
+    } else if (report.samples_in_palm > 0) {
+      what += " (" + std::to_string(report.samples_in_palm) + " surface samples in the palm)";
+    } else if (report.samples_in_sweep > 0) {
+      what += " (" + std::to_string(report.samples_in_sweep) + " surface samples on the way)";
+    }
+    throw InputError(file, "grasp_frames[" + std::to_string(i) + "] '" + frame.name + "'",
+                     what + "; `meshgrasp annotate --check` reports every frame");
+  }
+}
+
 }  // namespace
 
 Eigen::Matrix3d Symmetry::FlipRotation() const {
@@ -184,6 +227,20 @@ void GripperGeometry::Validate() const {
   check(pad_width_m, "pad_width_m");
   check(finger_thickness_m, "finger_thickness_m");
   check(palm_clearance_m, "palm_clearance_m");
+  check(palm_depth_m, "palm_depth_m");
+}
+
+std::vector<GripperBox> SweptGripperBoxes(const GripperGeometry& g, double opening_m,
+                                          double approach_m) {
+  const double hx = 0.5 * g.pad_width_m;
+  const double half_pad = 0.5 * g.pad_length_m;
+  const double root = -half_pad - g.palm_clearance_m;
+  const double inner = 0.5 * opening_m;
+  const double outer = inner + g.finger_thickness_m;
+  const double palm_half_y = 0.5 * g.max_opening_m + g.finger_thickness_m;
+  return {{{-hx, inner, root - approach_m}, {hx, outer, half_pad}},
+          {{-hx, -outer, root - approach_m}, {hx, -inner, half_pad}},
+          {{-hx, -palm_half_y, root - g.palm_depth_m - approach_m}, {hx, palm_half_y, root}}};
 }
 
 ObjectModel LoadObjectModel(const std::string& annotation_path, const ObjectLoadOptions& options) {
@@ -245,7 +302,26 @@ ObjectModel LoadObjectModel(const std::string& annotation_path, const ObjectLoad
                                             "grasp_frames[" + std::to_string(i) + "]", model,
                                             unit_m, options.gripper));
   }
+  if (reader.Has("stable_poses")) {
+    const json& poses = reader.Array("stable_poses");
+    for (size_t i = 0; i < poses.size(); ++i) {
+      const std::string path = "stable_poses[" + std::to_string(i) + "]";
+      JsonObjectReader pose_reader(annotation_path, poses[i], path);
+      StablePose pose;
+      pose.down_O = pose_reader.Vector3("down");
+      if (std::abs(pose.down_O.norm() - 1.0) > kAxisTolerance) {
+        pose_reader.Fail("down", "not a unit vector: " + FormatVector(pose.down_O));
+      }
+      pose.probability = pose_reader.Number("probability");
+      if (!(pose.probability > 0.0 && pose.probability <= 1.0)) {
+        pose_reader.Fail("probability", "must be in (0, 1]");
+      }
+      model.stable_poses.push_back(pose);
+    }
+  }
   model.diameter_m = ComputeDiameter(model.mesh);
+  CheckPlausibleMass(reader, model);
+  if (options.check_frames) CheckFramesReach(annotation_path, model, options);
   return model;
 }
 
@@ -308,48 +384,66 @@ void SaveObjectAnnotation(const ObjectModel& model, const std::string& mesh_file
                       {"opening_width", Rounded(frame.opening_width_m)}});
   }
   root["grasp_frames"] = frames;
+  if (!model.stable_poses.empty()) {
+    json poses = json::array();
+    for (const StablePose& pose : model.stable_poses) {
+      poses.push_back(
+          {{"down", VectorJson(pose.down_O)}, {"probability", Rounded(pose.probability)}});
+    }
+    root["stable_poses"] = poses;
+  }
 
   WriteTextFileAtomically(annotation_path, root.dump(2) + "\n");
 }
 
 GraspReachReport CheckGraspReach(const GraspFrame& frame, const GripperGeometry& gripper,
-                                 const std::vector<SurfaceSample>& samples_O) {
+                                 const std::vector<SurfaceSample>& samples_O,
+                                 const GraspReachOptions& options) {
+  const double approach_m = options.approach_m;
   const Eigen::Isometry3d X_GO = frame.X_OG().inverse();
   const double half_pad_length = 0.5 * gripper.pad_length_m;
   const double half_pad_width = 0.5 * gripper.pad_width_m;
   const double half_opening = 0.5 * frame.opening_width_m;
+  // At the grasp pose: fingers (boxes 0, 1) and palm (box 2); then the same swept back.
+  const std::vector<GripperBox> at_grasp = SweptGripperBoxes(gripper, frame.opening_width_m, 0.0);
+  const std::vector<GripperBox> swept =
+      SweptGripperBoxes(gripper, frame.opening_width_m, approach_m);
   GraspReachReport report;
   double min_y = 0.0;
   double max_y = 0.0;
   for (const SurfaceSample& sample : samples_O) {
     const Eigen::Vector3d p_G = X_GO * sample.p_O;
-    if (std::abs(p_G.x()) > half_pad_width) continue;
-    const double abs_y = std::abs(p_G.y());
-    const bool along_pads = std::abs(p_G.z()) <= half_pad_length;
-    if (along_pads && abs_y < half_opening) {
+    if (std::abs(p_G.x()) > half_pad_width + options.inflation_m) continue;
+    if (std::abs(p_G.x()) <= half_pad_width && std::abs(p_G.z()) <= half_pad_length &&
+        std::abs(p_G.y()) < half_opening) {
       min_y = report.samples_between_pads == 0 ? p_G.y() : std::min(min_y, p_G.y());
       max_y = report.samples_between_pads == 0 ? p_G.y() : std::max(max_y, p_G.y());
       ++report.samples_between_pads;
     }
-    // The fingers run from the fingertips back past the pads to the palm.
-    const bool along_fingers =
-        p_G.z() <= half_pad_length && p_G.z() >= -half_pad_length - gripper.palm_clearance_m;
-    if (along_fingers && abs_y >= half_opening &&
-        abs_y <= half_opening + gripper.finger_thickness_m) {
+    const double e = options.inflation_m;
+    if (at_grasp[0].Contains(p_G, e) || at_grasp[1].Contains(p_G, e)) {
       ++report.samples_in_fingers;
-    }
-    if (p_G.z() < -half_pad_length - gripper.palm_clearance_m &&
-        abs_y <= half_opening + gripper.finger_thickness_m) {
+    } else if (at_grasp[2].Contains(p_G, e)) {
       ++report.samples_in_palm;
+    } else if (approach_m > 0.0 && (swept[0].Contains(p_G, e) || swept[1].Contains(p_G, e) ||
+                                    swept[2].Contains(p_G, e))) {
+      ++report.samples_in_sweep;
+    } else {
+      continue;
     }
+    if (options.stop_at_first_collision) break;
   }
   report.span_along_closing_m = max_y - min_y;
-  if (report.samples_between_pads == 0) {
-    report.reason = "nothing between the pads";
-  } else if (report.samples_in_fingers > 0) {
+  report.closing_min_m = min_y;
+  report.closing_max_m = max_y;
+  if (report.samples_in_fingers > 0) {
     report.reason = "the open fingers would hit the object";
   } else if (report.samples_in_palm > 0) {
     report.reason = "the palm would hit the object";
+  } else if (report.samples_in_sweep > 0) {
+    report.reason = "the open gripper would sweep through the object on its approach";
+  } else if (report.samples_between_pads == 0) {
+    report.reason = "nothing between the pads";
   } else {
     report.reachable = true;
   }

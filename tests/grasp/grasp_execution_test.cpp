@@ -50,8 +50,7 @@ TEST_F(GraspExecutionTest, TruePoseGraspLiftsEveryObject) {
       GraspScene scene;
       scene.table_top_z_m = s.scene.table.top_z_m;
       scene.camera_position_W = s.settled.X_WC.translation();
-      const GraspPlan plan = PlanGrasp(object, s.settled.X_WO[0], scene, gripper.geometry,
-                                       gripper.palm_depth_m, planner);
+      const GraspPlan plan = PlanGrasp(object, s.settled.X_WO[0], scene, gripper.geometry, planner);
       ASSERT_NE(plan.best(), nullptr) << object.name << " seed " << 300 + k;
       const GraspAttempt attempt = ExecuteGrasp(
           s.world.get(), 0, *plan.best(), planner.pregrasp_distance_m, gripper, GraspMotion{});

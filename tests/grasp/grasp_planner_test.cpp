@@ -37,8 +37,7 @@ TEST(GraspPlannerTest, PlannerTriesTheSymmetricTurnsOfEachFrame) {
                        Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitZ()))
                           .toRotationMatrix();
       X_WO.translation() = Eigen::Vector3d(0.0, 0.05, radius);
-      const GraspPlan plan =
-          PlanGrasp(can, X_WO, scene, gripper.geometry, gripper.palm_depth_m, planner);
+      const GraspPlan plan = PlanGrasp(can, X_WO, scene, gripper.geometry, planner);
       if (plan.best() == nullptr) return 180.0;
       const double down = -plan.best()->X_WG.linear().col(2).z();
       worst = std::max(worst, std::acos(std::clamp(down, -1.0, 1.0)) * 180.0 / M_PI);

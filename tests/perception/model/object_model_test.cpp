@@ -208,6 +208,47 @@ TEST_F(ObjectModelTest, OpeningWiderThanTheGripper) {
   ExpectError(annotation, "grasp_frames[0].opening_width", "wider than the gripper");
 }
 
+// The loader checks every frame as the planner will use it, and names the frame and what collides.
+TEST_F(ObjectModelTest, FrameTheGripperCannotExecuteIsRefusedOnLoad) {
+  json annotation = ValidAnnotation();
+  annotation["grasp_frames"][0]["opening_width"] = 0.03;  // the 40 mm cube does not fit
+  ExpectError(annotation, "grasp_frames[0] 'top'", "the open fingers would hit the object");
+  annotation["grasp_frames"][0]["opening_width"] = 0.06;
+  annotation["grasp_frames"][0]["position"] = {0.0, 0.0, 0.14};
+  ExpectError(annotation, "grasp_frames[0] 'top'", "nothing between the pads");
+  // Off for inspection (`annotate --check`).
+  ObjectLoadOptions options;
+  options.check_frames = false;
+  EXPECT_NO_THROW(LoadObjectModel(WriteAnnotation(annotation), options));
+}
+
+TEST_F(ObjectModelTest, ImplausibleMassOrFrictionIsRefused) {
+  json annotation = ValidAnnotation();
+  annotation["mass_kg"] = 40.0;  // 625 t/m^3 for a 40 mm cube: the units are wrong
+  ExpectError(annotation, "mass_kg", "density");
+  annotation["mass_kg"] = 60.0;
+  ExpectError(annotation, "mass_kg", "above 50 kg");
+  annotation["mass_kg"] = 0.1;
+  annotation["friction"] = 5.0;
+  ExpectError(annotation, "friction", "above 3");
+}
+
+TEST_F(ObjectModelTest, StablePosesRoundTripAndAreChecked) {
+  json annotation = ValidAnnotation();
+  annotation["stable_poses"] = json::parse(R"([{"down": [0, 0, -1], "probability": 0.6},
+                                                {"down": [1, 0, 0], "probability": 0.4}])");
+  const ObjectModel model = LoadObjectModel(WriteAnnotation(annotation));
+  ASSERT_EQ(model.stable_poses.size(), 2u);
+  EXPECT_DOUBLE_EQ(model.stable_poses[1].probability, 0.4);
+  SaveObjectAnnotation(model, "cube.ply", dir_.File("again.json"));
+  EXPECT_EQ(LoadObjectModel(dir_.File("again.json")).stable_poses.size(), 2u);
+  annotation["stable_poses"][0]["down"] = {0.0, 0.0, -2.0};
+  ExpectError(annotation, "stable_poses[0].down", "not a unit vector");
+  annotation["stable_poses"][0]["down"] = {0.0, 0.0, -1.0};
+  annotation["stable_poses"][0]["probability"] = 1.5;
+  ExpectError(annotation, "stable_poses[0].probability", "(0, 1]");
+}
+
 TEST_F(ObjectModelTest, LibraryRefusesMissingDirectoryAndDuplicates) {
   EXPECT_THROW(LoadObjectLibrary({dir_.File("no_such_dir")}), InputError);
   WriteAnnotation(ValidAnnotation(), "cube.json");
