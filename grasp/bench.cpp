@@ -36,6 +36,7 @@ BenchClassifier TrainBenchClassifier(const ObjectLibrary& library,
   data.seed = BenchTrainingSeed(bench_seed);
   data.camera = options.camera;
   data.appearance = options.appearance;
+  data.stable_poses = options.stable_poses;
   sim::GenerateDataset(library, data, progress);
   const TrainingCrops crops = LoadTrainingCrops(dir, TrainingCropOptions{});
   std::vector<std::string> names;

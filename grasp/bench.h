@@ -63,6 +63,7 @@ struct BenchClassifierOptions {
   bool grey_only = false;  ///< the paper's classifier features: HOG of the grey crop only
   std::string camera = sim::kDefaultCameraPreset;  ///< of the training scenes
   sim::AppearanceRandomization appearance;         ///< of the training scenes
+  bool stable_poses = false;                       ///< of the training scenes
   /// The paper's pipeline (RegistrationMethod::kPaper) runs and needs its grey-HOG SVM: trained
   /// beside the classifier on the same crops, or loaded from paper_path; a loaded classifier
   /// with the paper's features (ClassifierFeatures::Paper()) serves both.

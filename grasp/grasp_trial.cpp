@@ -31,6 +31,7 @@ sim::SceneRandomization ComposeScene(const ObjectLibrary& library, const ObjectM
   }
   randomization.distractors = composition->Index(options.max_distractors + 1);
   randomization.appearance = options.appearance;
+  randomization.stable_poses = options.stable_poses;
   return randomization;
 }
 

@@ -39,6 +39,9 @@ struct TrialOptions {
   /// How the scenes look (domain randomisation); the trial's classifier should be trained on
   /// scenes that look alike (BenchClassifierOptions::appearance).
   sim::AppearanceRandomization appearance;
+  /// Objects rest in their stable poses, as often as they land in each
+  /// (sim::SceneRandomization::stable_poses).
+  bool stable_poses = false;
   sim::PhysicsOptions physics;
   /// Its segmentation and RANSAC seeds are each trial's own (TrialSeeds); DetectorOptions::seed
   /// draws the models' samples once for all trials.

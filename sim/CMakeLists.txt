@@ -6,6 +6,8 @@ meshgrasp_add_library(meshgrasp_sim
     dataset/bop_format.cpp
     dataset/dataset_generation.cpp
     physics/collision_geometry_cache.cpp
+    physics/collision_samples.cpp
+    physics/stable_poses.cpp
     physics/collision_shapes.cpp
     physics/convex_decomposition.cpp
     physics/convex_hull.cpp

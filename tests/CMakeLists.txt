@@ -119,6 +119,7 @@ if(MESHGRASP_SANITIZE)
 endif()
 meshgrasp_add_test(collision_shapes_test SOURCES sim/physics/collision_shapes_test.cpp
   LIBS meshgrasp_sim meshgrasp_objectgen COST 9)
+meshgrasp_add_test(stable_poses_test SOURCES sim/physics/stable_poses_test.cpp LIBS meshgrasp_sim)
 meshgrasp_add_test(physics_world_test SOURCES sim/physics/physics_world_test.cpp
   LIBS meshgrasp_sim meshgrasp_objectgen COST 6)
 meshgrasp_add_test(dataset_generation_test SOURCES sim/dataset/dataset_generation_test.cpp

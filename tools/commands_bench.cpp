@@ -125,6 +125,9 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
       ->capture_default_str();
   AddPerceptionFlags(command, &trial.detector);
   AddAppearanceFlags(command, &trial.appearance);
+  command->add_flag("--stable-poses", trial.stable_poses,
+                    "Objects rest in their stable poses, as often as they land in each (the "
+                    "annotation's, else the mesh's): a mug on its side, a box on its large face");
   AddClassifierFlags(command, &flags->classifier, &flags->save_classifier);
   command->add_option("--save-paper-classifier", flags->save_paper_classifier,
                       "Write the paper column's trained grey-HOG classifier here");
@@ -147,6 +150,8 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
                  {"appearance", AppearanceConfig(trial.appearance)},
                  {"baseline_start", ToString(trial.detector.baseline_start)},
                  {"methods", TrialMethodKeys(trial.methods)}};
+  // Only when on, so that the JSONL files written before the option resume and merge as before.
+  if (trial.stable_poses) config["stable_poses"] = true;
   json objects = json::array();
   for (const ObjectModel& model : library.objects()) objects.push_back(model.name);
   config["objects"] = objects;
@@ -210,6 +215,7 @@ void RunBenchCommand(BenchFlags* flags) {
   const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
   flags->bench.trial.camera = flags->classifier.camera = flags->camera;
   flags->classifier.appearance = flags->bench.trial.appearance;
+  flags->classifier.stable_poses = flags->bench.trial.stable_poses;
   flags->bench.trial.Validate();
   sim::LoadCameraPreset(flags->camera);
   for (const std::string& path : {flags->json_out, flags->jsonl_out}) {
@@ -378,6 +384,8 @@ void RegisterTrialCommand(CLI::App& app) {
   AddMethodFlags(command, &flags->methods, &flags->baseline_start);
   AddPerceptionFlags(command, &flags->trial.detector);
   AddAppearanceFlags(command, &flags->trial.appearance);
+  command->add_flag("--stable-poses", flags->trial.stable_poses,
+                    "Objects rest in their stable poses (as bench --stable-poses)");
   command->add_option("--camera", flags->camera, "Camera preset or FILE.json")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");

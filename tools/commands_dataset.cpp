@@ -89,6 +89,8 @@ void RegisterDatagenCommand(CLI::App& app) {
       ->add_option("--supports", flags->options.support_fraction,
                    "Share of scenes whose target stands on a stand or a tray of its own")
       ->capture_default_str();
+  command->add_flag("--stable-poses", flags->options.stable_poses,
+                    "Objects rest in their stable poses, as often as they land in each");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);

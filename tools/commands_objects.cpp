@@ -114,6 +114,8 @@ void PrintAnnotation(const grasp::AnnotationResult& result, const std::string& m
               mesh_path.c_str(), model.mesh.triangles.size(), size.x(), size.y(), size.z(),
               model.mass_kg, result.mass_note.c_str(), result.seconds);
   std::printf("  repairs: %s\n", result.repairs.Summary().c_str());
+  std::printf("  physics: %d convex parts, decomposed in %.1f s\n", result.collision_parts,
+              result.decomposition_seconds);
   const Eigen::Vector3d t = result.X_SO.translation() * 1000.0;
   std::printf("  object frame: base on %s; origin at (%.1f, %.1f, %.1f) mm in the file's frame\n",
               result.frame_rule.c_str(), t.x(), t.y(), t.z());

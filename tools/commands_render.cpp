@@ -86,6 +86,7 @@ void RegisterRenderCommand(CLI::App& app) {
     bool no_noise = false;
     int distractors = 0;
     double supports = 0.0;
+    bool stable_poses = false;
     std::vector<std::string> objects_dirs;
     sim::AppearanceRandomization appearance;
   };
@@ -108,6 +109,8 @@ void RegisterRenderCommand(CLI::App& app) {
       ->add_option("--supports", flags->supports,
                    "Chance that the object stands on a stand or a tray of its own (0..1)")
       ->capture_default_str();
+  command->add_flag("--stable-poses", flags->stable_poses,
+                    "The object rests in one of its stable poses, drawn as often as it lands so");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
   AddAppearanceFlags(command, &flags->appearance);
   command->callback([flags]() {
@@ -118,6 +121,7 @@ void RegisterRenderCommand(CLI::App& app) {
     randomization.distractors = flags->distractors;
     randomization.appearance = flags->appearance;
     randomization.support_fraction = flags->supports;
+    randomization.stable_poses = flags->stable_poses;
     sim::SceneDescription scene = sim::RandomScene(library, randomization, camera, flags->seed);
     scene.sensor_noise = !flags->no_noise;
     sim::CollisionGeometryCache geometry;

@@ -128,8 +128,12 @@ std::string Judge(const Context& c, const GraspFrame& frame, double* pad_contact
 }
 
 Context MakeContext(const TriangleMesh& mesh_O, const Eigen::Vector3d& p_OC,
-                    const std::vector<StablePose>& poses_O, const AntipodalOptions& options,
-                    std::vector<SurfaceSample> check_samples) {
+                    const std::vector<StablePose>& poses_O,
+                    const std::vector<Eigen::Vector3d>& collision_points_O,
+                    const AntipodalOptions& options, std::vector<SurfaceSample> check_samples) {
+  for (const Eigen::Vector3d& p : collision_points_O) {
+    check_samples.push_back({p, Eigen::Vector3d::Zero(), -1});
+  }
   Context c{mesh_O, p_OC, poses_O, options, std::move(check_samples), {}, {}, {}};
   c.dense = SampleSurfaceUniform(mesh_O, 40000, options.seed + 2);
   std::vector<Eigen::Vector3f> points;
@@ -180,10 +184,11 @@ void AntipodalOptions::Validate() const {
 
 AntipodalSampling SampleAntipodalGrasps(const TriangleMesh& mesh_O, const Eigen::Vector3d& p_OC,
                                         const std::vector<StablePose>& poses_O,
+                                        const std::vector<Eigen::Vector3d>& collision_points_O,
                                         const AntipodalOptions& options) {
   options.Validate();
   MESHGRASP_DEMAND(!poses_O.empty());
-  const Context c = MakeContext(mesh_O, p_OC, poses_O, options,
+  const Context c = MakeContext(mesh_O, p_OC, poses_O, collision_points_O, options,
                                 SampleSurfaceUniform(mesh_O, options.check_samples, options.seed));
   const GripperGeometry& g = options.gripper;
   const double cone_cos = std::cos(std::atan(options.cone_friction));
@@ -297,9 +302,11 @@ AntipodalSampling SampleAntipodalGrasps(const TriangleMesh& mesh_O, const Eigen:
 }
 
 FrameJudge::FrameJudge(const TriangleMesh& mesh_O, const std::vector<StablePose>& poses_O,
+                       const std::vector<Eigen::Vector3d>& collision_points_O,
                        const AntipodalOptions& options, std::vector<SurfaceSample> samples_O)
-    : context_(std::make_unique<Context>(
-          MakeContext(mesh_O, Eigen::Vector3d::Zero(), poses_O, options, std::move(samples_O)))) {}
+    : context_(std::make_unique<Context>(MakeContext(mesh_O, Eigen::Vector3d::Zero(), poses_O,
+                                                     collision_points_O, options,
+                                                     std::move(samples_O)))) {}
 
 FrameJudge::~FrameJudge() = default;
 

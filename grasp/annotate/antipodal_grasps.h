@@ -88,9 +88,12 @@ struct AntipodalSampling {
 };
 
 /// Samples grasps on `mesh_O` resting in `poses_O` (the first is the base pose: z_O up).
-/// `p_OC` is the centre of mass. Deterministic for options.seed.
+/// `p_OC` is the centre of mass. `collision_points_O` (may be empty) is material the reach check
+/// counts besides the surface: the simulation's collision shape (sim::SampleCollisionVolume),
+/// which can fill a concavity the mesh leaves open. Deterministic for options.seed.
 AntipodalSampling SampleAntipodalGrasps(const TriangleMesh& mesh_O, const Eigen::Vector3d& p_OC,
                                         const std::vector<StablePose>& poses_O,
+                                        const std::vector<Eigen::Vector3d>& collision_points_O,
                                         const AntipodalOptions& options);
 
 /// The same checks for any frame (reach on the object with the clearance, pad contact, the table
@@ -99,6 +102,7 @@ AntipodalSampling SampleAntipodalGrasps(const TriangleMesh& mesh_O, const Eigen:
 class FrameJudge {
  public:
   FrameJudge(const TriangleMesh& mesh_O, const std::vector<StablePose>& poses_O,
+             const std::vector<Eigen::Vector3d>& collision_points_O,
              const AntipodalOptions& options, std::vector<SurfaceSample> samples_O);
   ~FrameJudge();
   FrameJudge(const FrameJudge&) = delete;

@@ -9,12 +9,16 @@
 
 #include "perception/core/error.h"
 #include "perception/model/mesh_io.h"
+#include "sim/physics/collision_samples.h"
 #include "sim/physics/mass_properties.h"
 
 namespace meshgrasp::grasp {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Points in the simulation's collision shape: about one per 10 mm^3 of a hand-sized object.
+constexpr int kCollisionSamples = 10000;
 
 // The body's radial profile about the object's vertical axis through the origin: the median
 // distance of the surface from the axis in height bands. A contact well outside it is on a part
@@ -270,7 +274,7 @@ AnnotationResult AnnotateMesh(TriangleMesh mesh_S, const AnnotateOptions& option
   // centroid, which the holes move less.
   const bool closed = mass_S.volume_m3 > 0.0 && result.repairs.boundary_edges == 0;
   const Eigen::Vector3d p_SC = closed ? mass_S.p_OC : AreaCentroid(mesh_S);
-  const std::vector<StablePose> poses_S = ComputeStablePoses(mesh_S, p_SC, options.stable);
+  const std::vector<StablePose> poses_S = sim::ComputeStablePoses(mesh_S, p_SC, options.stable);
   if (poses_S.empty()) throw InputError("", "mesh", "has no stable pose on a table");
   // Symmetry first (in S): a round object's base is an end of its axis.
   const double tolerance = std::max(0.002, 0.01 * ComputeDiameter(mesh_S));
@@ -321,8 +325,14 @@ AnnotationResult AnnotateMesh(TriangleMesh mesh_S, const AnnotateOptions& option
   }
 
   const AntipodalOptions sampling_options = SamplingOptions(options, options.friction);
-  const AntipodalSampling sampling =
-      SampleAntipodalGrasps(model.mesh, p_OC, model.stable_poses, sampling_options);
+  // The simulation's own collision shape, which a finger meets first where it bridges a
+  // concavity of the mesh (a coarse part across a scanned cup's wall).
+  const sim::CollisionVolumeSamples collision =
+      sim::SampleCollisionVolume(model.mesh, kCollisionSamples, options.seed + 3);
+  result.collision_parts = collision.parts;
+  result.decomposition_seconds = collision.build_seconds;
+  const AntipodalSampling sampling = SampleAntipodalGrasps(model.mesh, p_OC, model.stable_poses,
+                                                           collision.points_O, sampling_options);
   result.contact_pairs = sampling.pairs;
   result.executable_grasps = static_cast<int>(sampling.grasps.size());
   if (sampling.grasps.empty()) {
@@ -338,7 +348,7 @@ AnnotationResult AnnotateMesh(TriangleMesh mesh_S, const AnnotateOptions& option
                          " contact pairs; commonest reason: " + commonest + ")");
   }
   // The last gate, on the load check's own samples (LoadObjectModel's): what `--check` applies.
-  const FrameJudge judge(model.mesh, model.stable_poses, sampling_options,
+  const FrameJudge judge(model.mesh, model.stable_poses, collision.points_O, sampling_options,
                          SampleSurfaceUniform(model.mesh, 20000, 0x5eed));
   BuildRegions(sampling, Profile(model.mesh), model.stable_poses, options.max_frames,
                sampling_options.gripper, judge, &model, &result.regions);
@@ -369,7 +379,7 @@ AnnotationCheck CheckAnnotation(const ObjectModel& model, const AnnotateOptions&
   const sim::MeshMassProperties mass = sim::ComputeMeshMassProperties(model.mesh);
   const Eigen::Vector3d p_OC = mass.volume_m3 > 0.0 ? mass.p_OC : AreaCentroid(model.mesh);
   if (check.completed.stable_poses.empty()) {
-    std::vector<StablePose> poses = ComputeStablePoses(model.mesh, p_OC, options.stable);
+    std::vector<StablePose> poses = sim::ComputeStablePoses(model.mesh, p_OC, options.stable);
     // The annotation's own frame is the base: its -z first where the object rests on it.
     std::stable_partition(poses.begin(), poses.end(), [](const StablePose& p) {
       return p.down_O.z() < -std::cos(10.0 * M_PI / 180.0);
@@ -377,8 +387,10 @@ AnnotationCheck CheckAnnotation(const ObjectModel& model, const AnnotateOptions&
     check.completed.stable_poses = poses;
   }
   const AntipodalOptions sampling_options = SamplingOptions(options, model.friction);
-  const FrameJudge judge(model.mesh, check.completed.stable_poses, sampling_options,
-                         SampleSurfaceUniform(model.mesh, 20000, 0x5eed));
+  const sim::CollisionVolumeSamples collision =
+      sim::SampleCollisionVolume(model.mesh, kCollisionSamples, options.seed + 3);
+  const FrameJudge judge(model.mesh, check.completed.stable_poses, collision.points_O,
+                         sampling_options, SampleSurfaceUniform(model.mesh, 20000, 0x5eed));
   std::vector<int> executable_per_region(model.grasp_regions.size(), 0);
   for (const GraspFrame& frame : model.grasp_frames) {
     FrameCheck verdict;
@@ -405,8 +417,8 @@ AnnotationCheck CheckAnnotation(const ObjectModel& model, const AnnotateOptions&
   }
   if (!any_missing) return check;
   // Complete: sampled grasps whose contacts lie on a region without a frame.
-  const AntipodalSampling sampling =
-      SampleAntipodalGrasps(model.mesh, p_OC, check.completed.stable_poses, sampling_options);
+  const AntipodalSampling sampling = SampleAntipodalGrasps(
+      model.mesh, p_OC, check.completed.stable_poses, collision.points_O, sampling_options);
   for (size_t r = 0; r < model.grasp_regions.size(); ++r) {
     if (executable_per_region[r] > 0) continue;
     const std::vector<int>& triangles = model.grasp_regions[r].triangles;

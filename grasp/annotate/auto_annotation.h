@@ -29,7 +29,7 @@ struct AnnotateOptions {
   /// The friction cones use friction x pad friction (1, the gripper's) x this safety factor.
   double cone_safety = 0.5;
   AntipodalOptions antipodal;  ///< cone_friction is set from the above
-  StablePoseOptions stable;
+  sim::StablePoseOptions stable;
   std::uint64_t seed = 0;
 
   void Validate() const;
@@ -55,6 +55,8 @@ struct AnnotationResult {
   std::string mass_note;              ///< how the mass was set
   int contact_pairs = 0;
   int executable_grasps = 0;
+  int collision_parts = 0;             ///< convex parts of the simulation's collision shape
+  double decomposition_seconds = 0.0;  ///< building that shape (what a first trial pays)
   double seconds = 0.0;
 };
 

@@ -1,8 +1,8 @@
 #pragma once
 // What `meshgrasp annotate` learns from a bare mesh before it looks for grasps: the repairs a
 // scanned mesh needs, how the object rests on a table (its stable poses and how often it lands in
-// each), the object frame (z up on its base, the base on z = 0, the origin on the body's axis or
-// below the centre of mass) and the shape's symmetry.
+// each: sim/physics/stable_poses.h), the object frame (z up on its base, the base on z = 0, the
+// origin on the body's axis or below the centre of mass) and the shape's symmetry.
 //
 // Frames: S is the mesh file's own frame, O the object frame chosen here.
 
@@ -13,6 +13,7 @@
 
 #include "perception/model/object_model.h"
 #include "perception/model/triangle_mesh.h"
+#include "sim/physics/stable_poses.h"
 
 namespace meshgrasp::grasp {
 
@@ -31,24 +32,6 @@ struct MeshRepairReport {
 /// Welds vertices closer than `weld_m`, drops zero-area (below `min_area_m2`) and repeated
 /// triangles and unreferenced vertices. Triangle order is kept among the survivors.
 MeshRepairReport RepairMesh(TriangleMesh* mesh, double weld_m = 1e-6, double min_area_m2 = 1e-12);
-
-struct StablePoseOptions {
-  /// Poses whose support normals lie within this angle are one pose (a cylinder's polygonal
-  /// side is many hull faces): the more probable one takes the other's probability.
-  double merge_deg = 20.0;
-  /// Poses less probable than this are dropped and the rest renormalised.
-  double min_probability = 0.01;
-};
-
-/// The stable poses of a rigid object of uniform density on a flat support, most probable first.
-/// Quasi-static model (as in Goldberg et al. 1999, "Part pose statistics"): the object lands on
-/// the face of its convex hull that gravity, pointing from the centre of mass in a uniformly random
-/// direction, passes through; so a face's probability is its solid angle seen from the centre of
-/// mass over 4 pi. A face whose centre-of-mass projection falls outside it tips over its nearest
-/// edge onto the neighbouring face, and passes its probability on. Requires a mesh spanning a
-/// volume; `p_OC` is its centre of mass.
-std::vector<StablePose> ComputeStablePoses(const TriangleMesh& mesh, const Eigen::Vector3d& p_OC,
-                                           const StablePoseOptions& options = {});
 
 /// The object frame O for a mesh in S: z_O opposite the base's support normal, the base on
 /// z_O = 0, the origin below the centre of mass (on the axis, for a round object). The base, in

@@ -50,22 +50,25 @@ json Configuration(const ObjectLibrary& library, const DatasetOptions& options,
     objects.push_back({{"name", model.name}, {"obj_id", model.class_id}});
   }
   const SegmentationOptions& s = options.segmentation;
-  return {{"format", kFormat},
-          {"seed", options.seed},
-          {"camera", camera.name},
-          {"views_per_scene", options.views_per_scene},
-          {"max_objects", options.max_objects},
-          {"max_distractors", options.max_distractors},
-          {"crop_label_fraction", options.crop_label_fraction},
-          {"objects", objects},
-          {"appearance", AppearanceRecord(options.appearance)},
-          {"tumble_fraction", options.tumble_fraction},
-          {"support_fraction", options.support_fraction},
-          {"segmentation",
-           {{"topk", s.topk},
-            {"depth_jump_m", s.depth_jump_m},
-            {"remove_support_plane", s.remove_support_plane},
-            {"further_support_planes", s.further_support_planes}}}};
+  json record = {{"format", kFormat},
+                 {"seed", options.seed},
+                 {"camera", camera.name},
+                 {"views_per_scene", options.views_per_scene},
+                 {"max_objects", options.max_objects},
+                 {"max_distractors", options.max_distractors},
+                 {"crop_label_fraction", options.crop_label_fraction},
+                 {"objects", objects},
+                 {"appearance", AppearanceRecord(options.appearance)},
+                 {"tumble_fraction", options.tumble_fraction},
+                 {"support_fraction", options.support_fraction},
+                 {"segmentation",
+                  {{"topk", s.topk},
+                   {"depth_jump_m", s.depth_jump_m},
+                   {"remove_support_plane", s.remove_support_plane},
+                   {"further_support_planes", s.further_support_planes}}}};
+  // Only when on, so that the datasets made before the option keep their configuration.
+  if (options.stable_poses) record["stable_poses"] = true;
+  return record;
 }
 
 void WriteJson(const fs::path& path, const json& value) {
@@ -115,6 +118,7 @@ SceneDescription DrawScene(const ObjectLibrary& library, const DatasetOptions& o
   randomization->appearance = options.appearance;
   randomization->tumble_fraction = options.tumble_fraction;
   randomization->support_fraction = options.support_fraction;
+  randomization->stable_poses = options.stable_poses;
   return RandomScene(library, *randomization, camera, random->Fork());
 }
 

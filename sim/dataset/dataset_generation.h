@@ -35,6 +35,7 @@ struct DatasetOptions {
   AppearanceRandomization appearance;  ///< how the scenes look (domain randomisation)
   double tumble_fraction = 0.0;        ///< SceneRandomization::tumble_fraction
   double support_fraction = 0.0;       ///< SceneRandomization::support_fraction
+  bool stable_poses = false;           ///< SceneRandomization::stable_poses
   /// Fraction of a segment's pixels an object must cover for the crop to carry its label.
   double crop_label_fraction = 0.5;
 

@@ -6,6 +6,8 @@
 #include "perception/core/error.h"
 #include "perception/core/random.h"
 #include "perception/model/mesh_primitives.h"
+#include "sim/physics/mass_properties.h"
+#include "sim/physics/stable_poses.h"
 
 namespace meshgrasp::sim {
 namespace {
@@ -318,6 +320,28 @@ void SceneRandomization::Validate(const ObjectLibrary& library) const {
   }
 }
 
+namespace {
+
+// A stable pose of `model`, drawn by probability: the annotation's, else its mesh's own.
+StablePose DrawStablePose(const ObjectModel& model, Random* random) {
+  std::vector<StablePose> computed;
+  const std::vector<StablePose>* poses = &model.stable_poses;
+  if (poses->empty()) {
+    const MeshMassProperties mass = ComputeMeshMassProperties(model.mesh);
+    computed = ComputeStablePoses(
+        model.mesh, mass.volume_m3 > 0.0 ? mass.p_OC : ComputeBoundingBox(model.mesh).Center());
+    poses = &computed;
+  }
+  double u = random->Uniform();
+  for (const StablePose& pose : *poses) {
+    if (u < pose.probability) return pose;
+    u -= pose.probability;
+  }
+  return poses->front();
+}
+
+}  // namespace
+
 std::vector<Eigen::Matrix3d> RestingPoses(const ObjectModel& model) {
   std::vector<Eigen::Matrix3d> poses{Eigen::Matrix3d::Identity()};
   if (model.symmetry.type != Symmetry::Type::kNone) {
@@ -357,6 +381,7 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
 
   std::vector<Eigen::Vector3d> placed;  // x, y, footprint radius
   Random tumble(seed ^ 0x7b3b1e5eedULL);
+  Random rest(seed ^ 0x57ab1e905eULL);
   // The target's support, last of the objects: placed first, at the table centre, yawed.
   Random support(seed ^ 0x5c99e7ULL);
   double support_top_m = 0.0;
@@ -384,9 +409,12 @@ SceneDescription RandomScene(const ObjectLibrary& library, const SceneRandomizat
     SceneObject& object = objects[i];
     const ObjectModel& model = ModelOf(object, library);
     const std::vector<Eigen::Matrix3d> resting = RestingPoses(model);
-    const Eigen::Matrix3d R_rest = options.allow_lying
-                                       ? resting[random.Index(static_cast<int>(resting.size()))]
-                                       : resting.front();
+    Eigen::Matrix3d R_rest = options.allow_lying
+                                 ? resting[random.Index(static_cast<int>(resting.size()))]
+                                 : resting.front();
+    if (options.stable_poses && !object.distractor && options.allow_lying) {
+      R_rest = RestingRotation(DrawStablePose(model, &rest));
+    }
     Eigen::Matrix3d R_WO =
         Eigen::AngleAxisd(random.Uniform(0.0, 2.0 * M_PI), Eigen::Vector3d::UnitZ()) * R_rest;
     if (options.tumble_fraction > 0.0 && tumble.Uniform() < options.tumble_fraction) {

@@ -119,6 +119,12 @@ struct SceneRandomization {
   /// of its own, so that 0 changes no other draw.
   double support_fraction = 0.0;
 
+  /// Library objects rest in their stable poses (sim/physics/stable_poses.h: the annotation's
+  /// "stable_poses", else computed from the mesh), drawn as often as the object lands in each,
+  /// instead of RestingPoses: a mug on its side, a box on its large face. Drawn from a stream of
+  /// its own, so that false changes no other draw. Distractors keep RestingPoses.
+  bool stable_poses = false;
+
   /// Throws InputError naming `flag` for a fraction outside [0, 1].
   static void ValidateFraction(double fraction, const char* flag);
   /// Throws InputError naming "--tumble" for a tumble_fraction outside [0, 1].

@@ -109,6 +109,35 @@ TEST_F(SceneTest, TumbleReleasesAnyObjectInAnyOrientation) {
   EXPECT_THROW(RandomScene(*library_, bad, camera, 0), InputError);
 }
 
+// Stable poses: the box (60 x 160 x 210 mm) lands on a large face most often, the cup on its side
+// too; the same seed gives the same scene, and off changes nothing.
+TEST_F(SceneTest, StablePosesLayObjectsAsTheyLand) {
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  SceneRandomization stable = FiveObjects();
+  stable.stable_poses = true;
+  int box_on_large_face = 0, cup_not_upright = 0;
+  constexpr int kSeeds = 40;
+  for (std::uint64_t seed = 0; seed < kSeeds; ++seed) {
+    SceneRandomization off = FiveObjects();
+    off.stable_poses = false;
+    const SceneDescription base = RandomScene(*library_, FiveObjects(), camera, seed);
+    const SceneDescription zero = RandomScene(*library_, off, camera, seed);
+    const SceneDescription a = RandomScene(*library_, stable, camera, seed);
+    const SceneDescription b = RandomScene(*library_, stable, camera, seed);
+    EXPECT_EQ(zero.camera_placement.distance_m, base.camera_placement.distance_m);
+    for (size_t i = 0; i < base.objects.size(); ++i) {
+      EXPECT_TRUE(zero.objects[i].X_WO_drop.isApprox(base.objects[i].X_WO_drop, 0.0));
+      EXPECT_TRUE(a.objects[i].X_WO_drop.isApprox(b.objects[i].X_WO_drop, 0.0));
+      if (a.objects[i].distractor) continue;
+      const Eigen::Matrix3d& R = a.objects[i].X_WO_drop.linear();
+      if (a.objects[i].name == "box") box_on_large_face += std::abs(R(2, 0)) > 0.99;  // x_O up
+      if (a.objects[i].name == "cup") cup_not_upright += R(2, 2) < 0.9;
+    }
+  }
+  EXPECT_GT(box_on_large_face, kSeeds / 2);  // 71% by the quasi-static model
+  EXPECT_GT(cup_not_upright, kSeeds / 2);    // upright only ~12%
+}
+
 // Every box of the room stays out of the way: below the table top under it (the legs, the floor),
 // or horizontally beyond the farthest camera the ranges can place (the walls, furniture, shelves,
 // the boxes on them), whatever the seed.
