@@ -174,7 +174,7 @@ endif()
 meshgrasp_add_test(grasp_execution_test SOURCES grasp/grasp_execution_test.cpp
   LIBS meshgrasp_grasp LABELS grasp TIMEOUT 600)
 meshgrasp_add_test(auto_annotation_test SOURCES grasp/auto_annotation_test.cpp
-  LIBS meshgrasp_grasp meshgrasp_objectgen)
+  LIBS meshgrasp_grasp meshgrasp_objectgen COST 12)
 meshgrasp_add_test(grasp_planner_test SOURCES grasp/grasp_planner_test.cpp
   LIBS meshgrasp_grasp LABELS grasp)
 meshgrasp_add_test(parallel_jaw_gripper_test SOURCES grasp/parallel_jaw_gripper_test.cpp

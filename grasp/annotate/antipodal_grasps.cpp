@@ -178,6 +178,8 @@ void AntipodalOptions::Validate() const {
   require(std::isfinite(table_clearance_m) && table_clearance_m >= 0.0, "table_clearance_m");
   require(min_pad_contact >= 0.0 && min_pad_contact <= 1.0, "min_pad_contact");
   require(std::isfinite(opening_margin_m) && opening_margin_m > 0.0, "opening_margin_m");
+  require(std::isfinite(min_side_clearance_m) && min_side_clearance_m >= 0.0,
+          "min_side_clearance_m");
   require(std::isfinite(clearance_m) && clearance_m >= 0.0, "clearance_m");
   require(std::isfinite(normal_radius_m) && normal_radius_m >= 0.0, "normal_radius_m");
 }
@@ -211,8 +213,8 @@ AntipodalSampling SampleAntipodalGrasps(const TriangleMesh& mesh_O, const Eigen:
       const auto reject = [&](const std::string& reason) {
         result.rejected.push_back({seed.p_O, p2, width, reason});
       };
-      if (width + 0.004 > g.max_opening_m) {
-        reject("wider than the gripper's stroke");
+      if (width + 2.0 * options.min_side_clearance_m > g.max_opening_m) {
+        reject("too wide for the gripper's stroke with room to spare");
         continue;
       }
       if (n2.dot(d) < cone_cos) {

@@ -48,6 +48,10 @@ struct AntipodalOptions {
   double table_clearance_m = 0.004;  ///< the planner's
   double min_pad_contact = 0.2;      ///< below this share of pad in contact, a try is dropped
   double opening_margin_m = 0.025;   ///< pre-grasp opening = width + this, up to the stroke
+  /// The open fingers keep at least this much to spare on each side of the material: a pose
+  /// estimate a few millimetres off must not put a finger onto the object (an 80 mm cup across
+  /// an 85 mm stroke leaves 2.5 mm).
+  double min_side_clearance_m = 0.005;
   /// Clearance around the fingers and palm in the reach check: the physics' collision shapes
   /// (a convex decomposition, a contact margin) are coarser than the mesh.
   double clearance_m = 0.003;
