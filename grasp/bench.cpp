@@ -2,13 +2,20 @@
 
 #include <stdlib.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
 #include <filesystem>
+#include <mutex>
+#include <optional>
 #include <regex>
+#include <thread>
 
 #include "perception/classification/training_crops.h"
 #include "perception/core/error.h"
 #include "sim/dataset/dataset_generation.h"
+#include "sim/physics/collision_geometry_cache.h"
 
 namespace meshgrasp::grasp {
 namespace {
@@ -168,6 +175,7 @@ void BenchOptions::Validate() const {
   if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count) {
     throw InputError("", "BenchOptions.shard", "must have 0 <= index < count");
   }
+  if (jobs < 0 || jobs > 1024) throw InputError("", "--jobs", "must be 0..1024 (0: every core)");
   trial.Validate();
 }
 
@@ -175,24 +183,67 @@ BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classif
                   const BenchOptions& options, const BenchTrialDone& trial_done,
                   const SegmentClassifier* paper_classifier) {
   options.Validate();
-  TrialRunner runner(library, classifier, options.trial, paper_classifier);
   const std::vector<BenchTrialSpec> plan =
       PlanBenchTrials(library, options.trials_per_object, options.seed, options.shard);
-  BenchRun run;
-  run.renderer = runner.RendererDescription();
-  const auto start = std::chrono::steady_clock::now();
+  std::vector<size_t> todo;
   for (size_t k = 0; k < plan.size(); ++k) {
-    if (options.skip && options.skip(plan[k])) continue;
-    if (options.stop && options.stop()) {
-      run.stopped = true;
-      break;
+    if (!(options.skip && options.skip(plan[k]))) todo.push_back(k);
+  }
+  int jobs = options.jobs > 0 ? options.jobs
+                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  jobs = std::max(1, std::min(jobs, static_cast<int>(todo.size())));
+  BenchRun run;
+  std::vector<std::optional<TrialResult>> results(plan.size());
+  std::atomic<size_t> next{0};
+  std::atomic<bool> stopped{false};
+  std::mutex mutex;  // guards results, done, run.renderer, the callback and the first error
+  int done = static_cast<int>(plan.size() - todo.size());
+  std::exception_ptr error;
+  sim::CollisionGeometryCache geometry;  // shared: each mesh decomposed once, by whoever needs it
+  const auto work = [&] {
+    try {
+      TrialRunner runner(library, classifier, options.trial, paper_classifier, &geometry);
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (run.renderer.empty()) run.renderer = runner.RendererDescription();
+      }
+      for (;;) {
+        if (stopped || (options.stop && options.stop())) {
+          stopped = true;
+          return;
+        }
+        const size_t i = next++;
+        if (i >= todo.size()) return;
+        const BenchTrialSpec& spec = plan[todo[i]];
+        TrialResult result = runner.Run(spec.object, spec.seed);
+        const std::lock_guard<std::mutex> lock(mutex);
+        results[todo[i]] = std::move(result);
+        ++done;
+        if (trial_done) {
+          trial_done({spec, *results[todo[i]]}, done, static_cast<int>(plan.size()));
+        }
+      }
+    } catch (...) {
+      stopped = true;  // the others finish the trial at hand and stop
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
     }
-    run.trials.push_back({plan[k], runner.Run(plan[k].object, plan[k].seed)});
-    if (trial_done) {
-      trial_done(run.trials.back(), static_cast<int>(k + 1), static_cast<int>(plan.size()));
-    }
+  };
+  const auto start = std::chrono::steady_clock::now();
+  if (jobs == 1) {
+    work();
+  } else {
+    std::vector<std::thread> workers;
+    for (int j = 0; j < jobs; ++j) workers.emplace_back(work);
+    for (std::thread& worker : workers) worker.join();
   }
   run.loop_s = SecondsSince(start);
+  if (error) std::rethrow_exception(error);
+  // The plan's order, whatever order the workers finished in.
+  for (size_t k = 0; k < plan.size(); ++k) {
+    if (results[k]) run.trials.push_back({plan[k], std::move(*results[k])});
+  }
+  run.stopped = stopped && run.trials.size() < todo.size();
   return run;
 }
 

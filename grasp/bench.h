@@ -108,8 +108,13 @@ struct BenchOptions {
   /// Planned trials for which this returns true are not run (a resumed run's finished ones); may
   /// be empty.
   std::function<bool(const BenchTrialSpec&)> skip;
-  /// Asked before each trial; true stops the run there (an interrupted run); may be empty.
+  /// Asked before each trial; true stops the run there (an interrupted run); may be empty. With
+  /// several jobs it is asked from every worker thread, so it must be thread-safe.
   std::function<bool()> stop;
+  /// Worker threads, each with its own TrialRunner (physics world, renderer and its EGL context,
+  /// caches) and nothing written that another reads; 0 = the machine's hardware threads. The
+  /// trials and their results are the same for any number (each trial is its seed's alone).
+  int jobs = 1;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -128,10 +133,12 @@ struct BenchRun {
 };
 
 /// Called after each trial with it and the count of the shard's trials done and in all (the
-/// skipped ones counted done).
+/// skipped ones counted done). With several jobs, calls come one at a time (under a lock) in the
+/// order trials finish.
 using BenchTrialDone = std::function<void(const BenchTrial& trial, int done, int total)>;
 
-/// Runs the trials of `options.shard` (PlanBenchTrials) one after another with one TrialRunner.
+/// Runs the trials of `options.shard` (PlanBenchTrials) on `options.jobs` workers, each with its
+/// own TrialRunner, which take the next planned trial as they finish one.
 /// `classifier` may be null: the targets' classes are then given; `paper_classifier` is the
 /// paper's pipeline's (null = `classifier`). Same options, same results.
 BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classifier,

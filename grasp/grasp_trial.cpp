@@ -203,7 +203,8 @@ void TrialOptions::Validate() const {
 }
 
 TrialRunner::TrialRunner(const ObjectLibrary& library, const SegmentClassifier* classifier,
-                         const TrialOptions& options, const SegmentClassifier* paper_classifier)
+                         const TrialOptions& options, const SegmentClassifier* paper_classifier,
+                         sim::CollisionGeometryCache* geometry)
     : library_(library),
       classifier_(classifier),
       paper_classifier_(paper_classifier != nullptr ? paper_classifier : classifier),
@@ -211,7 +212,11 @@ TrialRunner::TrialRunner(const ObjectLibrary& library, const SegmentClassifier* 
   options_.Validate();
   camera_ = sim::LoadCameraPreset(options_.camera);
   renderer_ = std::make_unique<sim::SceneRenderer>();
-  collision_geometry_ = std::make_unique<sim::CollisionGeometryCache>();
+  if (geometry == nullptr) {
+    own_geometry_ = std::make_unique<sim::CollisionGeometryCache>();
+    geometry = own_geometry_.get();
+  }
+  collision_geometry_ = geometry;
   database_ = std::make_unique<ModelDatabase>(options_.detector);
 }
 
@@ -235,7 +240,7 @@ TrialRunner::StagedScene TrialRunner::StageScene(const ObjectModel& target, cons
 
   const Clock::time_point start = Clock::now();
   staged.world = std::make_unique<sim::PhysicsWorld>(staged.scene.table, options_.physics,
-                                                     collision_geometry_.get());
+                                                     collision_geometry_);
   staged.settled = sim::SettleSceneInto(staged.scene, library_, staged.world.get());
   staged.frame = renderer_->Render(staged.scene, staged.settled, library_);
   result->timing.render_ms = MillisecondsSince(start);
@@ -438,7 +443,7 @@ void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
                               const std::vector<std::uint8_t>& paper_mask, TrialResult* result) {
   const auto fresh_world = [&]() {
     auto world = std::make_unique<sim::PhysicsWorld>(staged->scene.table, options_.physics,
-                                                     collision_geometry_.get());
+                                                     collision_geometry_);
     sim::SettleSceneInto(staged->scene, library_, world.get());
     return world;
   };

@@ -197,8 +197,11 @@ class TrialRunner {
   /// `classifier` may be null: the target's class is then taken as known (no classification).
   /// `paper_classifier` classifies for the paper's pipeline (the paper's grey-HOG SVM); null =
   /// `classifier`.
+  /// `geometry` (may be null: the runner makes its own) is a collision geometry cache shared
+  /// with other runners (it is thread-safe), so that parallel workers decompose each mesh once.
   TrialRunner(const ObjectLibrary& library, const SegmentClassifier* classifier,
-              const TrialOptions& options, const SegmentClassifier* paper_classifier = nullptr);
+              const TrialOptions& options, const SegmentClassifier* paper_classifier = nullptr,
+              sim::CollisionGeometryCache* geometry = nullptr);
   ~TrialRunner();
 
   /// One trial of `object` (a library name) from `seed` (every stream: TrialSeeds::From). Same
@@ -243,7 +246,8 @@ class TrialRunner {
   TrialOptions options_;
   sim::CameraPreset camera_;
   std::unique_ptr<sim::SceneRenderer> renderer_;
-  std::unique_ptr<sim::CollisionGeometryCache> collision_geometry_;  // every trial's worlds'
+  std::unique_ptr<sim::CollisionGeometryCache> own_geometry_;  // when none is shared
+  sim::CollisionGeometryCache* collision_geometry_ = nullptr;  // every trial's worlds'
   std::unique_ptr<ModelDatabase> database_;
 };
 

@@ -104,6 +104,12 @@ struct BenchFlags {
 
 void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
   grasp::TrialOptions& trial = flags->bench.trial;
+  flags->bench.jobs = 0;  // the command's default: every core
+  command
+      ->add_option("--jobs", flags->bench.jobs,
+                   "Trials in parallel, each worker with its own world and renderer (0: every "
+                   "core); the results are the same for any number")
+      ->capture_default_str();
   command->add_option("--trials-per-object", flags->bench.trials_per_object, "Trials per object")
       ->capture_default_str();
   command->add_option("--seed", flags->bench.seed, "Seed of the whole bench")

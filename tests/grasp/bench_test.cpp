@@ -92,6 +92,39 @@ TEST(BenchTest, RunBenchRunsTheShardsTrialsAsTheTrialRunnerDoes) {
   EXPECT_THROW(RunBench(library, nullptr, none), InputError);
 }
 
+// Workers: the same trials and results for one job and for three, the callback serialised.
+TEST(BenchTest, ParallelJobsGiveTheSameTrialsAsOne) {
+  const ObjectLibrary library = LoadDefaultObjectLibrary();
+  BenchOptions options;
+  options.trials_per_object = 1;
+  options.seed = 7;
+  options.trial.methods = {RegistrationMethod::kProposed};
+  options.jobs = 1;
+  const BenchRun one = RunBench(library, nullptr, options);
+  options.jobs = 3;
+  int calls = 0, last_done = 0;
+  const BenchRun three =
+      RunBench(library, nullptr, options, [&](const BenchTrial&, int done, int total) {
+        ++calls;
+        EXPECT_EQ(done, last_done + 1);  // one call at a time, counting up
+        last_done = done;
+        EXPECT_EQ(total, 5);
+      });
+  EXPECT_EQ(calls, 5);
+  ASSERT_EQ(one.trials.size(), three.trials.size());
+  for (size_t i = 0; i < one.trials.size(); ++i) {
+    const TrialResult& a = one.trials[i].result;
+    const TrialResult& b = three.trials[i].result;
+    EXPECT_EQ(one.trials[i].spec.seed, three.trials[i].spec.seed);  // the plan's order
+    EXPECT_EQ(a.visible_pixels, b.visible_pixels);
+    EXPECT_EQ(a.methods.front().jaccard, b.methods.front().jaccard);
+    EXPECT_EQ(a.proposed.success, b.proposed.success);
+    EXPECT_EQ(a.oracle.attempt.rise_m, b.oracle.attempt.rise_m);
+  }
+  options.jobs = -1;
+  EXPECT_THROW(RunBench(library, nullptr, options), InputError);
+}
+
 TEST(BenchTest, ClassifierSetUpRefusesBadInput) {
   const ObjectLibrary library = LoadDefaultObjectLibrary();
   BenchClassifierOptions few;
