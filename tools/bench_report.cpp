@@ -294,7 +294,7 @@ std::string FormatTable(const json& table, const std::vector<std::string>& metho
   char line[512];
   std::snprintf(line, sizeof(line),
                 "\nMedian ms per trial: render %.1f, segment %.1f, classify %.1f, register %.1f, "
-                "grasp %.1f, trial %.1f; %.2f trials/s (single thread)\n",
+                "grasp %.1f, trial %.1f; %.2f trials/s per worker (1000 / the median trial)\n",
                 timing["render"].get<double>(), timing["segment"].get<double>(),
                 timing["classify"].get<double>(), timing["register"].get<double>(),
                 timing["grasp"].get<double>(), timing["trial"].get<double>(),
