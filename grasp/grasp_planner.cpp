@@ -122,10 +122,8 @@ GraspPlan PlanGrasp(const ObjectModel& model, const Eigen::Isometry3d& X_WO,
     candidate.lowest_z_m = std::numeric_limits<double>::infinity();
     for (const GripperBox& box : boxes) {
       for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d p_G((corner & 1) ? box.max_G.x() : box.min_G.x(),
-                                  (corner & 2) ? box.max_G.y() : box.min_G.y(),
-                                  (corner & 4) ? box.max_G.z() : box.min_G.z());
-        candidate.lowest_z_m = std::min(candidate.lowest_z_m, (candidate.X_WG * p_G).z());
+        candidate.lowest_z_m =
+            std::min(candidate.lowest_z_m, (candidate.X_WG * box.Corner(corner)).z());
       }
     }
     const Eigen::Isometry3d X_GW = candidate.X_WG.inverse();

@@ -164,7 +164,8 @@ void RegisterAnnotateCommand(CLI::App& app) {
   command->add_option("--units", flags->units, "Units of the mesh file: m or mm")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
-  command->add_option("--out", flags->out, "Output folder")->capture_default_str();
+  CLI::Option* out =
+      command->add_option("--out", flags->out, "Output folder")->capture_default_str();
   command->add_option("--check", flags->check,
                       "Check an existing annotation's frames against the gripper, and with --out "
                       "write it completed (bad frames dropped, frames added where a region has "
@@ -182,7 +183,7 @@ void RegisterAnnotateCommand(CLI::App& app) {
   command->add_option("--max-frames", flags->options.max_frames, "Grasp frames to write")
       ->capture_default_str();
   command->add_option("--seed", flags->options.seed, "Sampling seed")->capture_default_str();
-  command->callback([flags]() {
+  command->callback([flags, out]() {
     grasp::AnnotateOptions options = flags->options;
     if (!flags->check.empty()) {
       ObjectLoadOptions load;
@@ -208,16 +209,11 @@ void RegisterAnnotateCommand(CLI::App& app) {
               std::count_if(check.frames.begin(), check.frames.end(),
                             [](const grasp::FrameCheck& f) { return !f.problem.empty(); })),
           check.regions_without_frame.size(), check.frames_added);
-      if (flags->out != ".") {
-        namespace fs = std::filesystem;
-        fs::create_directories(flags->out);
-        const fs::path annotation = fs::path(flags->out) / (options.name + ".json");
-        const std::string mesh =
-            fs::relative(fs::absolute(model.mesh_path), fs::absolute(flags->out)).string();
+      if (out->count() > 0) {  // the mesh goes along, in metres as the annotation is
         ObjectModel completed = check.completed;
         completed.name = options.name;
-        SaveObjectAnnotation(completed, mesh, annotation.string());
-        std::printf("wrote %s\n", annotation.string().c_str());
+        const std::string written = grasp::WriteAnnotation(completed, flags->out, model.mesh_path);
+        std::printf("wrote %s\n", written.c_str());
       }
       if (!check.problems.empty()) {
         throw Failed{
@@ -236,14 +232,8 @@ void RegisterAnnotateCommand(CLI::App& app) {
     } catch (const InputError& error) {
       throw InputError(flags->mesh, error.field(), error.message());
     }
-    namespace fs = std::filesystem;
-    if (fs::exists(fs::path(flags->out) / (options.name + ".ply")) &&
-        fs::equivalent(fs::path(flags->out) / (options.name + ".ply"), flags->mesh)) {
-      throw InputError(flags->mesh, "--out",
-                       "would overwrite the input mesh: choose another folder");
-    }
     PrintAnnotation(result, flags->mesh);
-    const std::string written = grasp::WriteAnnotation(result, flags->out);
+    const std::string written = grasp::WriteAnnotation(result.model, flags->out, flags->mesh);
     std::printf("wrote %s\n", written.c_str());
   });
 }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 #include "perception/core/error.h"
 #include "perception/registration/kd_tree.h"
@@ -47,8 +46,6 @@ void CastRay(const TriangleMesh& mesh, const Eigen::Vector3d& o, const Eigen::Ve
 
 // Shared state of one sampling run, and of a FrameJudge.
 struct FrameJudge::Context {
-  TriangleMesh mesh;
-  Eigen::Vector3d p_OC;
   std::vector<StablePose> poses;
   AntipodalOptions options;
   std::vector<SurfaceSample> check_samples;  // for the reach check
@@ -99,10 +96,7 @@ std::uint32_t PosesClear(const Context& c, const GraspFrame& frame) {
     double lowest = -std::numeric_limits<double>::infinity();  // the deepest point along down
     for (const GripperBox& box : boxes) {
       for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d p_G((corner & 1) ? box.max_G.x() : box.min_G.x(),
-                                  (corner & 2) ? box.max_G.y() : box.min_G.y(),
-                                  (corner & 4) ? box.max_G.z() : box.min_G.z());
-        lowest = std::max(lowest, c.poses[i].down_O.dot(X_OG * p_G));
+        lowest = std::max(lowest, c.poses[i].down_O.dot(X_OG * box.Corner(corner)));
       }
     }
     if (lowest <= c.support_height[i] - c.options.table_clearance_m) clear |= 1u << i;
@@ -127,14 +121,13 @@ std::string Judge(const Context& c, const GraspFrame& frame, double* pad_contact
   return "";
 }
 
-Context MakeContext(const TriangleMesh& mesh_O, const Eigen::Vector3d& p_OC,
-                    const std::vector<StablePose>& poses_O,
+Context MakeContext(const TriangleMesh& mesh_O, const std::vector<StablePose>& poses_O,
                     const std::vector<Eigen::Vector3d>& collision_points_O,
                     const AntipodalOptions& options, std::vector<SurfaceSample> check_samples) {
   for (const Eigen::Vector3d& p : collision_points_O) {
     check_samples.push_back({p, Eigen::Vector3d::Zero(), -1});
   }
-  Context c{mesh_O, p_OC, poses_O, options, std::move(check_samples), {}, {}, {}};
+  Context c{poses_O, options, std::move(check_samples), {}, {}, {}};
   c.dense = SampleSurfaceUniform(mesh_O, 40000, options.seed + 2);
   std::vector<Eigen::Vector3f> points;
   for (const SurfaceSample& s : c.dense) points.push_back(s.p_O.cast<float>());
@@ -190,7 +183,7 @@ AntipodalSampling SampleAntipodalGrasps(const TriangleMesh& mesh_O, const Eigen:
                                         const AntipodalOptions& options) {
   options.Validate();
   MESHGRASP_DEMAND(!poses_O.empty());
-  const Context c = MakeContext(mesh_O, p_OC, poses_O, collision_points_O, options,
+  const Context c = MakeContext(mesh_O, poses_O, collision_points_O, options,
                                 SampleSurfaceUniform(mesh_O, options.check_samples, options.seed));
   const GripperGeometry& g = options.gripper;
   const double cone_cos = std::cos(std::atan(options.cone_friction));
@@ -306,9 +299,8 @@ AntipodalSampling SampleAntipodalGrasps(const TriangleMesh& mesh_O, const Eigen:
 FrameJudge::FrameJudge(const TriangleMesh& mesh_O, const std::vector<StablePose>& poses_O,
                        const std::vector<Eigen::Vector3d>& collision_points_O,
                        const AntipodalOptions& options, std::vector<SurfaceSample> samples_O)
-    : context_(std::make_unique<Context>(MakeContext(mesh_O, Eigen::Vector3d::Zero(), poses_O,
-                                                     collision_points_O, options,
-                                                     std::move(samples_O)))) {}
+    : context_(std::make_unique<Context>(
+          MakeContext(mesh_O, poses_O, collision_points_O, options, std::move(samples_O)))) {}
 
 FrameJudge::~FrameJudge() = default;
 

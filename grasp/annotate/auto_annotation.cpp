@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "grasp/parallel_jaw_gripper.h"
 #include "perception/core/error.h"
 #include "perception/model/mesh_io.h"
 #include "sim/physics/collision_samples.h"
@@ -66,7 +67,7 @@ std::string PartOf(const Profile& profile, const Eigen::Vector3d& p1, const Eige
   // Outside the body and thin across the closing line where the body there is wide: a part that
   // sticks out (the sides of a box are outside a round profile, but not thin).
   if (profile.OutsideBody(p1) && profile.OutsideBody(p2) &&
-      width < 0.5 * profile.MedianRadius(middle.z()) * 2.0) {
+      width < profile.MedianRadius(middle.z())) {
     const double azimuth = std::atan2(middle.y(), middle.x()) * 180.0 / M_PI;
     const int sector =
         static_cast<int>(std::lround((azimuth < 0 ? azimuth + 360 : azimuth) / 45.0)) % 8;
@@ -102,7 +103,7 @@ bool NearDuplicate(const GraspFrame& a, const GraspFrame& b) {
 
 AntipodalOptions SamplingOptions(const AnnotateOptions& options, double friction) {
   AntipodalOptions sampling = options.antipodal;
-  sampling.cone_friction = friction * 1.0 * options.cone_safety;
+  sampling.cone_friction = friction * GripperOptions{}.pad_friction * options.cone_safety;
   sampling.seed = options.seed;
   return sampling;
 }
@@ -229,20 +230,6 @@ void BuildRegions(const AntipodalSampling& sampling, const Profile& profile,
   }
 }
 
-Eigen::Vector3d AreaCentroid(const TriangleMesh& mesh) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  double area = 0.0;
-  for (const Eigen::Vector3i& t : mesh.triangles) {
-    const Eigen::Vector3d& a = mesh.vertices_O[t[0]];
-    const Eigen::Vector3d& b = mesh.vertices_O[t[1]];
-    const Eigen::Vector3d& c = mesh.vertices_O[t[2]];
-    const double w = 0.5 * (b - a).cross(c - a).norm();
-    sum += w * (a + b + c) / 3.0;
-    area += w;
-  }
-  return area > 0.0 ? Eigen::Vector3d(sum / area) : ComputeBoundingBox(mesh).Center();
-}
-
 }  // namespace
 
 void AnnotateOptions::Validate() const {
@@ -269,11 +256,8 @@ AnnotationResult AnnotateMesh(TriangleMesh mesh_S, const AnnotateOptions& option
   AnnotationResult result;
   result.repairs = RepairMesh(&mesh_S);
   if (mesh_S.triangles.empty()) throw InputError("", "mesh", "no triangle left after repair");
-  const sim::MeshMassProperties mass_S = sim::ComputeMeshMassProperties(mesh_S);
-  // The centre of mass of a closed mesh; of an open one (a scan with holes), the surface's area
-  // centroid, which the holes move less.
-  const bool closed = mass_S.volume_m3 > 0.0 && result.repairs.boundary_edges == 0;
-  const Eigen::Vector3d p_SC = closed ? mass_S.p_OC : AreaCentroid(mesh_S);
+  bool closed = false;
+  const Eigen::Vector3d p_SC = sim::ApproximateCentreOfMass(mesh_S, &closed);
   const std::vector<StablePose> poses_S = sim::ComputeStablePoses(mesh_S, p_SC, options.stable);
   if (poses_S.empty()) throw InputError("", "mesh", "has no stable pose on a table");
   // Symmetry first (in S): a round object's base is an end of its axis.
@@ -347,9 +331,9 @@ AnnotationResult AnnotateMesh(TriangleMesh mesh_S, const AnnotateOptions& option
                      "no executable grasp for this gripper (" + std::to_string(sampling.pairs) +
                          " contact pairs; commonest reason: " + commonest + ")");
   }
-  // The last gate, on the load check's own samples (LoadObjectModel's): what `--check` applies.
+  // The last gate, on the load check's own samples: what `--check` applies.
   const FrameJudge judge(model.mesh, model.stable_poses, collision.points_O, sampling_options,
-                         SampleSurfaceUniform(model.mesh, 20000, 0x5eed));
+                         FrameCheckSamples(model.mesh));
   BuildRegions(sampling, Profile(model.mesh), model.stable_poses, options.max_frames,
                sampling_options.gripper, judge, &model, &result.regions);
   if (model.grasp_frames.empty()) {
@@ -359,14 +343,20 @@ AnnotationResult AnnotateMesh(TriangleMesh mesh_S, const AnnotateOptions& option
   return result;
 }
 
-std::string WriteAnnotation(const AnnotationResult& result, const std::string& directory) {
-  const ObjectModel& model = result.model;
+std::string WriteAnnotation(const ObjectModel& model, const std::string& directory,
+                            const std::string& source_mesh) {
+  const std::string mesh_name = model.name + ".ply";
+  const fs::path mesh_path = fs::path(directory) / mesh_name;
+  std::error_code same;
+  if (!source_mesh.empty() && fs::exists(mesh_path) &&
+      fs::equivalent(mesh_path, source_mesh, same)) {
+    throw InputError(source_mesh, "--out", "would overwrite the input mesh: choose another folder");
+  }
   std::error_code error;
   fs::create_directories(directory, error);
   if (error) throw InputError(directory, "--out", "cannot create the folder: " + error.message());
-  const std::string mesh_name = model.name + ".ply";
   const std::string annotation = (fs::path(directory) / (model.name + ".json")).string();
-  SaveMesh(model.mesh, (fs::path(directory) / mesh_name).string());
+  SaveMesh(model.mesh, mesh_path.string());
   SaveObjectAnnotation(model, mesh_name, annotation);
   LoadObjectModel(annotation);  // what is written is what a library loads
   return annotation;
@@ -376,8 +366,7 @@ AnnotationCheck CheckAnnotation(const ObjectModel& model, const AnnotateOptions&
   AnnotationCheck check;
   check.completed = model;
   check.completed.grasp_frames.clear();
-  const sim::MeshMassProperties mass = sim::ComputeMeshMassProperties(model.mesh);
-  const Eigen::Vector3d p_OC = mass.volume_m3 > 0.0 ? mass.p_OC : AreaCentroid(model.mesh);
+  const Eigen::Vector3d p_OC = sim::ApproximateCentreOfMass(model.mesh);
   if (check.completed.stable_poses.empty()) {
     std::vector<StablePose> poses = sim::ComputeStablePoses(model.mesh, p_OC, options.stable);
     // The annotation's own frame is the base: its -z first where the object rests on it.
@@ -390,7 +379,7 @@ AnnotationCheck CheckAnnotation(const ObjectModel& model, const AnnotateOptions&
   const sim::CollisionVolumeSamples collision =
       sim::SampleCollisionVolume(model.mesh, kCollisionSamples, options.seed + 3);
   const FrameJudge judge(model.mesh, check.completed.stable_poses, collision.points_O,
-                         sampling_options, SampleSurfaceUniform(model.mesh, 20000, 0x5eed));
+                         sampling_options, FrameCheckSamples(model.mesh));
   std::vector<int> executable_per_region(model.grasp_regions.size(), 0);
   for (const GraspFrame& frame : model.grasp_frames) {
     FrameCheck verdict;

@@ -26,7 +26,8 @@ struct AnnotateOptions {
   /// Base on the most probable stable pose even where the file's own -z is a stable base.
   bool use_most_stable = false;
   int max_frames = 24;  ///< frames written, over all regions
-  /// The friction cones use friction x pad friction (1, the gripper's) x this safety factor.
+  /// The friction cones use friction x the pads' (GripperOptions::pad_friction; Bullet multiplies
+  /// the two) x this safety factor.
   double cone_safety = 0.5;
   AntipodalOptions antipodal;  ///< cone_friction is set from the above
   sim::StablePoseOptions stable;
@@ -64,10 +65,12 @@ struct AnnotationResult {
 /// volume or gives no executable grasp at all (naming the commonest reason).
 AnnotationResult AnnotateMesh(TriangleMesh mesh_S, const AnnotateOptions& options);
 
-/// Writes the result as DIR/NAME.ply (the repaired mesh in O) and DIR/NAME.json (referencing it),
-/// each atomically, the annotation last; then loads it back (LoadObjectModel), so what is written
-/// is what a library loads. Returns the annotation's path.
-std::string WriteAnnotation(const AnnotationResult& result, const std::string& directory);
+/// Writes `model` as DIR/NAME.ply (its mesh, metres, in O) and DIR/NAME.json (referencing it, in
+/// metres), each atomically, the annotation last; then loads it back (LoadObjectModel), so what is
+/// written is what a library loads. Refuses (InputError on `--out`) to write over `source_mesh`
+/// (may be empty). Returns the annotation's path.
+std::string WriteAnnotation(const ObjectModel& model, const std::string& directory,
+                            const std::string& source_mesh = "");
 
 /// One frame's verdict under `annotate --check`.
 struct FrameCheck {

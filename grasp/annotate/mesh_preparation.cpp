@@ -4,16 +4,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
 #include <numeric>
+#include <set>
 
 #include "perception/core/error.h"
 #include "perception/registration/kd_tree.h"
-#include "sim/physics/convex_hull.h"
 #include "sim/physics/mass_properties.h"
 
 namespace meshgrasp::grasp {
-namespace {}  // namespace
 
 std::string MeshRepairReport::Summary() const {
   std::string text;
@@ -41,7 +39,7 @@ MeshRepairReport RepairMesh(TriangleMesh* mesh, double weld_m, double min_area_m
   report.zero_area_triangles = static_cast<int>(triangles_before - mesh->triangles.size());
   std::vector<Eigen::Vector3i> kept;
   kept.reserve(mesh->triangles.size());
-  std::map<std::array<int, 3>, int> seen;
+  std::set<std::array<int, 3>> seen;
   for (const Eigen::Vector3i& t : mesh->triangles) {
     const Eigen::Vector3d& a = mesh->vertices_O[t[0]];
     const double area = 0.5 * (mesh->vertices_O[t[1]] - a).cross(mesh->vertices_O[t[2]] - a).norm();
@@ -51,7 +49,7 @@ MeshRepairReport RepairMesh(TriangleMesh* mesh, double weld_m, double min_area_m
     }
     std::array<int, 3> key = {t[0], t[1], t[2]};
     std::sort(key.begin(), key.end());
-    if (!seen.emplace(key, 1).second) {
+    if (!seen.insert(key).second) {
       ++report.repeated_triangles;
       continue;
     }

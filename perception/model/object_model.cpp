@@ -165,9 +165,7 @@ void CheckPlausibleMass(const JsonObjectReader& reader, const ObjectModel& model
 void CheckFramesReach(const std::string& file, const ObjectModel& model,
                       const ObjectLoadOptions& options) {
   if (model.grasp_frames.empty()) return;
-  // 20k samples: a few per square centimetre on a hand-sized object, enough that pads inside the
-  // material or a finger through a wall hold samples; fixed seed, so a load is deterministic.
-  const std::vector<SurfaceSample> samples = SampleSurfaceUniform(model.mesh, 20000, 0x5eed);
+  const std::vector<SurfaceSample> samples = FrameCheckSamples(model.mesh);
   for (size_t i = 0; i < model.grasp_frames.size(); ++i) {
     const GraspFrame& frame = model.grasp_frames[i];
     GraspReachOptions reach;
@@ -394,6 +392,10 @@ void SaveObjectAnnotation(const ObjectModel& model, const std::string& mesh_file
   }
 
   WriteTextFileAtomically(annotation_path, root.dump(2) + "\n");
+}
+
+std::vector<SurfaceSample> FrameCheckSamples(const TriangleMesh& mesh_O) {
+  return SampleSurfaceUniform(mesh_O, 20000, 0x5eed);
 }
 
 GraspReachReport CheckGraspReach(const GraspFrame& frame, const GripperGeometry& gripper,

@@ -113,6 +113,11 @@ struct GripperBox {
     return (p_G.array() >= min_G.array() - inflation_m).all() &&
            (p_G.array() <= max_G.array() + inflation_m).all();
   }
+  /// Corner k (0..7): bit 0 picks max x, bit 1 max y, bit 2 max z.
+  Eigen::Vector3d Corner(int k) const {
+    return {(k & 1) ? max_G.x() : min_G.x(), (k & 2) ? max_G.y() : min_G.y(),
+            (k & 4) ? max_G.z() : min_G.z()};
+  }
 };
 
 /// The gripper open at `opening_m` (the gap between the pads) as boxes in G, swept back along -z by
@@ -175,5 +180,10 @@ struct GraspReachOptions {
 GraspReachReport CheckGraspReach(const GraspFrame& frame, const GripperGeometry& gripper,
                                  const std::vector<SurfaceSample>& samples_O,
                                  const GraspReachOptions& options = {});
+
+/// The surface samples LoadObjectModel checks frames on (20k, a fixed seed): a few per square
+/// centimetre on a hand-sized object, enough that pads inside the material or a finger through a
+/// wall hold samples. Tools that must write frames the loader accepts check on these.
+std::vector<SurfaceSample> FrameCheckSamples(const TriangleMesh& mesh_O);
 
 }  // namespace meshgrasp

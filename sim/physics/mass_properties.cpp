@@ -44,4 +44,22 @@ PrincipalFrame ComputePrincipalFrame(const MeshMassProperties& mass) {
   return frame;
 }
 
+Eigen::Vector3d ApproximateCentreOfMass(const TriangleMesh& mesh, bool* solid) {
+  const MeshMassProperties mass = ComputeMeshMassProperties(mesh);
+  const bool closed = mass.volume_m3 > 0.0 && CheckWatertight(mesh).watertight;
+  if (solid != nullptr) *solid = closed;
+  if (closed) return mass.p_OC;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices_O[t[0]];
+    const Eigen::Vector3d& b = mesh.vertices_O[t[1]];
+    const Eigen::Vector3d& c = mesh.vertices_O[t[2]];
+    const double w = 0.5 * (b - a).cross(c - a).norm();
+    sum += w * (a + b + c) / 3.0;
+    area += w;
+  }
+  return area > 0.0 ? Eigen::Vector3d(sum / area) : ComputeBoundingBox(mesh).Center();
+}
+
 }  // namespace meshgrasp::sim

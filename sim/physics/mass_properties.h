@@ -33,4 +33,9 @@ struct PrincipalFrame {
 
 PrincipalFrame ComputePrincipalFrame(const MeshMassProperties& mass);
 
+/// The centre of mass of a uniform solid bounded by `mesh` where the mesh is watertight with a
+/// positive volume (`*solid` set true); else (a scan with holes) the surface's area centroid,
+/// which holes move less than the divergence theorem's sums over an open surface.
+Eigen::Vector3d ApproximateCentreOfMass(const TriangleMesh& mesh, bool* solid = nullptr);
+
 }  // namespace meshgrasp::sim

@@ -327,9 +327,7 @@ StablePose DrawStablePose(const ObjectModel& model, Random* random) {
   std::vector<StablePose> computed;
   const std::vector<StablePose>* poses = &model.stable_poses;
   if (poses->empty()) {
-    const MeshMassProperties mass = ComputeMeshMassProperties(model.mesh);
-    computed = ComputeStablePoses(
-        model.mesh, mass.volume_m3 > 0.0 ? mass.p_OC : ComputeBoundingBox(model.mesh).Center());
+    computed = ComputeStablePoses(model.mesh, ApproximateCentreOfMass(model.mesh));
     poses = &computed;
   }
   double u = random->Uniform();

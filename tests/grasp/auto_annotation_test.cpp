@@ -85,7 +85,7 @@ TEST(AutoAnnotationTest, BuiltInCupKeepsItsFrameAndFindsHandleAndRim) {
   EXPECT_TRUE(from_above);
   const auto directory = std::filesystem::temp_directory_path() / "meshgrasp_annotate_cup";
   std::filesystem::remove_all(directory);
-  const ObjectModel loaded = LoadObjectModel(WriteAnnotation(result, directory.string()));
+  const ObjectModel loaded = LoadObjectModel(WriteAnnotation(result.model, directory.string()));
   EXPECT_EQ(loaded.grasp_frames.size(), result.model.grasp_frames.size());
   EXPECT_EQ(loaded.stable_poses.size(), result.model.stable_poses.size());
   EXPECT_NEAR(loaded.stable_poses.front().down_O.z(), -1.0, 1e-9);

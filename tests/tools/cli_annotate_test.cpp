@@ -78,6 +78,31 @@ TEST(CliAnnotateTest, ScanLikeMeshToALoadedObjectThenCheckedAndCompleted) {
   EXPECT_EQ(result.exit_code, 0) << result.output;
 }
 
+// A millimetre annotation checked and written completed keeps its size: the mesh goes along in
+// metres, as the written annotation is.
+TEST(CliAnnotateTest, CheckedMillimetreAnnotationKeepsItsSize) {
+  testing::TempDir dir;
+  dir.Write("cube.obj",
+            "v -20 -20 0\nv 20 -20 0\nv -20 20 0\nv 20 20 0\nv -20 -20 40\nv 20 -20 40\n"
+            "v -20 20 40\nv 20 20 40\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\nf 1 2 6\nf 1 6 5\n"
+            "f 3 7 8\nf 3 8 4\nf 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\n");
+  dir.Write("cubemm.json", R"({"name": "cubemm", "class_id": 9, "mesh": "cube.obj", "units": "mm",
+    "mass_kg": 0.1, "friction": 0.5, "grasp_regions": [{"name": "sides", "face_ranges": [[0, 12]]}],
+    "grasp_frames": [{"name": "top", "region": "sides", "position": [0, 0, 30],
+                      "approach": [0, 0, -1], "closing": [1, 0, 0], "opening_width": 60}]})");
+  const std::string out = dir.File("out");
+  CommandResult result =
+      RunMeshgrasp("annotate --check " + dir.File("cubemm.json") + " --out " + out);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  result = RunMeshgrasp("objects --json --objects " + out);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const nlohmann::json objects = nlohmann::json::parse(result.output).at("objects");
+  ASSERT_EQ(objects.size(), 6u);
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR(objects[5].at("size_m")[axis].get<double>(), 0.04, 1e-6);
+  }
+}
+
 TEST(CliAnnotateTest, BadInputIsAClearError) {
   testing::TempDir dir;
   CommandResult result =
