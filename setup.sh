@@ -26,10 +26,11 @@ PACKAGES=(
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libbenchmark-dev clang-format
 )
-# The test command's sanitizer build and fuzz targets need clang and its runtimes; the main job
-# does not.
+# The test command's sanitizer build and fuzz targets need clang and its runtimes, and its Slurm
+# test (cli_slurm_test: a one-node cluster on localhost) slurm-wlm and munge; the main job needs
+# none of them.
 if [ "$mode" = test ]; then
-  PACKAGES+=(clang libclang-rt-dev)
+  PACKAGES+=(clang libclang-rt-dev slurm-wlm munge)
 fi
 
 missing=()
@@ -58,7 +59,8 @@ case "$mode" in
     exec "$BUILD_DIR/bin/meshgrasp" bench
     ;;
   test)
-    ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    # The Slurm test skips where slurm-wlm is missing; here it was installed, so it must run.
+    MESHGRASP_REQUIRE_SLURM=1 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
     # The sanitizer subset (`ctest -L sanitize`: the tests that need neither the tool nor more
     # than seconds) under ASan + UBSan, and the fuzz targets, from one clang build.
     sanitize_dir="${BUILD_DIR}-sanitize"

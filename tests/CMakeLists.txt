@@ -192,6 +192,12 @@ meshgrasp_add_test(cli_bench_resume_test SOURCES tools/cli_bench_resume_test.cpp
   LIBS meshgrasp_core nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 40)
 target_compile_definitions(cli_bench_resume_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_resume_test meshgrasp)
+# tools/slurm/submit_bench.sh on a single-node Slurm cluster the test starts and stops on
+# localhost (slurm-wlm and munge: `./setup.sh test` installs them and requires the test to run).
+meshgrasp_add_test(cli_slurm_test SOURCES tools/cli_slurm_test.cpp
+  LIBS nlohmann_json::nlohmann_json LABELS "cli;slurm" TIMEOUT 600 COST 30)
+target_compile_definitions(cli_slurm_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
+add_dependencies(cli_slurm_test meshgrasp)
 
 # Every C++ file is formatted as .clang-format says (Debian's clang-format, installed by setup.sh).
 find_program(MESHGRASP_CLANG_FORMAT NAMES clang-format clang-format-14 REQUIRED)

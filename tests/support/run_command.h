@@ -1,5 +1,6 @@
 #pragma once
-// Runs the meshgrasp binary (path in MESHGRASP_BINARY) and captures its output and exit code.
+// Runs a shell command, or the meshgrasp binary (path in MESHGRASP_BINARY), and captures its
+// output and exit code.
 
 #include <sys/wait.h>
 
@@ -14,10 +15,10 @@ struct CommandResult {
   std::string output;  ///< stdout and stderr together
 };
 
-inline CommandResult RunMeshgrasp(const std::string& arguments) {
-  const std::string command = std::string(MESHGRASP_BINARY) + " " + arguments + " 2>&1";
+/// Runs `command` in the shell, stdout and stderr captured together.
+inline CommandResult RunCommand(const std::string& command) {
   CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer{};
   size_t count = 0;
@@ -28,5 +29,11 @@ inline CommandResult RunMeshgrasp(const std::string& arguments) {
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
 }
+
+#ifdef MESHGRASP_BINARY
+inline CommandResult RunMeshgrasp(const std::string& arguments) {
+  return RunCommand(std::string(MESHGRASP_BINARY) + " " + arguments);
+}
+#endif
 
 }  // namespace meshgrasp::testing
