@@ -97,6 +97,15 @@ class RgbdRenderer {
   virtual int AddMesh(const TriangleMesh& mesh,
                       const std::vector<std::uint16_t>& triangle_labels) = 0;
 
+  /// Frees mesh `mesh` (an id AddMesh returned): a scene that names it is then refused, and a
+  /// later AddMesh may return the id again. A renderer that meets a new mesh per scene (random
+  /// primitives) frees the old ones so that its memory stays flat. Throws InputError for an id
+  /// that is not a live mesh.
+  virtual void RemoveMesh(int mesh) = 0;
+
+  /// Meshes uploaded and not removed.
+  virtual int MeshCount() const = 0;
+
   /// Renders all outputs at the scene's intrinsics. Deterministic: the same scene gives the same
   /// bytes.
   virtual RenderOutput Render(const RenderScene& scene) = 0;

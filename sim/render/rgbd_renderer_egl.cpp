@@ -169,6 +169,7 @@ struct GpuMesh {
   // the camera, so its back faces can be culled without changing a pixel. GL_BACK for an outward
   // mesh, GL_FRONT for an inward one, 0 (no culling) for an open one (a plane seen from behind).
   GLenum cull_face = 0;
+  bool live = false;  // uploaded and not removed
 };
 
 // Clip-space from camera frame C for pinhole intrinsics; see the file comment for the window
@@ -230,7 +231,7 @@ class EglRgbdRenderer final : public RgbdRenderer {
       return;  // destroying the context frees its objects anyway
     }
     for (const GpuMesh& mesh : meshes_) {
-      DeleteMesh(mesh);
+      if (mesh.live) DeleteMesh(mesh);
     }
     targets_.Delete();
     glDeleteProgram(program_);
@@ -300,6 +301,7 @@ class EglRgbdRenderer final : public RgbdRenderer {
       gpu.cull_face = volume > 0.0 ? GL_BACK : volume < 0.0 ? GL_FRONT : 0;
     }
 
+    gpu.live = true;
     context_->MakeCurrent();
     glGenVertexArrays(1, &gpu.vao);
     glGenBuffers(1, &gpu.vertex_buffer);
@@ -321,10 +323,33 @@ class EglRgbdRenderer final : public RgbdRenderer {
                  indices.data(), GL_STATIC_DRAW);
     glBindVertexArray(0);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
-    meshes_.push_back(gpu);  // before the check, so the destructor frees it on failure
+    // Stored before the check, so that the destructor frees it on failure; a removed mesh's slot
+    // is reused.
+    int id = static_cast<int>(meshes_.size());
+    if (free_ids_.empty()) {
+      meshes_.push_back(gpu);
+    } else {
+      id = free_ids_.back();
+      free_ids_.pop_back();
+      meshes_[id] = gpu;
+    }
     CheckGl("uploading a mesh");
-    return static_cast<int>(meshes_.size()) - 1;
+    return id;
   }
+
+  void RemoveMesh(int mesh) override {
+    if (mesh < 0 || mesh >= static_cast<int>(meshes_.size()) || !meshes_[mesh].live) {
+      throw InputError("RgbdRenderer::RemoveMesh", "mesh",
+                       "no live mesh with id " + std::to_string(mesh));
+    }
+    context_->MakeCurrent();
+    DeleteMesh(meshes_[mesh]);
+    meshes_[mesh] = GpuMesh{};
+    free_ids_.push_back(mesh);
+    CheckGl("removing a mesh");
+  }
+
+  int MeshCount() const override { return static_cast<int>(meshes_.size() - free_ids_.size()); }
 
   RenderOutput Render(const RenderScene& scene) override {
     RenderOutput output;
@@ -451,10 +476,10 @@ class EglRgbdRenderer final : public RgbdRenderer {
     }
     for (size_t i = 0; i < scene.instances.size(); ++i) {
       const int mesh = scene.instances[i].mesh;
-      if (mesh < 0 || mesh >= static_cast<int>(meshes_.size())) {
+      if (mesh < 0 || mesh >= static_cast<int>(meshes_.size()) || !meshes_[mesh].live) {
         throw InputError("RenderScene", "instances[" + std::to_string(i) + "].mesh",
                          "unknown mesh id " + std::to_string(mesh) + " (" +
-                             std::to_string(meshes_.size()) + " meshes added)");
+                             std::to_string(MeshCount()) + " meshes live)");
       }
     }
   }
@@ -484,7 +509,8 @@ class EglRgbdRenderer final : public RgbdRenderer {
   GLint u_light_color_ = -1;
   GLint u_light_count_ = -1;
   GLint u_ambient_ = -1;
-  std::vector<GpuMesh> meshes_;
+  std::vector<GpuMesh> meshes_;  // by id; a removed one's slot is not live
+  std::vector<int> free_ids_;    // removed ids, reused by AddMesh
   RenderTargets targets_;
 };
 

@@ -1,6 +1,7 @@
 #include "sim/scene/scene_simulation.h"
 
 #include <cmath>
+#include <set>
 
 #include "perception/core/error.h"
 #include "perception/model/mesh_primitives.h"
@@ -70,17 +71,36 @@ SceneRenderer::~SceneRenderer() = default;
 
 std::string SceneRenderer::Description() const { return renderer_->Description(); }
 
+int SceneRenderer::MeshCount() const { return renderer_->MeshCount(); }
+
+void SceneRenderer::ForgetOtherDistractors(const SceneDescription& scene,
+                                           const ObjectLibrary& library) {
+  std::set<std::string> keep;
+  for (const SceneObject& object : scene.objects) {
+    if (object.distractor) keep.insert(DistractorKey(ModelOf(object, library)));
+  }
+  for (auto it = distractor_ids_.begin(); it != distractor_ids_.end();) {
+    if (keep.count(it->first) > 0) {
+      ++it;
+      continue;
+    }
+    renderer_->RemoveMesh(it->second);
+    it = distractor_ids_.erase(it);
+  }
+}
+
 int SceneRenderer::MeshFor(const ObjectModel& model, bool distractor) {
+  std::map<std::string, int>& ids = distractor ? distractor_ids_ : mesh_ids_;
   const std::string key = distractor ? DistractorKey(model) : model.name;
-  const auto found = mesh_ids_.find(key);
-  if (found != mesh_ids_.end()) return found->second;
+  const auto found = ids.find(key);
+  if (found != ids.end()) return found->second;
   std::vector<std::uint16_t> labels(model.mesh.triangles.size(), 0);
   // Region index + 1 per triangle; where regions overlap, the first listed wins.
   for (size_t r = model.grasp_regions.size(); r-- > 0;) {
     for (int t : model.grasp_regions[r].triangles) labels[t] = static_cast<std::uint16_t>(r + 1);
   }
   const int id = renderer_->AddMesh(model.mesh, labels);
-  mesh_ids_[key] = id;
+  ids[key] = id;
   return id;
 }
 
@@ -89,6 +109,7 @@ RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
                                            const ObjectLibrary& library, bool with_table,
                                            int only) {
   MESHGRASP_DEMAND(settled.X_WO.size() == scene.objects.size());
+  ForgetOtherDistractors(scene, library);
   RenderScene render;
   render.intrinsics = scene.camera.intrinsics;
   render.X_WC = settled.X_WC;
@@ -99,6 +120,8 @@ RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
         table_thickness_m_ != scene.table.thickness_m) {
       const Eigen::Vector3d size(scene.table.size_m.x(), scene.table.size_m.y(),
                                  scene.table.thickness_m);
+      if (table_mesh_ >= 0) renderer_->RemoveMesh(table_mesh_);
+      table_mesh_ = -1;
       table_mesh_ = renderer_->AddMesh(
           GridBox(size, Eigen::Vector3d(0, 0, -0.5 * scene.table.thickness_m), 0.1).mesh, {});
       table_size_m_ = scene.table.size_m;

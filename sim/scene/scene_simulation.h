@@ -62,15 +62,22 @@ class SceneRenderer {
 
   std::string Description() const;
 
+  /// Meshes on the renderer: the library objects met so far, the table, the room's box, and the
+  /// distractors of the last scene rendered (those of earlier scenes are freed).
+  int MeshCount() const;
+
  private:
   int MeshFor(const ObjectModel& model, bool distractor);
+  /// Frees the distractor meshes `scene` does not hold: distractors are made per scene.
+  void ForgetOtherDistractors(const SceneDescription& scene, const ObjectLibrary& library);
   /// The renderer's scene: the table (when `with_table`) and the objects selected by `only`
   /// (-1 = all).
   RenderScene MakeRenderScene(const SceneDescription& scene, const SettledScene& settled,
                               const ObjectLibrary& library, bool with_table, int only);
 
   std::unique_ptr<RgbdRenderer> renderer_;
-  std::map<std::string, int> mesh_ids_;
+  std::map<std::string, int> mesh_ids_;        ///< library objects, by name
+  std::map<std::string, int> distractor_ids_;  ///< the last scene's distractors (DistractorKey)
   int table_mesh_ = -1;
   int room_mesh_ = -1;  ///< the unit box every RoomBox scales
   Eigen::Vector2d table_size_m_ = Eigen::Vector2d::Zero();

@@ -576,6 +576,37 @@ TEST_F(RgbdRendererTest, RenderIntoReusesTheOutput) {
   EXPECT_EQ(output.instance[Index(output, 100, 50)], 3);
 }
 
+// A removed mesh is refused by name, its id is reused, and what stays renders as before.
+TEST_F(RgbdRendererTest, RemovedMeshesAreRefusedAndTheirIdsReused) {
+  const int before = renderer_->MeshCount();
+  RenderInstance sphere;
+  sphere.mesh = renderer_->AddMesh(Icosphere(0.1, 2), {});
+  sphere.instance_id = 1;
+  sphere.X_WO.translation() = Eigen::Vector3d(0, 0, 0.6);
+  const RenderOutput alone = renderer_->Render(SceneWith({sphere}));
+  RenderInstance square;
+  square.mesh = renderer_->AddMesh(Rectangle(0.1, 0.1), {});
+  square.X_WO.translation() = Eigen::Vector3d(0.2, 0, 0.6);
+  EXPECT_EQ(renderer_->MeshCount(), before + 2);
+
+  renderer_->RemoveMesh(square.mesh);
+  EXPECT_EQ(renderer_->MeshCount(), before + 1);
+  EXPECT_THROW(renderer_->Render(SceneWith({sphere, square})), InputError);
+  EXPECT_THROW(renderer_->RemoveMesh(square.mesh), InputError);
+  EXPECT_THROW(renderer_->RemoveMesh(-1), InputError);
+  const RenderOutput again = renderer_->Render(SceneWith({sphere}));
+  EXPECT_EQ(again.depth_m, alone.depth_m);
+  EXPECT_EQ(again.color_rgb, alone.color_rgb);
+
+  // A new mesh takes the freed slot; many added and removed leave the count where it was.
+  EXPECT_EQ(renderer_->AddMesh(Rectangle(0.2, 0.1), {}), square.mesh);
+  renderer_->RemoveMesh(square.mesh);
+  for (int i = 0; i < 50; ++i)
+    renderer_->RemoveMesh(renderer_->AddMesh(Box(Eigen::Vector3d::Constant(0.05)), {}));
+  renderer_->RemoveMesh(sphere.mesh);
+  EXPECT_EQ(renderer_->MeshCount(), before);
+}
+
 TEST_F(RgbdRendererTest, RejectsBadInput) {
   const int square = renderer_->AddMesh(Rectangle(0.1, 0.1), {});
   EXPECT_THROW(renderer_->AddMesh(Rectangle(0.1, 0.1), {1, 2, 3}), InputError);

@@ -188,6 +188,28 @@ TEST_F(SceneSimulationTest, SameSeedIdenticalImagesOtherSeedOther) {
   EXPECT_NE(first.frame.depth_m, other.frame.depth_m);
 }
 
+// Distractors are made per scene: the renderer keeps the last scene's and frees the rest, so that
+// thousands of scenes do not pile up meshes (a bench's memory grew by every scene's distractors).
+TEST_F(SceneSimulationTest, EarlierScenesDistractorMeshesAreFreed) {
+  SceneRenderer renderer;
+  const SceneDescription first = Scene("can", 21, 2);
+  const SceneFrame expected =
+      renderer.Render(first, SettleScene(first, *library_, geometry_), *library_);
+  const int meshes = renderer.MeshCount();  // the can, the table, two distractors
+  EXPECT_EQ(meshes, 4);
+  for (std::uint64_t seed = 22; seed < 30; ++seed) {
+    const SceneDescription scene = Scene("can", seed, 2);
+    renderer.Render(scene, SettleScene(scene, *library_, geometry_), *library_);
+    EXPECT_EQ(renderer.MeshCount(), meshes) << "seed " << seed;
+  }
+  // The first scene again, with its distractors uploaded anew into freed slots: the same frame.
+  const SceneFrame again =
+      renderer.Render(first, SettleScene(first, *library_, geometry_), *library_);
+  EXPECT_EQ(again.frame.depth_m, expected.frame.depth_m);
+  EXPECT_EQ(again.frame.color_rgb, expected.frame.color_rgb);
+  EXPECT_EQ(again.instance, expected.instance);
+}
+
 // With the room, a low camera sees walls and furniture far behind the table, labelled background;
 // without it, nothing lies beyond the table.
 TEST_F(SceneSimulationTest, RoomIsSeenBeyondTheTableAndLabelledBackground) {
