@@ -5,15 +5,14 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <exception>
 #include <filesystem>
 #include <mutex>
 #include <optional>
 #include <regex>
-#include <thread>
 
 #include "perception/classification/training_crops.h"
 #include "perception/core/error.h"
+#include "perception/core/workers.h"
 #include "sim/dataset/dataset_generation.h"
 #include "sim/physics/collision_geometry_cache.h"
 
@@ -44,6 +43,7 @@ BenchClassifier TrainBenchClassifier(const ObjectLibrary& library,
   data.camera = options.camera;
   data.appearance = options.appearance;
   data.stable_poses = options.stable_poses;
+  data.jobs = options.jobs;
   sim::GenerateDataset(library, data, progress);
   const TrainingCrops crops = LoadTrainingCrops(dir, TrainingCropOptions{});
   std::vector<std::string> names;
@@ -189,56 +189,47 @@ BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classif
   for (size_t k = 0; k < plan.size(); ++k) {
     if (!(options.skip && options.skip(plan[k]))) todo.push_back(k);
   }
-  int jobs = options.jobs > 0 ? options.jobs
-                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  jobs = std::max(1, std::min(jobs, static_cast<int>(todo.size())));
+  const int jobs = ResolveJobs(options.jobs, todo.size());
   BenchRun run;
   std::vector<std::optional<TrialResult>> results(plan.size());
   std::atomic<size_t> next{0};
   std::atomic<bool> stopped{false};
-  std::mutex mutex;  // guards results, done, run.renderer, the callback and the first error
+  std::mutex mutex;  // guards results, done, run.renderer and the callback
   int done = static_cast<int>(plan.size() - todo.size());
-  std::exception_ptr error;
   sim::CollisionGeometryCache geometry;  // shared: each mesh decomposed once, by whoever needs it
   const auto work = [&] {
-    try {
-      TrialRunner runner(library, classifier, options.trial, paper_classifier, &geometry);
-      {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (run.renderer.empty()) run.renderer = runner.RendererDescription();
-      }
-      for (;;) {
-        if (stopped || (options.stop && options.stop())) {
-          stopped = true;
-          return;
-        }
-        const size_t i = next++;
-        if (i >= todo.size()) return;
-        const BenchTrialSpec& spec = plan[todo[i]];
-        TrialResult result = runner.Run(spec.object, spec.seed);
-        const std::lock_guard<std::mutex> lock(mutex);
-        results[todo[i]] = std::move(result);
-        ++done;
-        if (trial_done) {
-          trial_done({spec, *results[todo[i]]}, done, static_cast<int>(plan.size()));
-        }
-      }
-    } catch (...) {
-      stopped = true;  // the others finish the trial at hand and stop
+    TrialRunner runner(library, classifier, options.trial, paper_classifier, &geometry);
+    // Every object of the plan prepared first: the run's memory is flat after this warm-up and
+    // no trial's time holds a model's preparation. Class verification registers the other
+    // classes' models too, so all are needed whatever the plan.
+    for (const ObjectModel& model : library.objects()) {
+      if (stopped) return;
+      runner.Prepare(model.name);
+    }
+    {
       const std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
+      if (run.renderer.empty()) run.renderer = runner.RendererDescription();
+    }
+    for (;;) {
+      if (stopped || (options.stop && options.stop())) {
+        stopped = true;
+        return;
+      }
+      const size_t i = next++;
+      if (i >= todo.size()) return;
+      const BenchTrialSpec& spec = plan[todo[i]];
+      TrialResult result = runner.Run(spec.object, spec.seed);
+      const std::lock_guard<std::mutex> lock(mutex);
+      results[todo[i]] = std::move(result);
+      ++done;
+      if (trial_done) {
+        trial_done({spec, *results[todo[i]]}, done, static_cast<int>(plan.size()));
+      }
     }
   };
   const auto start = std::chrono::steady_clock::now();
-  if (jobs == 1) {
-    work();
-  } else {
-    std::vector<std::thread> workers;
-    for (int j = 0; j < jobs; ++j) workers.emplace_back(work);
-    for (std::thread& worker : workers) worker.join();
-  }
+  RunWorkers(jobs, stopped, work);
   run.loop_s = SecondsSince(start);
-  if (error) std::rethrow_exception(error);
   // The plan's order, whatever order the workers finished in.
   for (size_t k = 0; k < plan.size(); ++k) {
     if (results[k]) run.trials.push_back({plan[k], std::move(*results[k])});

@@ -69,6 +69,8 @@ struct BenchClassifierOptions {
   /// with the paper's features (ClassifierFeatures::Paper()) serves both.
   bool paper = false;
   std::string paper_path;  ///< load the paper's classifier from this file
+  /// Training scenes generated at once (sim::DatasetOptions::jobs; 0: every core).
+  int jobs = 1;
 
   /// Throws InputError naming the field.
   void Validate() const;

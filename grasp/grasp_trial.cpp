@@ -222,6 +222,12 @@ TrialRunner::TrialRunner(const ObjectLibrary& library, const SegmentClassifier* 
 
 TrialRunner::~TrialRunner() = default;
 
+void TrialRunner::Prepare(const std::string& object) {
+  const ObjectModel& model = library_.Get(object, "--object");
+  database_->Get(model);
+  sim::PhysicsWorld::PrepareGeometry(model, options_.physics, collision_geometry_);
+}
+
 ModelDatabase& TrialRunner::database() { return *database_; }
 
 std::string TrialRunner::RendererDescription() const { return renderer_->Description(); }

@@ -209,6 +209,11 @@ class TrialRunner {
   TrialResult Run(const std::string& object, std::uint64_t seed,
                   TrialArtifacts* artifacts = nullptr);
 
+  /// Prepares what the trials of `object` use and the runner keeps: its registration model
+  /// (ModelDatabase) and its collision geometry, so that a run's memory and trial times do not
+  /// step up when its trials reach a new object. Run does this itself when needed.
+  void Prepare(const std::string& object);
+
   ModelDatabase& database();
   std::string RendererDescription() const;
 

@@ -7,9 +7,9 @@
 #                 frame, model <- registration, transfer <- pipeline <- evaluation
 set(MESHGRASP_OPENCV opencv_core opencv_imgproc opencv_imgcodecs)
 
-# core: errors, random streams, stopwatch, JSON input files, atomic file writes.
+# core: errors, random streams, stopwatch, JSON input files, atomic file writes, workers.
 meshgrasp_add_library(meshgrasp_core
-  SOURCES core/error.cpp core/json_file.cpp core/atomic_file.cpp
+  SOURCES core/error.cpp core/json_file.cpp core/atomic_file.cpp core/workers.cpp
   PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 # model: meshes, mesh files, object models and the library (the paper's Models, Eq. 1).

@@ -107,8 +107,9 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
   flags->bench.jobs = 0;  // the command's default: every core
   command
       ->add_option("--jobs", flags->bench.jobs,
-                   "Trials in parallel, each worker with its own world and renderer (0: every "
-                   "core); the results are the same for any number")
+                   "Trials (and the classifier's training scenes) in parallel, each worker with "
+                   "its own world and renderer (0: every core); the results are the same for any "
+                   "number")
       ->capture_default_str();
   command->add_option("--trials-per-object", flags->bench.trials_per_object, "Trials per object")
       ->capture_default_str();
@@ -236,6 +237,7 @@ void RunBenchCommand(BenchFlags* flags) {
     throw InputError("", "--train-scenes", "must be at least 2");
   }
   ProgressReporter training("training scenes");
+  flags->classifier.jobs = flags->bench.jobs;  // the training scenes on the trials' workers
   const grasp::BenchClassifier classifier = grasp::MakeBenchClassifier(
       library, flags->classifier, flags->bench.seed,
       [&training](int done, int total) { training.Update(done, total); });

@@ -92,6 +92,12 @@ void RegisterDatagenCommand(CLI::App& app) {
   command->add_flag("--stable-poses", flags->options.stable_poses,
                     "Objects rest in their stable poses, as often as they land in each");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
+  flags->options.jobs = 0;  // the command's default: every core
+  command
+      ->add_option("--jobs", flags->options.jobs,
+                   "Scenes generated at once, each worker with its own renderer (0: every "
+                   "core); the dataset is the same for any number")
+      ->capture_default_str();
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
     ProgressReporter progress("datagen");

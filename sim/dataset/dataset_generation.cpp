@@ -1,9 +1,11 @@
 #include "sim/dataset/dataset_generation.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "perception/classification/crops_file.h"
@@ -11,6 +13,7 @@
 #include "perception/core/error.h"
 #include "perception/core/json_file.h"
 #include "perception/core/random.h"
+#include "perception/core/workers.h"
 #include "perception/frame/frame_io.h"
 #include "perception/frame/pixel_rect.h"
 #include "perception/model/mesh_io.h"
@@ -303,6 +306,7 @@ void DatasetOptions::Validate() const {
   if (views_per_scene < 1) throw InputError("", "DatasetOptions.views_per_scene", "at least 1");
   if (max_objects < 1) throw InputError("", "DatasetOptions.max_objects", "at least 1");
   if (max_distractors < 0) throw InputError("", "DatasetOptions.max_distractors", "at least 0");
+  if (jobs < 0 || jobs > 1024) throw InputError("", "--jobs", "must be 0..1024 (0: every core)");
   if (!(crop_label_fraction > 0.0 && crop_label_fraction <= 1.0)) {
     throw InputError("", "DatasetOptions.crop_label_fraction", "must be in (0, 1]");
   }
@@ -339,27 +343,46 @@ DatasetReport GenerateDataset(const ObjectLibrary& library, const DatasetOptions
   WriteJson(config_path, configuration);
   WriteDatasetFiles(library, camera, out);
 
+  // Scenes on `jobs` workers, each with its own renderer (and EGL context), one collision
+  // geometry cache shared: a scene's files depend on its index alone (SceneSeed), never on the
+  // worker or the order.
   DatasetReport report;
-  SceneRenderer renderer;
   CollisionGeometryCache geometry;
-  for (int index = 0; index < options.scenes; ++index) {
-    const fs::path folder = out / "train" / BopIndex(index);
-    if (fs::exists(folder)) {
-      ++report.scenes_skipped;
-    } else {
-      // Staged in a hidden folder, renamed when complete: an interrupted run leaves no half scene.
-      const fs::path staging = out / "train" / ("." + BopIndex(index) + ".partial");
-      fs::remove_all(staging);
-      fs::create_directories(staging);
-      const SceneCounts counts =
-          WriteScene(library, options, camera, index, &renderer, &geometry, staging);
-      fs::rename(staging, folder);
-      ++report.scenes_written;
-      report.images += counts.images;
-      report.crops += counts.crops;
+  std::atomic<int> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;  // guards report, done and the progress callback
+  int done = 0;
+  const auto work = [&] {
+    SceneRenderer renderer;
+    for (;;) {
+      if (stop) return;
+      const int index = next++;
+      if (index >= options.scenes) return;
+      const fs::path folder = out / "train" / BopIndex(index);
+      SceneCounts counts;
+      const bool skipped = fs::exists(folder);
+      if (!skipped) {
+        // Staged in a hidden folder, renamed when complete: an interrupted run leaves no half
+        // scene.
+        const fs::path staging = out / "train" / ("." + BopIndex(index) + ".partial");
+        fs::remove_all(staging);
+        fs::create_directories(staging);
+        counts = WriteScene(library, options, camera, index, &renderer, &geometry, staging);
+        fs::rename(staging, folder);
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (skipped) {
+        ++report.scenes_skipped;
+      } else {
+        ++report.scenes_written;
+        report.images += counts.images;
+        report.crops += counts.crops;
+      }
+      ++done;
+      if (progress) progress(done, options.scenes);
     }
-    if (progress) progress(index + 1, options.scenes);
-  }
+  };
+  RunWorkers(ResolveJobs(options.jobs, static_cast<size_t>(options.scenes)), stop, work);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

@@ -38,6 +38,9 @@ struct DatasetOptions {
   bool stable_poses = false;           ///< SceneRandomization::stable_poses
   /// Fraction of a segment's pixels an object must cover for the crop to carry its label.
   double crop_label_fraction = 0.5;
+  /// Scenes generated at once, each worker with its own renderer (0: every core); the dataset is
+  /// the same for any number.
+  int jobs = 1;
 
   void Validate() const;
 };
@@ -53,7 +56,8 @@ struct DatasetReport {
 /// Generates (or continues) a dataset. A scene is written to a hidden staging folder and renamed
 /// into place when complete, so an interrupted run leaves only complete scenes and a rerun with
 /// the same configuration continues it. A non-empty directory made by another configuration (or
-/// not by datagen) is refused with InputError. `progress(done, total)` is called after each scene.
+/// not by datagen) is refused with InputError. `progress(done, total)` is called after each scene,
+/// one call at a time (from the worker that finished it).
 DatasetReport GenerateDataset(const ObjectLibrary& library, const DatasetOptions& options,
                               const std::function<void(int, int)>& progress = {});
 

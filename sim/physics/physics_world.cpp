@@ -111,6 +111,29 @@ void PhysicsOptions::Validate() const {
           "PhysicsOptions.max_settle_time_s", "non-negative and finite", max_settle_time_s);
 }
 
+namespace {
+
+// The collision geometry AddObject gives `model` under `options`, from `cache`.
+std::shared_ptr<const CollisionGeometry> GeometryOf(const ObjectModel& model,
+                                                    const PhysicsOptions& options,
+                                                    CollisionGeometryCache* cache) {
+  CollisionShapeOptions shape_options;
+  shape_options.collision_margin_m = options.collision_margin_m;
+  try {
+    return cache->Get(model.mesh, shape_options);
+  } catch (const InputError& error) {
+    throw InputError(model.mesh_path.empty() ? model.annotation_path : model.mesh_path, "mesh",
+                     "object '" + model.name + "': " + error.what());
+  }
+}
+
+}  // namespace
+
+void PhysicsWorld::PrepareGeometry(const ObjectModel& model, const PhysicsOptions& options,
+                                   CollisionGeometryCache* geometry_cache) {
+  GeometryOf(model, options, geometry_cache);
+}
+
 PhysicsWorld::Impl::Impl(const TableDescription& table_in, const PhysicsOptions& options_in)
     : options(options_in), table(table_in) {
   // Contacts: every hull, box and the table carry polyhedral features, so that Bullet clips
@@ -217,17 +240,9 @@ int PhysicsWorld::AddObject(const ObjectModel& model, const Eigen::Isometry3d& X
   if (!X_WO.matrix().allFinite()) {
     throw InputError("", "X_WO", "the pose of object '" + model.name + "' is not finite");
   }
-  CollisionShapeOptions shape_options;
-  shape_options.collision_margin_m = impl_->options.collision_margin_m;
-
   Impl::Object object;
   object.model = &model;
-  try {
-    object.geometry = impl_->geometry_cache->Get(model.mesh, shape_options);
-  } catch (const InputError& error) {
-    throw InputError(model.mesh_path.empty() ? model.annotation_path : model.mesh_path, "mesh",
-                     "object '" + model.name + "': " + error.what());
-  }
+  object.geometry = GeometryOf(model, impl_->options, impl_->geometry_cache);
   const CollisionGeometry& geometry = *object.geometry;
   MakeShapes(geometry, &object);
   object.X_BO = geometry.X_OB.inverse();

@@ -61,6 +61,11 @@ class PhysicsWorld {
   /// must outlive the world. Returns the body index (0, 1, ...).
   int AddObject(const ObjectModel& model, const Eigen::Isometry3d& X_WO);
 
+  /// Builds `model`'s collision geometry into `geometry_cache` as AddObject under `options` would,
+  /// ahead of the first world that needs it (a run's warm-up). Throws AddObject's InputError.
+  static void PrepareGeometry(const ObjectModel& model, const PhysicsOptions& options,
+                              CollisionGeometryCache* geometry_cache);
+
   /// Advances the world by `steps` fixed steps.
   void Step(int steps = 1);
 

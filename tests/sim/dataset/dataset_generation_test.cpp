@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "perception/classification/crops_file.h"
 #include "perception/core/error.h"
@@ -167,11 +168,25 @@ TEST_F(DatasetGenerationTest, BopLayoutIsCompleteAndConsistent) {
   EXPECT_EQ(crop_records, report.crops);
 }
 
-TEST_F(DatasetGenerationTest, SameSeedByteIdenticalDataset) {
+// The same seed gives the same bytes, whether the scenes were made one after another or by two
+// workers at once (each with its own renderer; the progress calls still count up one by one).
+TEST_F(DatasetGenerationTest, SameSeedByteIdenticalDatasetForAnyNumberOfJobs) {
   testing::TempDir dir;
   GenerateDataset(*library_, Small(dir.File("a")));
-  GenerateDataset(*library_, Small(dir.File("b")));
-  int files = 0;
+  DatasetOptions parallel = Small(dir.File("b"));
+  parallel.jobs = 2;
+  std::vector<int> progress;
+  const DatasetReport report =
+      GenerateDataset(*library_, parallel, [&progress](int done, int total) {
+        EXPECT_EQ(total, 2);
+        progress.push_back(done);
+      });
+  EXPECT_EQ(progress, (std::vector<int>{1, 2}));
+  EXPECT_EQ(report.scenes_written, 2);
+  int files = 0, files_b = 0;
+  for (const fs::directory_entry& entry : fs::recursive_directory_iterator(dir.File("b"))) {
+    files_b += entry.is_regular_file();
+  }
   for (const fs::directory_entry& entry : fs::recursive_directory_iterator(dir.File("a"))) {
     if (!entry.is_regular_file()) continue;
     const fs::path relative = fs::relative(entry.path(), dir.File("a"));
@@ -180,6 +195,7 @@ TEST_F(DatasetGenerationTest, SameSeedByteIdenticalDataset) {
     ++files;
   }
   EXPECT_GT(files, 20);
+  EXPECT_EQ(files, files_b);
 }
 
 TEST_F(DatasetGenerationTest, InterruptedRunContinuesAndOtherConfigurationsAreRefused) {
