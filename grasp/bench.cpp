@@ -218,13 +218,12 @@ BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classif
       const size_t i = next++;
       if (i >= todo.size()) return;
       const BenchTrialSpec& spec = plan[todo[i]];
-      TrialResult result = runner.Run(spec.object, spec.seed);
+      BenchTrial trial{spec, runner.Run(spec.object, spec.seed)};
       const std::lock_guard<std::mutex> lock(mutex);
-      results[todo[i]] = std::move(result);
       ++done;
-      if (trial_done) {
-        trial_done({spec, *results[todo[i]]}, done, static_cast<int>(plan.size()));
-      }
+      ++run.trials_run;
+      if (trial_done) trial_done(trial, done, static_cast<int>(plan.size()));
+      if (options.keep_trials) results[todo[i]] = std::move(trial.result);
     }
   };
   const auto start = std::chrono::steady_clock::now();
@@ -234,7 +233,7 @@ BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classif
   for (size_t k = 0; k < plan.size(); ++k) {
     if (results[k]) run.trials.push_back({plan[k], std::move(*results[k])});
   }
-  run.stopped = stopped && run.trials.size() < todo.size();
+  run.stopped = stopped && static_cast<size_t>(run.trials_run) < todo.size();
   return run;
 }
 

@@ -117,6 +117,9 @@ struct BenchOptions {
   /// caches) and nothing written that another reads; 0 = the machine's hardware threads. The
   /// trials and their results are the same for any number (each trial is its seed's alone).
   int jobs = 1;
+  /// BenchRun::trials holds every trial's result; false leaves it empty (a caller that keeps what
+  /// it needs from the trial callback, so that a run of thousands of trials holds no results).
+  bool keep_trials = true;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -128,10 +131,12 @@ struct BenchTrial {
 };
 
 struct BenchRun {
-  std::vector<BenchTrial> trials;  ///< PlanBenchTrials' order, less the skipped
-  bool stopped = false;            ///< BenchOptions::stop ended the run early
-  double loop_s = 0.0;             ///< the trial loop's wall time
-  std::string renderer;            ///< the renderer's description (SceneRenderer::Description)
+  /// PlanBenchTrials' order, less the skipped; empty unless BenchOptions::keep_trials.
+  std::vector<BenchTrial> trials;
+  int trials_run = 0;    ///< trials this run ran (not those skipped)
+  bool stopped = false;  ///< BenchOptions::stop ended the run early
+  double loop_s = 0.0;   ///< the trial loop's wall time
+  std::string renderer;  ///< the renderer's description (SceneRenderer::Description)
 };
 
 /// Called after each trial with it and the count of the shard's trials done and in all (the

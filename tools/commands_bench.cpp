@@ -279,22 +279,30 @@ void RunBenchCommand(BenchFlags* flags) {
   const StopSignals stop_signals;
   flags->bench.stop = [] { return StopSignals::Received() != 0; };
   ProgressReporter progress("trials");
+  // Each new trial is kept as its JSONL line until the table is made: a parsed record holds
+  // several times its text's memory, and a long run would grow by it trial after trial.
+  std::vector<std::string> lines;
+  flags->bench.keep_trials = false;  // the records are all the table needs
   const grasp::BenchRun run = grasp::RunBench(
       library, &classifier.classifier, flags->bench,
       [&](const grasp::BenchTrial& trial, int done, int total) {
-        trials.push_back(TrialJson(trial.result, trial.spec.index, config));
-        if (jsonl.is_open()) jsonl << trials.back().dump() << "\n" << std::flush;
+        lines.push_back(TrialJson(trial.result, trial.spec.index, config).dump());
+        if (jsonl.is_open()) jsonl << lines.back() << "\n" << std::flush;
         progress.Update(done, total);
       },
       &classifier.paper());
   if (run.stopped) {
-    throw Interrupted{
-        StopSignals::Received(),
-        "stopped by signal " + std::to_string(StopSignals::Received()) + " after " +
-            std::to_string(trials.size()) + " of " + std::to_string(plan.size()) + " trials" +
-            (flags->jsonl_out.empty()
-                 ? " (nothing kept: no --jsonl)"
-                 : "; they are in " + flags->jsonl_out + ", the same command resumes")};
+    throw Interrupted{StopSignals::Received(),
+                      "stopped by signal " + std::to_string(StopSignals::Received()) + " after " +
+                          std::to_string(trials.size() + lines.size()) + " of " +
+                          std::to_string(plan.size()) + " trials" +
+                          (flags->jsonl_out.empty() ? " (nothing kept: no --jsonl)"
+                                                    : "; they are in " + flags->jsonl_out +
+                                                          ", the same command resumes")};
+  }
+  for (std::string& line : lines) {
+    trials.push_back(json::parse(line));
+    std::string().swap(line);
   }
   json table_config = config;
   if (flags->bench.shard.count > 1) table_config["shard"] = flags->shard;
