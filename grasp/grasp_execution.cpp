@@ -1,6 +1,7 @@
 #include "grasp/grasp_execution.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "perception/core/error.h"
@@ -76,6 +77,11 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
   motion.Validate();
   const double dt = world->options().time_step_s;
   const double start_time = world->time_s();
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  Clock::time_point phase = Clock::now();
 
   const Eigen::Isometry3d X_WG_grasp = candidate.X_WG;
   Eigen::Isometry3d X_WG_pre = X_WG_grasp;
@@ -118,6 +124,9 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
     attempt.approach_detail = "blocked " + std::to_string(attempt.approach_tracking_m) + " m short";
   }
 
+  attempt.approach_ms = since(phase);
+  phase = Clock::now();
+
   // Close until both pads press on the object and the fingers stop, or they close on nothing.
   gripper.SetFingerCommand(-1.0);
   const int close_steps = StepsFor(motion.close_timeout_s, dt);
@@ -138,6 +147,9 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
     attempt.grip_force_n = std::min(c.object_force_n[0], c.object_force_n[1]);
   }
 
+  attempt.close_ms = since(phase);
+  phase = Clock::now();
+
   // Lift straight up, then hold.
   const Eigen::Isometry3d X_WG_closed = gripper.HandPose();
   Eigen::Isometry3d X_WG_lifted = X_WG_grasp;
@@ -148,6 +160,7 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
   MoveHand(&gripper, world, X_WG_from, X_WG_lifted, motion.lift_height_m / motion.lift_time_s,
            motion.hold_time_s, [] {});
 
+  attempt.lift_ms = since(phase);
   attempt.rise_m = world->CenterOfMass(target).z() - p_start.z();
   attempt.tilt_rad =
       Eigen::AngleAxisd(world->Pose(target).linear() * X_WO_start.linear().transpose()).angle();

@@ -51,6 +51,10 @@ struct GraspAttempt {
   double tilt_rad = 0.0;      ///< how far the object turned from its resting orientation
   bool touches_both_at_end = false;
   double simulated_s = 0.0;
+  // Wall time of each phase (the gripper's build is in the approach's).
+  double approach_ms = 0.0;  ///< the gripper built, to the pre-grasp pose and along the approach
+  double close_ms = 0.0;
+  double lift_ms = 0.0;  ///< the lift and the hold
 };
 
 /// Runs the grasp `candidate` (from PlanGrasp) on scene object `target` of `world`, which holds

@@ -99,6 +99,7 @@ GraspOutcome AttemptGrasp(const ObjectModel& target, const Eigen::Isometry3d& X_
   const Clock::time_point start = Clock::now();
   GraspOutcome outcome;
   const GraspPlan plan = PlanGrasp(target, X_WO, scene, options.gripper.geometry, options.planner);
+  outcome.plan_ms = MillisecondsSince(start);
   for (const GraspCandidate& c : plan.candidates) outcome.feasible_frames += c.rejected.empty();
   if (plan.best() == nullptr) {
     outcome.failure = GraspFailure::kNoFeasibleGrasp;
@@ -247,8 +248,14 @@ TrialRunner::StagedScene TrialRunner::StageScene(const ObjectModel& target, cons
   const Clock::time_point start = Clock::now();
   staged.world = std::make_unique<sim::PhysicsWorld>(staged.scene.table, options_.physics,
                                                      collision_geometry_);
+  result->timing.world_ms = MillisecondsSince(start);
+  Clock::time_point step = Clock::now();
   staged.settled = sim::SettleSceneInto(staged.scene, library_, staged.world.get());
-  staged.frame = renderer_->Render(staged.scene, staged.settled, library_);
+  result->timing.settle_ms = MillisecondsSince(step);
+  sim::SceneRenderTiming render_timing;
+  staged.frame = renderer_->Render(staged.scene, staged.settled, library_, &render_timing);
+  result->timing.draw_ms = render_timing.draw_ms;
+  result->timing.sensor_ms = render_timing.sensor_ms;
   result->timing.render_ms = MillisecondsSince(start);
   const Eigen::Isometry3d& X_WO_true = staged.settled.X_WO.front();
   result->lying = std::abs((X_WO_true.linear() * Eigen::Vector3d::UnitZ()).z()) < 0.7;
@@ -473,25 +480,33 @@ void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
     }
   }
   result->timing.grasp_ms = result->proposed.wall_ms;
+  result->timing.grasp_plan_ms = result->proposed.plan_ms;
+  result->timing.grasp_approach_ms = result->proposed.attempt.approach_ms;
+  result->timing.grasp_close_ms = result->proposed.attempt.close_ms;
+  result->timing.grasp_lift_ms = result->proposed.attempt.lift_ms;
 
   // The paper's grasp: its class and pose, with its own segment off the planner's points, in a
   // fresh settled world (kNotSegmented when its Algorithm 1 found none).
   if (const MethodOutcome* paper = FindMethod(result->methods, RegistrationMethod::kPaper)) {
     result->paper.failure = PerceptionFailure(*paper);
     if (result->paper.failure == GraspFailure::kNone) {
+      const Clock::time_point start = Clock::now();
       const auto world = fresh_world();
       result->paper = AttemptGrasp(
           target, staged->frame.X_WC * paper->registration.X_CM,
           MakeGraspScene(staged->scene, staged->frame, paper_mask, options_.seen_point_stride),
           world.get(), options_);
+      result->timing.paper_grasp_ms = MillisecondsSince(start);
     }
   }
 
   // The oracle: the same choice and execution on the true pose, in a fresh settled world.
   if (target_mask == nullptr) return;
+  const Clock::time_point start = Clock::now();
   const auto oracle_world = fresh_world();
   result->oracle =
       AttemptGrasp(target, staged->settled.X_WO.front(), grasp_scene, oracle_world.get(), options_);
+  result->timing.oracle_ms = MillisecondsSince(start);
 }
 
 TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
@@ -506,17 +521,24 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   const TrialSeeds seeds = TrialSeeds::From(seed);
   StagedScene staged = StageScene(target, seeds, &result);
   const PreparedModel& prepared = database_->Get(target);
+  Clock::time_point score_start = Clock::now();
   const std::vector<TruthRegion> truth =
       TruthRegions(prepared, staged.frame, options_.min_truth_pixels);
   result.regions = static_cast<int>(truth.size());
   for (const TruthRegion& r : truth) result.visible_regions += !r.hidden;
+  result.timing.score_ms = MillisecondsSince(score_start);
 
   TargetDetection found = DetectTarget(target, seeds, staged.frame, &result);
+  score_start = Clock::now();
   for (size_t m = 0; m < found.outcomes.size(); ++m) {
     MethodOutcome& outcome = found.outcomes[m];
     ScoreMethod(found.methods[m], outcome.register_ms, prepared, staged.frame, truth, &outcome);
+    if (outcome.method != RegistrationMethod::kProposed) {
+      result.timing.other_methods_ms += outcome.register_ms;
+    }
     result.methods.push_back(std::move(outcome));
   }
+  result.timing.score_ms += MillisecondsSince(score_start);
   if (const MethodOutcome* proposed = FindMethod(result.methods, RegistrationMethod::kProposed)) {
     result.timing.register_ms = found.cloud_ms + proposed->register_ms;
   }

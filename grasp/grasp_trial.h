@@ -111,6 +111,7 @@ struct GraspOutcome {
   std::string first_rejection;  ///< why the best-scored frame was discarded, when none is feasible
   GraspAttempt attempt;
   double wall_ms = 0.0;  ///< planning and simulation
+  double plan_ms = 0.0;  ///< planning alone
 };
 
 struct TrialTiming {
@@ -120,6 +121,17 @@ struct TrialTiming {
   double register_ms = 0.0;  ///< the proposed method: segment cloud, FPFH, Algorithm 2, ICP
   double grasp_ms = 0.0;     ///< the proposed grasp: planning and simulation
   double trial_ms = 0.0;     ///< everything, baselines and oracle included
+  // The breakdown (a trial's profile). render_ms = world_ms + settle_ms + draw_ms + sensor_ms.
+  double world_ms = 0.0;          ///< the physics world built (table, objects' bodies)
+  double settle_ms = 0.0;         ///< the objects dropped and settled
+  double draw_ms = 0.0;           ///< the GL render: colour, depth, masks
+  double sensor_ms = 0.0;         ///< the colour camera's effects and the depth sensor model
+  double other_methods_ms = 0.0;  ///< every registration method but the proposed one
+  double score_ms = 0.0;          ///< the truth's regions, Jaccard and pose errors
+  double grasp_plan_ms = 0.0;     ///< the proposed grasp's planning (in grasp_ms)
+  double grasp_approach_ms = 0.0, grasp_close_ms = 0.0, grasp_lift_ms = 0.0;  ///< its phases
+  double paper_grasp_ms = 0.0;  ///< the paper's grasp: a fresh world, its settle and the grasp
+  double oracle_ms = 0.0;       ///< the oracle's grasp: a fresh world, its settle and the grasp
 };
 
 struct TrialResult {

@@ -196,6 +196,11 @@ ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& t
   return summary;
 }
 
+// A trial's profile in the order it runs (TrialTiming).
+constexpr const char* kBreakdownStages[] = {
+    "world",      "settle",         "draw",        "sensor",     "other_methods", "score",
+    "grasp_plan", "grasp_approach", "grasp_close", "grasp_lift", "paper_grasp",   "oracle"};
+
 // The median of each stage's time over the trials (the grasp's over the trials that attempted
 // one), and the trials per second of their summed trial times.
 void StageTimings(const std::vector<json>& trials, json* timing, double* trials_per_second) {
@@ -213,6 +218,25 @@ void StageTimings(const std::vector<json>& trials, json* timing, double* trials_
   for (const char* stage : {"render", "segment", "classify", "register", "grasp", "trial"}) {
     (*timing)[stage] = Median(stage_ms[stage]);
   }
+  // The profile's finer stages, median over the trials whose records hold them (records written
+  // before the breakdown existed do not): the grasp's phases over the attempted grasps, the
+  // paper's and the oracle's over the trials that ran them.
+  json breakdown = json::object();
+  for (const char* stage : kBreakdownStages) {
+    std::vector<double> values;
+    const bool grasp_phase = std::string(stage).rfind("grasp_", 0) == 0;
+    for (const json& t : trials) {
+      if (!t["timing_ms"].contains(stage)) continue;
+      if (grasp_phase && !t["grasp"]["proposed"]["attempted"].get<bool>()) continue;
+      const double ms = t["timing_ms"][stage].get<double>();
+      if ((std::string(stage) == "oracle" || std::string(stage) == "paper_grasp") && ms <= 0.0) {
+        continue;
+      }
+      values.push_back(ms);
+    }
+    if (!values.empty()) breakdown[stage] = Median(values);
+  }
+  (*timing)["breakdown"] = breakdown;
   *trials_per_second =
       trial_ms_sum > 0.0 ? static_cast<double>(trials.size()) / (trial_ms_sum / 1000.0) : 0.0;
 }
@@ -300,6 +324,19 @@ std::string FormatTable(const json& table, const std::vector<std::string>& metho
                 timing["grasp"].get<double>(), timing["trial"].get<double>(),
                 table["trials_per_second"].get<double>());
   text += line;
+  const json& breakdown = timing.value("breakdown", json::object());
+  if (!breakdown.empty()) {
+    text += "  breakdown:";
+    bool first = true;
+    for (const char* stage : kBreakdownStages) {
+      if (!breakdown.contains(stage)) continue;
+      std::snprintf(line, sizeof(line), "%s %s %.1f", first ? "" : ",", stage,
+                    breakdown[stage].get<double>());
+      text += line;
+      first = false;
+    }
+    text += "\n";
+  }
   return text;
 }
 
@@ -394,7 +431,19 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
             {"classify", t.timing.classify_ms},
             {"register", t.timing.register_ms},
             {"grasp", t.timing.grasp_ms},
-            {"trial", t.timing.trial_ms}}}};
+            {"trial", t.timing.trial_ms},
+            {"world", t.timing.world_ms},
+            {"settle", t.timing.settle_ms},
+            {"draw", t.timing.draw_ms},
+            {"sensor", t.timing.sensor_ms},
+            {"other_methods", t.timing.other_methods_ms},
+            {"score", t.timing.score_ms},
+            {"grasp_plan", t.timing.grasp_plan_ms},
+            {"grasp_approach", t.timing.grasp_approach_ms},
+            {"grasp_close", t.timing.grasp_close_ms},
+            {"grasp_lift", t.timing.grasp_lift_ms},
+            {"paper_grasp", t.timing.paper_grasp_ms},
+            {"oracle", t.timing.oracle_ms}}}};
 }
 
 json TrialMethodKeys(const std::vector<RegistrationMethod>& methods) {

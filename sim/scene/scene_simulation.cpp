@@ -1,5 +1,6 @@
 #include "sim/scene/scene_simulation.h"
 
+#include <chrono>
 #include <cmath>
 #include <set>
 
@@ -172,9 +173,16 @@ std::vector<std::uint16_t> SceneRenderer::RenderSilhouette(const SceneDescriptio
 }
 
 SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledScene& settled,
-                                 const ObjectLibrary& library) {
+                                 const ObjectLibrary& library, SceneRenderTiming* timing) {
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  Clock::time_point start = Clock::now();
   const RenderScene render = MakeRenderScene(scene, settled, library, true, -1);
   RenderOutput output = renderer_->Render(render);
+  if (timing != nullptr) timing->draw_ms = since(start);
+  start = Clock::now();
 
   SceneFrame frame;
   frame.frame.intrinsics = scene.camera.intrinsics;
@@ -202,6 +210,7 @@ SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledSce
   frame.X_WC = settled.X_WC;
   for (const Eigen::Isometry3d& X_WO : settled.X_WO)
     frame.X_CO.push_back(settled.X_WC.inverse() * X_WO);
+  if (timing != nullptr) timing->sensor_ms = since(start);
   return frame;
 }
 

@@ -46,13 +46,20 @@ struct SceneFrame {
 };
 
 /// Renders scenes, keeping the GL context and uploaded meshes between frames.
+/// Where SceneRenderer::Render's time went, for a trial's profile.
+struct SceneRenderTiming {
+  double draw_ms = 0.0;    ///< the GL render and its readback
+  double sensor_ms = 0.0;  ///< the colour camera's effects and the depth sensor model
+};
+
 class SceneRenderer {
  public:
   explicit SceneRenderer(const RendererOptions& options = {});
   ~SceneRenderer();
 
+  /// `timing` (may be null) receives where the time went.
   SceneFrame Render(const SceneDescription& scene, const SettledScene& settled,
-                    const ObjectLibrary& library);
+                    const ObjectLibrary& library, SceneRenderTiming* timing = nullptr);
 
   /// The full silhouette of scene object `index` alone (no table, no other object): its
   /// instance mask, label index + 1, for BOP's amodal masks.

@@ -53,6 +53,21 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   for (const char* stage : {"render", "segment", "classify", "register", "grasp", "trial"}) {
     EXPECT_GT(table["timing_ms"][stage].get<double>(), 0.0) << stage;
   }
+  // The trial's profile: every stage a proposed-only run goes through (no other method, no
+  // paper grasp), and per trial the scene's four stages make up its render time.
+  for (const char* stage : {"world", "settle", "draw", "sensor", "score", "grasp_plan",
+                            "grasp_approach", "grasp_close", "grasp_lift", "oracle"}) {
+    EXPECT_GT(table["timing_ms"]["breakdown"].value(stage, 0.0), 0.0) << stage;
+  }
+  EXPECT_FALSE(table["timing_ms"]["breakdown"].contains("paper_grasp"));
+  for (const json& t : ReadLines(dir.File("trials.jsonl"))) {
+    const json& ms = t["timing_ms"];
+    const double scene = ms["world"].get<double>() + ms["settle"].get<double>() +
+                         ms["draw"].get<double>() + ms["sensor"].get<double>();
+    EXPECT_LE(scene, ms["render"].get<double>() + 1e-6);
+    EXPECT_GE(scene, 0.5 * ms["render"].get<double>());
+    EXPECT_EQ(ms["other_methods"].get<double>(), 0.0);
+  }
   EXPECT_GT(table["trials_per_second"].get<double>(), 0.0);
   ASSERT_EQ(table["classes"].size(), 5u);
   for (const json& c : table["classes"]) {
