@@ -6,6 +6,9 @@
 # FUZZ_BUILD/fuzz-findings) to become a regression file beside the loader's tests.
 #
 #   tests/fuzz/run_fuzzers.sh FUZZ_BUILD MAIN_BUILD
+#
+# FUZZ_RUNS=N runs each target for N executions instead of FUZZ_SECONDS (the by-hand long run:
+# FUZZ_RUNS=100000); FUZZ_TARGETS="fuzz_a fuzz_b" runs only those.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 fuzz_build="$(cd "$1" && pwd)"
@@ -42,16 +45,25 @@ seed fuzz_trials_jsonl "$work/trials.jsonl"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 status=0
-for target in fuzz_mesh_import fuzz_object_annotation fuzz_camera_json fuzz_frame_images \
-              fuzz_classifier_file fuzz_bop_scene fuzz_trials_jsonl; do
+targets="${FUZZ_TARGETS:-fuzz_mesh_import fuzz_object_annotation fuzz_camera_json \
+  fuzz_frame_images fuzz_classifier_file fuzz_bop_scene fuzz_trials_jsonl}"
+if [ -n "${FUZZ_RUNS:-}" ]; then
+  budget=(-runs="$FUZZ_RUNS")
+  budget_text="$FUZZ_RUNS runs"
+else
+  budget=(-max_total_time="$seconds")
+  budget_text="${seconds} s"
+fi
+for target in $targets; do
   log="$work/$target.log"
+  started=$SECONDS
   # Inputs up to 16 KiB: a seed longer than that is cut, and the importers' header and first
   # records are where the checks and most of the parsing are.
-  if "$fuzz_build/fuzz/$target" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=4096 \
+  if "$fuzz_build/fuzz/$target" "${budget[@]}" -timeout=30 -rss_limit_mb=4096 \
        -max_len=16384 -artifact_prefix="$findings/$target-" -print_final_stats=1 \
        "$work/corpus/$target" > "$log" 2>&1; then
     runs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)"
-    echo "fuzz: $target: ${runs:-?} runs in ${seconds} s, no finding"
+    echo "fuzz: $target: ${runs:-?} runs in $((SECONDS - started)) s (budget ${budget_text}), no finding"
   else
     echo "fuzz: $target: FOUND a problem (input kept in $findings):"
     grep -E "ERROR|SUMMARY|Test unit written|deadly signal|timeout" "$log" | head -8
