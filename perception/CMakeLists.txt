@@ -47,7 +47,7 @@ meshgrasp_add_library(meshgrasp_classification
 # pcl_conversion_internal.h and kd_tree_pcl_internal.h hold PCL types and are included only by these .cpp files.
 meshgrasp_add_library(meshgrasp_registration
   SOURCES registration/point_cloud.cpp registration/pcl_conversion.cpp registration/kd_tree.cpp
-    registration/alignment_score.cpp registration/rigid_transform.cpp
+    registration/alignment_score.cpp registration/rigid_transform.cpp registration/pcl_console.cpp
     registration/icp_refinement.cpp registration/fpfh_features.cpp
     registration/feature_matching.cpp registration/registration.cpp
     registration/ransac_hypothesis.cpp registration/paper_ransac.cpp

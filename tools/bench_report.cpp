@@ -196,6 +196,13 @@ ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& t
   return summary;
 }
 
+// Whether trial record `t` holds a proposed grasp that was executed (none when `--methods`
+// left the proposed method out).
+bool ProposedGraspAttempted(const json& t) {
+  const json& grasp = t.at("grasp");
+  return grasp.contains("proposed") && grasp["proposed"].at("attempted").get<bool>();
+}
+
 // A trial's profile in the order it runs (TrialTiming).
 constexpr const char* kBreakdownStages[] = {
     "world",      "settle",         "draw",        "sensor",     "other_methods", "score",
@@ -210,7 +217,7 @@ void StageTimings(const std::vector<json>& trials, json* timing, double* trials_
     for (const char* stage : {"render", "segment", "classify", "register", "trial"}) {
       stage_ms[stage].push_back(t["timing_ms"][stage].get<double>());
     }
-    if (t["grasp"]["proposed"]["attempted"].get<bool>()) {
+    if (ProposedGraspAttempted(t)) {
       stage_ms["grasp"].push_back(t["timing_ms"]["grasp"].get<double>());
     }
     trial_ms_sum += t["timing_ms"]["trial"].get<double>();
@@ -227,7 +234,7 @@ void StageTimings(const std::vector<json>& trials, json* timing, double* trials_
     const bool grasp_phase = std::string(stage).rfind("grasp_", 0) == 0;
     for (const json& t : trials) {
       if (!t["timing_ms"].contains(stage)) continue;
-      if (grasp_phase && !t["grasp"]["proposed"]["attempted"].get<bool>()) continue;
+      if (grasp_phase && !ProposedGraspAttempted(t)) continue;
       const double ms = t["timing_ms"][stage].get<double>();
       if ((std::string(stage) == "oracle" || std::string(stage) == "paper_grasp") && ms <= 0.0) {
         continue;

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "perception/core/error.h"
+#include "perception/registration/pcl_console.h"
 #include "tools/commands.h"
 
 int main(int argc, char** argv) {
@@ -16,6 +17,14 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
   CLI::App app{"meshgrasp: model-based robotic grasping testbed (RGB-D + 3D meshes)"};
   app.require_subcommand(1);
+  // Third-party warnings (PCL's ICP: "Not enough correspondences found") repeat what the results
+  // report; --verbose, before or after the command, lets them through. Option callbacks run
+  // before the command's.
+  meshgrasp::SetPclConsoleVerbose(false);
+  app.fallthrough();  // the commands, registered below, pass --verbose up to here
+  app.add_flag_callback(
+      "--verbose", [] { meshgrasp::SetPclConsoleVerbose(true); },
+      "Let third-party libraries' warnings through (PCL's)");
   meshgrasp::tools::RegisterObjectsCommand(app);
   meshgrasp::tools::RegisterGenerateObjectsCommand(app);
   meshgrasp::tools::RegisterAnnotateCommand(app);

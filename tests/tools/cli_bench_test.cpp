@@ -122,6 +122,20 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   EXPECT_EQ(Classes(whole), Classes(ReadJson(dir.File("merged.json"))));
   EXPECT_EQ(whole["config"], ReadJson(dir.File("merged.json"))["config"]);
 
+  // PCL's own messages (ICP's "Not enough correspondences found", which the results report) stay
+  // off the console unless --verbose lets them through.
+  const std::string icp =
+      "bench --trials-per-object 1 --seed 3 --methods icp-withnormals "
+      "--classifier " +
+      dir.File("classifier.yml");
+  const auto quiet = RunMeshgrasp(icp + " --json " + dir.File("quiet.json"));
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("[pcl::"), std::string::npos) << quiet.output;
+  const auto verbose = RunMeshgrasp(icp + " --verbose --json " + dir.File("verbose.json"));
+  ASSERT_EQ(verbose.exit_code, 0) << verbose.output;
+  EXPECT_NE(verbose.output.find("[pcl::"), std::string::npos) << "nothing to silence: a new case";
+  EXPECT_EQ(Classes(ReadJson(dir.File("quiet.json"))), Classes(ReadJson(dir.File("verbose.json"))));
+
   // Overlapping shards are refused, naming the trial.
   const auto twice =
       RunMeshgrasp("merge " + dir.File("shard0.jsonl") + " " + dir.File("shard0.jsonl"));
