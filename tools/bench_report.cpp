@@ -496,7 +496,7 @@ std::vector<json> ReadTrialLines(const std::vector<std::string>& paths) {
       json record;
       try {
         record = json::parse(line);
-      } catch (const json::parse_error& error) {
+      } catch (const json::exception& error) {  // out_of_range too: a number beyond a double
         throw InputError(path, where, std::string("not JSON: ") + error.what());
       }
       CheckTrialRecord(record, path, where);
@@ -538,8 +538,8 @@ std::vector<json> ReadFinishedTrials(const std::string& path, const json& config
     json record;
     try {
       record = json::parse(line);
-    } catch (const json::parse_error& error) {
-      if (last) break;  // the kill cut this record short
+    } catch (const json::exception& error) {  // out_of_range too: a number beyond a double
+      if (last) break;                        // the kill cut this record short
       throw InputError(path, where, std::string("not JSON: ") + error.what());
     }
     if (last) break;  // JSON, but its newline was never written: run again

@@ -41,7 +41,7 @@ scene="$(ls -d "$work"/data/train/* | head -1)"
 mkdir -p "$work/corpus/fuzz_bop_scene"
 { cat "$scene/scene_camera.json"; printf '\0'; cat "$scene/scene_gt.json"; } \
   > "$work/corpus/fuzz_bop_scene/seed_0"
-seed fuzz_trials_jsonl "$work/trials.jsonl"
+seed fuzz_trials_jsonl "$work/trials.jsonl" "$root"/tests/data/corrupt_trials/*
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 status=0

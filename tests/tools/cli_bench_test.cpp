@@ -256,6 +256,17 @@ TEST(CliBenchTest, BadInputIsRefusedBeforeAnyWork) {
   EXPECT_NE(merge.output.find("broken.jsonl"), std::string::npos) << merge.output;
   EXPECT_NE(merge.output.find("line 1"), std::string::npos) << merge.output;
 
+  // The fuzzer's finding: a number beyond a double's range threw out_of_range, which the readers
+  // did not catch (merge: internal error; the fuzz target: abort). Now the file's line is named.
+  const std::string overflow =
+      std::string(MESHGRASP_SOURCE_DIR) +
+      "/tests/data/corrupt_trials/number_beyond_double_crashed_merge.jsonl";
+  const auto number = RunMeshgrasp("merge " + overflow);
+  EXPECT_EQ(number.exit_code, 2);
+  EXPECT_NE(number.output.find("number_beyond_double_crashed_merge.jsonl"), std::string::npos)
+      << number.output;
+  EXPECT_NE(number.output.find("line 1"), std::string::npos) << number.output;
+
   const auto object = RunMeshgrasp("trial --object spoon --seed 1");
   EXPECT_EQ(object.exit_code, 2);
   EXPECT_NE(object.output.find("spoon"), std::string::npos) << object.output;
