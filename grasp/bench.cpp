@@ -199,9 +199,10 @@ BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classif
   sim::CollisionGeometryCache geometry;  // shared: each mesh decomposed once, by whoever needs it
   const auto work = [&] {
     TrialRunner runner(library, classifier, options.trial, paper_classifier, &geometry);
-    // Every object of the plan prepared first: the run's memory is flat after this warm-up and
-    // no trial's time holds a model's preparation. Class verification registers the other
-    // classes' models too, so all are needed whatever the plan.
+    // Every library object prepared first: the run's memory is flat after this warm-up and no
+    // trial's time holds a model's preparation. All are needed whatever the plan: a scene's
+    // other objects come from the whole library, and class verification registers other
+    // classes' models.
     for (const ObjectModel& model : library.objects()) {
       if (stopped) return;
       runner.Prepare(model.name);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "perception/core/error.h"
+#include "perception/core/stopwatch.h"
 
 namespace meshgrasp::grasp {
 namespace {
@@ -77,11 +78,7 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
   motion.Validate();
   const double dt = world->options().time_step_s;
   const double start_time = world->time_s();
-  using Clock = std::chrono::steady_clock;
-  const auto since = [](Clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-  };
-  Clock::time_point phase = Clock::now();
+  auto phase = std::chrono::steady_clock::now();
 
   const Eigen::Isometry3d X_WG_grasp = candidate.X_WG;
   Eigen::Isometry3d X_WG_pre = X_WG_grasp;
@@ -124,8 +121,8 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
     attempt.approach_detail = "blocked " + std::to_string(attempt.approach_tracking_m) + " m short";
   }
 
-  attempt.approach_ms = since(phase);
-  phase = Clock::now();
+  attempt.approach_ms = MillisecondsSince(phase);
+  phase = std::chrono::steady_clock::now();
 
   // Close until both pads press on the object and the fingers stop, or they close on nothing.
   gripper.SetFingerCommand(-1.0);
@@ -147,8 +144,8 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
     attempt.grip_force_n = std::min(c.object_force_n[0], c.object_force_n[1]);
   }
 
-  attempt.close_ms = since(phase);
-  phase = Clock::now();
+  attempt.close_ms = MillisecondsSince(phase);
+  phase = std::chrono::steady_clock::now();
 
   // Lift straight up, then hold.
   const Eigen::Isometry3d X_WG_closed = gripper.HandPose();
@@ -160,7 +157,7 @@ GraspAttempt ExecuteGrasp(sim::PhysicsWorld* world, int target, const GraspCandi
   MoveHand(&gripper, world, X_WG_from, X_WG_lifted, motion.lift_height_m / motion.lift_time_s,
            motion.hold_time_s, [] {});
 
-  attempt.lift_ms = since(phase);
+  attempt.lift_ms = MillisecondsSince(phase);
   attempt.rise_m = world->CenterOfMass(target).z() - p_start.z();
   attempt.tilt_rad =
       Eigen::AngleAxisd(world->Pose(target).linear() * X_WO_start.linear().transpose()).angle();

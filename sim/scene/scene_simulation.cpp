@@ -5,6 +5,7 @@
 #include <set>
 
 #include "perception/core/error.h"
+#include "perception/core/stopwatch.h"
 #include "perception/model/mesh_primitives.h"
 #include "sim/render/depth_sensor_model.h"
 
@@ -122,7 +123,7 @@ RenderScene SceneRenderer::MakeRenderScene(const SceneDescription& scene,
       const Eigen::Vector3d size(scene.table.size_m.x(), scene.table.size_m.y(),
                                  scene.table.thickness_m);
       if (table_mesh_ >= 0) renderer_->RemoveMesh(table_mesh_);
-      table_mesh_ = -1;
+      table_mesh_ = -1;  // gone, even if the upload below throws
       table_mesh_ = renderer_->AddMesh(
           GridBox(size, Eigen::Vector3d(0, 0, -0.5 * scene.table.thickness_m), 0.1).mesh, {});
       table_size_m_ = scene.table.size_m;
@@ -174,15 +175,11 @@ std::vector<std::uint16_t> SceneRenderer::RenderSilhouette(const SceneDescriptio
 
 SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledScene& settled,
                                  const ObjectLibrary& library, SceneRenderTiming* timing) {
-  using Clock = std::chrono::steady_clock;
-  const auto since = [](Clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-  };
-  Clock::time_point start = Clock::now();
+  auto start = std::chrono::steady_clock::now();
   const RenderScene render = MakeRenderScene(scene, settled, library, true, -1);
   RenderOutput output = renderer_->Render(render);
-  if (timing != nullptr) timing->draw_ms = since(start);
-  start = Clock::now();
+  if (timing != nullptr) timing->draw_ms = MillisecondsSince(start);
+  start = std::chrono::steady_clock::now();
 
   SceneFrame frame;
   frame.frame.intrinsics = scene.camera.intrinsics;
@@ -210,7 +207,7 @@ SceneFrame SceneRenderer::Render(const SceneDescription& scene, const SettledSce
   frame.X_WC = settled.X_WC;
   for (const Eigen::Isometry3d& X_WO : settled.X_WO)
     frame.X_CO.push_back(settled.X_WC.inverse() * X_WO);
-  if (timing != nullptr) timing->sensor_ms = since(start);
+  if (timing != nullptr) timing->sensor_ms = MillisecondsSince(start);
   return frame;
 }
 
