@@ -219,7 +219,10 @@ BenchRun RunBench(const ObjectLibrary& library, const SegmentClassifier* classif
       const size_t i = next++;
       if (i >= todo.size()) return;
       const BenchTrialSpec& spec = plan[todo[i]];
-      BenchTrial trial{spec, runner.Run(spec.object, spec.seed)};
+      TrialArtifacts artifacts;
+      BenchTrial trial{
+          spec, runner.Run(spec.object, spec.seed, options.trial_artifacts ? &artifacts : nullptr)};
+      if (options.trial_artifacts) options.trial_artifacts(spec, trial.result, artifacts, runner);
       const std::lock_guard<std::mutex> lock(mutex);
       ++done;
       ++run.trials_run;

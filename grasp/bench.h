@@ -120,6 +120,13 @@ struct BenchOptions {
   /// BenchRun::trials holds every trial's result; false leaves it empty (a caller that keeps what
   /// it needs from the trial callback, so that a run of thousands of trials holds no results).
   bool keep_trials = true;
+  /// Called right after each trial on the worker that ran it, outside the callbacks' lock, with
+  /// the trial's artifacts (TrialRunner::Run's) and that worker's runner (its prepared models):
+  /// to save a trial's frames, say. Empty: no artifacts are kept. With several jobs it is called
+  /// from every worker at once, so it must be thread-safe.
+  std::function<void(const BenchTrialSpec&, const TrialResult&, const TrialArtifacts&,
+                     TrialRunner&)>
+      trial_artifacts;
 
   /// Throws InputError naming the field.
   void Validate() const;

@@ -183,6 +183,10 @@ meshgrasp_add_test(grasp_trial_test SOURCES grasp/grasp_trial_test.cpp
   LIBS meshgrasp_bench LABELS grasp)
 meshgrasp_add_test(bench_test SOURCES grasp/bench_test.cpp LIBS meshgrasp_bench LABELS grasp)
 
+# The bench's gates (--fail-under, --junit) and HTML report on records made in the test.
+meshgrasp_add_test(bench_gates_report_test SOURCES tools/bench_gates_report_test.cpp
+  LIBS meshgrasp_bench_report opencv_core opencv_imgcodecs)
+
 # The main job end to end, with the grasp-success gates: `ctest -L grasp`.
 meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600 COST 180)

@@ -196,6 +196,26 @@ ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& t
   return summary;
 }
 
+}  // namespace
+
+std::vector<std::string> ClassFigures(const json& config) {
+  const std::vector<std::string> methods = config.at("methods").get<std::vector<std::string>>();
+  std::vector<std::string> figures = {
+      "samples",        "classification_accuracy",        "svm_accuracy",
+      "samples_scored", "samples_without_visible_region", "regions_left_out"};
+  for (const char* block : {"jaccard", "pose_jaccard", "pose_success", "strict_pose_success"}) {
+    for (const std::string& key : methods) figures.push_back(std::string(block) + "." + key);
+  }
+  for (const std::string& who : GraspKeys(methods)) figures.push_back("grasp_success." + who);
+  if (std::find(methods.begin(), methods.end(), "paper") != methods.end()) {
+    figures.push_back("paper_pipeline.segmentation_accuracy");
+    figures.push_back("paper_pipeline.classification_accuracy");
+  }
+  return figures;
+}
+
+namespace {
+
 // Whether trial record `t` holds a proposed grasp that was executed (none when `--methods`
 // left the proposed method out).
 bool ProposedGraspAttempted(const json& t) {

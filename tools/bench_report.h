@@ -50,4 +50,8 @@ struct BenchTable {
 BenchTable AggregateTrials(std::vector<nlohmann::json> trials, const ObjectLibrary& library,
                            const nlohmann::json& config);
 
+/// The numeric figures of a class entry of the table for a bench of `config` (its "methods"),
+/// as dotted paths ("jaccard.proposed", "grasp_success.oracle", "svm_accuracy").
+std::vector<std::string> ClassFigures(const nlohmann::json& config);
+
 }  // namespace meshgrasp::tools

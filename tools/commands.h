@@ -25,6 +25,7 @@ void RegisterTrainCommand(CLI::App& app);
 void RegisterBenchCommand(CLI::App& app);
 void RegisterTrialCommand(CLI::App& app);
 void RegisterMergeCommand(CLI::App& app);
+void RegisterReportCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 
 /// The domain-randomisation switches (sim::AppearanceRandomization) as flags: --textures,

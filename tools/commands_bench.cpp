@@ -17,8 +17,10 @@
 #include "perception/core/error.h"
 #include "perception/frame/frame_io.h"
 #include "perception/pipeline/detection_overlay.h"
+#include "tools/bench_gates.h"
 #include "tools/bench_report.h"
 #include "tools/commands.h"
+#include "tools/html_report.h"
 
 namespace meshgrasp::tools {
 namespace {
@@ -100,7 +102,61 @@ struct BenchFlags {
   grasp::BenchClassifierOptions classifier;
   std::string save_classifier, save_paper_classifier;
   std::string methods = "all", baseline_start = "upright";
+  std::string fail_under, junit_out;
+  std::string report_dir;
 };
+
+// --fail-under and --junit, shared by bench and merge (a sharded bench is gated after merge).
+void AddGateFlags(CLI::App* command, std::string* fail_under, std::string* junit_out) {
+  command->add_option("--fail-under", *fail_under,
+                      "Exit 1 where an object's figure is under its floor: comma-separated "
+                      "[OBJECT:]NAME=FLOOR, NAME a figure of the JSON's classes "
+                      "(grasp_success.oracle) or grasp, oracle, jaccard, pose, strict_pose, "
+                      "accuracy (e.g. grasp=0.9,jaccard=0.8)");
+  command->add_option("--junit", *junit_out,
+                      "Write the --fail-under verdicts as JUnit XML here (a test case per object "
+                      "and gate)");
+}
+
+// Refuses the gate flags before any work: malformed gates, figures the table will not hold, a
+// JUnit file without gates or in a missing directory.
+std::vector<Gate> CheckedGates(const std::string& fail_under, const std::string& junit_out,
+                               const json& config) {
+  if (fail_under.empty()) {
+    if (!junit_out.empty()) throw InputError(junit_out, "--junit", "needs --fail-under's gates");
+    return {};
+  }
+  std::vector<Gate> gates = ParseGates(fail_under, "--fail-under");
+  ValidateGates(gates, config, "--fail-under");
+  if (!junit_out.empty() && !fs::path(junit_out).parent_path().empty() &&
+      !fs::is_directory(fs::path(junit_out).parent_path())) {
+    throw InputError(junit_out, "--junit", "the output's directory does not exist");
+  }
+  return gates;
+}
+
+// After every output is written: the verdicts into the JUnit file, a line per failed gate on
+// stderr, and exit status 1 where any failed.
+void ApplyGateFlags(const std::vector<Gate>& gates, const std::string& junit_out,
+                    const json& table) {
+  if (gates.empty()) return;
+  const std::vector<GateVerdict> verdicts = ApplyGates(gates, table);
+  if (!junit_out.empty()) {
+    WriteTextFileAtomically(junit_out, JunitXml(verdicts, "meshgrasp bench"));
+  }
+  int failed = 0;
+  for (const GateVerdict& verdict : verdicts) {
+    if (verdict.passed) continue;
+    ++failed;
+    std::fprintf(stderr, "gate failed: %s\n", verdict.message.c_str());
+  }
+  if (failed > 0) {
+    throw Failed{1, std::to_string(failed) + " of " + std::to_string(verdicts.size()) +
+                        " gates failed (--fail-under " + gates.front().spec +
+                        (gates.size() > 1 ? ",..." : "") + ")"};
+  }
+  std::fprintf(stderr, "gates: all %zu passed\n", verdicts.size());
+}
 
 void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
   grasp::TrialOptions& trial = flags->bench.trial;
@@ -139,6 +195,45 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
   command->add_option("--save-paper-classifier", flags->save_paper_classifier,
                       "Write the paper column's trained grey-HOG classifier here");
   AddMethodFlags(command, &flags->methods, &flags->baseline_start);
+  AddGateFlags(command, &flags->fail_under, &flags->junit_out);
+  command->add_option("--report", flags->report_dir,
+                      "Write an HTML report into this directory (created): Table 1, plots, and a "
+                      "gallery of the failed trials' frames (saved only when asked for)");
+}
+
+// Prepares --report's directory before any trial: its parent must exist; the frames of an earlier
+// run are removed unless this run resumes one (`resuming`: their trials are kept).
+void PrepareReportDir(const std::string& dir, bool resuming) {
+  const fs::path path(dir);
+  if (!path.parent_path().empty() && !fs::is_directory(path.parent_path())) {
+    throw InputError(dir, "--report", "the report's parent directory does not exist");
+  }
+  std::error_code error;
+  if (fs::exists(path) && !fs::is_directory(path)) {
+    throw InputError(dir, "--report", "exists and is not a directory");
+  }
+  if (!resuming) fs::remove_all(path / "trials", error);
+  fs::create_directories(path / "trials", error);
+  if (error) throw InputError(dir, "--report", "cannot create the directory: " + error.message());
+}
+
+// The frames of a trial the report shows (ReportKeepsFrames), from the worker that ran it.
+void SaveReportFrames(const std::string& dir, const ObjectLibrary& library, const json& config,
+                      const grasp::BenchTrialSpec& spec, const grasp::TrialResult& result,
+                      const grasp::TrialArtifacts& artifacts, grasp::TrialRunner& runner) {
+  const json record = TrialJson(result, spec.index, config);
+  if (!ReportKeepsFrames(record)) return;
+  const ObjectModel& model = library.Get(spec.object, "object");
+  const RgbdFrame& frame = artifacts.frame.frame;
+  TrialPictures pictures;
+  pictures.frame = &frame;
+  pictures.overlay_rgb =
+      DrawDetectionOverlay(frame, artifacts.detections, &runner.database(), &library, &model);
+  pictures.model_points = runner.database().Get(model).error_points_O;
+  pictures.X_CO_truth = artifacts.frame.X_CO.at(0);
+  pictures.X_CO_estimate = RecordedEstimate(record);
+  pictures.instance = &artifacts.frame.instance;
+  WriteTrialPictures((fs::path(dir) / TrialFramesPath(record)).string(), pictures);
 }
 
 // The bench's configuration, copied into every trial record (without the shard).
@@ -233,8 +328,24 @@ void RunBenchCommand(BenchFlags* flags) {
   }
 
   json config = BenchConfig(*flags, library);
+  const std::vector<Gate> gates = CheckedGates(flags->fail_under, flags->junit_out, config);
   if (flags->classifier.path.empty() && flags->classifier.train_scenes < 2) {
     throw InputError("", "--train-scenes", "must be at least 2");
+  }
+  // A report's replay commands need the classifier the trials ran with: a trained one is kept
+  // in the report's directory unless --save-classifier names another place.
+  if (!flags->report_dir.empty() && flags->classifier.path.empty()) {
+    if (flags->save_classifier.empty()) {
+      flags->save_classifier = (fs::path(flags->report_dir) / "classifier.yml").string();
+    }
+    if (flags->classifier.paper && flags->save_paper_classifier.empty()) {
+      flags->save_paper_classifier =
+          (fs::path(flags->report_dir) / "paper-classifier.yml").string();
+    }
+  }
+  if (!flags->report_dir.empty()) {
+    PrepareReportDir(flags->report_dir, !flags->jsonl_out.empty() && fs::exists(flags->jsonl_out) &&
+                                            fs::file_size(flags->jsonl_out) > 0);
   }
   ProgressReporter training("training scenes");
   flags->classifier.jobs = flags->bench.jobs;  // the training scenes on the trials' workers
@@ -278,6 +389,13 @@ void RunBenchCommand(BenchFlags* flags) {
   };
   const StopSignals stop_signals;
   flags->bench.stop = [] { return StopSignals::Received() != 0; };
+  if (!flags->report_dir.empty()) {
+    flags->bench.trial_artifacts =
+        [&](const grasp::BenchTrialSpec& spec, const grasp::TrialResult& result,
+            const grasp::TrialArtifacts& artifacts, grasp::TrialRunner& runner) {
+          SaveReportFrames(flags->report_dir, library, config, spec, result, artifacts, runner);
+        };
+  }
   ProgressReporter progress("trials");
   // Each new trial is kept as its JSONL line until the table is made: a parsed record holds
   // several times its text's memory, and a long run would grow by it trial after trial.
@@ -315,6 +433,16 @@ void RunBenchCommand(BenchFlags* flags) {
   if (!flags->json_out.empty()) {
     WriteTextFileAtomically(flags->json_out, table.json.dump(2) + "\n");
   }
+  if (!flags->report_dir.empty()) {
+    HtmlReportOptions report;
+    report.renderer = run.renderer;
+    report.classifier = flags->classifier.path.empty() ? flags->save_classifier : "";
+    report.paper_classifier =
+        flags->classifier.paper_path.empty() ? flags->save_paper_classifier : "";
+    WriteHtmlReport(flags->report_dir, table.json, trials, report);
+    std::printf("report: %s\n", (fs::path(flags->report_dir) / "index.html").c_str());
+  }
+  ApplyGateFlags(gates, flags->junit_out, table.json);
 }
 
 // `meshgrasp trial`'s report: the scene, the segment and class, each method's registration and
@@ -402,6 +530,14 @@ void RegisterTrialCommand(CLI::App& app) {
   AddAppearanceFlags(command, &flags->trial.appearance);
   command->add_flag("--stable-poses", flags->trial.stable_poses,
                     "Objects rest in their stable poses (as bench --stable-poses)");
+  command
+      ->add_option("--max-other-objects", flags->trial.max_other_objects,
+                   "Other library objects per scene (as bench's)")
+      ->capture_default_str();
+  command
+      ->add_option("--max-distractors", flags->trial.max_distractors,
+                   "Distractor primitives per scene (as bench's)")
+      ->capture_default_str();
   command->add_option("--camera", flags->camera, "Camera preset or FILE.json")
       ->capture_default_str();
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
@@ -451,7 +587,7 @@ void RegisterMergeCommand(CLI::App& app) {
   struct Flags {
     std::vector<std::string> inputs;
     std::vector<std::string> objects_dirs;
-    std::string json_out;
+    std::string json_out, fail_under, junit_out;
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* command =
@@ -459,10 +595,12 @@ void RegisterMergeCommand(CLI::App& app) {
   command->add_option("trials", flags->inputs, "JSONL files from bench --jsonl")->required();
   command->add_option("--json", flags->json_out, "Write the table as JSON here");
   command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
+  AddGateFlags(command, &flags->fail_under, &flags->junit_out);
   command->callback([flags]() {
     const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
     std::vector<json> trials = ReadTrialLines(flags->inputs);
     const json config = trials.front()["config"];
+    const std::vector<Gate> gates = CheckedGates(flags->fail_under, flags->junit_out, config);
     const size_t count = trials.size();
     const BenchTable table = AggregateTrials(std::move(trials), library, config);
     std::printf("meshgrasp merge: %zu trials from %zu files\n\n%s", count, flags->inputs.size(),
@@ -470,6 +608,66 @@ void RegisterMergeCommand(CLI::App& app) {
     if (!flags->json_out.empty()) {
       WriteTextFileAtomically(flags->json_out, table.json.dump(2) + "\n");
     }
+    ApplyGateFlags(gates, flags->junit_out, table.json);
+  });
+}
+
+void RegisterReportCommand(CLI::App& app) {
+  struct Flags {
+    std::vector<std::string> inputs, frames_dirs, objects_dirs;
+    std::string out, classifier, paper_classifier;
+  };
+  auto flags = std::make_shared<Flags>();
+  CLI::App* command = app.add_subcommand(
+      "report", "Write the HTML report of bench JSONL (merged shards) into a directory");
+  command->add_option("trials", flags->inputs, "JSONL files from bench --jsonl")->required();
+  command->add_option("--out", flags->out, "The report's directory (created)")->required();
+  command->add_option("--frames", flags->frames_dirs,
+                      "A bench --report directory whose saved frames the gallery shows "
+                      "(repeatable: one per shard)");
+  command->add_option("--classifier", flags->classifier,
+                      "The classifier the replay commands name (the bench's --save-classifier)");
+  command->add_option("--paper-classifier", flags->paper_classifier,
+                      "The paper column's classifier the replay commands name");
+  command->add_option("--objects", flags->objects_dirs, "Directory of your own objects");
+  command->callback([flags]() {
+    const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
+    for (const std::string& dir : flags->frames_dirs) {
+      if (!fs::is_directory(dir)) throw InputError(dir, "--frames", "is not a directory");
+    }
+    std::vector<json> trials = ReadTrialLines(flags->inputs);
+    const json config = trials.front()["config"];
+    const BenchTable table = AggregateTrials(trials, library, config);
+    // Frames already in the report's own directory (report --out DIR --frames DIR) stay.
+    bool frames_in_place = false;
+    for (const std::string& dir : flags->frames_dirs) {
+      std::error_code error;
+      frames_in_place = frames_in_place || fs::equivalent(dir, flags->out, error);
+    }
+    PrepareReportDir(flags->out, /*resuming=*/frames_in_place);
+    // The site stands alone: each shown trial's frames are copied in from the shard that saved
+    // them.
+    int copied = 0;
+    for (const json& record : trials) {
+      for (const std::string& dir : flags->frames_dirs) {
+        const fs::path from = fs::path(dir) / TrialFramesPath(record);
+        if (!fs::is_directory(from)) continue;
+        const fs::path to = fs::path(flags->out) / TrialFramesPath(record);
+        std::error_code error;
+        if (fs::equivalent(dir, flags->out, error)) break;
+        fs::create_directories(to);
+        fs::copy(from, to, fs::copy_options::overwrite_existing | fs::copy_options::recursive);
+        ++copied;
+        break;
+      }
+    }
+    HtmlReportOptions report;
+    report.classifier = flags->classifier;
+    report.paper_classifier = flags->paper_classifier;
+    WriteHtmlReport(flags->out, table.json, trials, report);
+    std::printf("meshgrasp report: %zu trials from %zu files, frames of %d\nreport: %s\n",
+                trials.size(), flags->inputs.size(), copied,
+                (fs::path(flags->out) / "index.html").c_str());
   });
 }
 

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   meshgrasp::tools::RegisterBenchCommand(app);
   meshgrasp::tools::RegisterTrialCommand(app);
   meshgrasp::tools::RegisterMergeCommand(app);
+  meshgrasp::tools::RegisterReportCommand(app);
   meshgrasp::tools::RegisterEvaluateCommand(app);
   try {
     app.parse(argc, argv);

@@ -24,8 +24,7 @@ meshgrasp_add_fuzzer(fuzz_classifier_file SOURCES fuzz_classifier_file.cpp
   LIBS meshgrasp_classification)
 meshgrasp_add_fuzzer(fuzz_bop_scene SOURCES fuzz_bop_scene.cpp LIBS meshgrasp_frame)
 meshgrasp_add_fuzzer(fuzz_trials_jsonl SOURCES fuzz_trials_jsonl.cpp
-  ${PROJECT_SOURCE_DIR}/tools/bench_report.cpp
-  LIBS meshgrasp_bench nlohmann_json::nlohmann_json)
+  LIBS meshgrasp_bench_report)
 
 get_property(meshgrasp_fuzzers GLOBAL PROPERTY MESHGRASP_FUZZERS)
 add_custom_target(fuzzers DEPENDS ${meshgrasp_fuzzers})
