@@ -393,7 +393,8 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
                    {"jaccard", m.jaccard},
                    {"pose_jaccard", m.pose_jaccard},
                    {"regions", regions},
-                   {"register_ms", m.register_ms}};
+                   {"register_ms", m.register_ms},
+                   {"icp_without_correspondences", m.registration.icp_without_correspondences}};
     if (m.registration.status == RegistrationStatus::kOk) {
       method["add_s_mm"] = m.error.add_s_m * 1000.0;
       method["add_s_relative"] = m.error.add_s_relative;

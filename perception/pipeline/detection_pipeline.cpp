@@ -257,9 +257,11 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   if (starts.size() > 1) coarse.max_iterations = std::min(icp.max_iterations, kCoarseIterations);
   RegistrationResult best;
   double icp_ms = 0.0;
+  int without_correspondences = 0;
   for (size_t k = 0; k < starts.size(); ++k) {
     RegistrationResult fit = RefineIcpWithTree(model_tree, segment.cloud, starts[k], coarse);
     icp_ms += fit.icp_ms;
+    without_correspondences += fit.icp_without_correspondences;
     const bool ok = fit.status == RegistrationStatus::kOk;
     if (k == 0 || (ok && (best.status != RegistrationStatus::kOk || fit.fitness > best.fitness))) {
       best = std::move(fit);
@@ -268,8 +270,10 @@ RegistrationResult RegisterModel(const PreparedModel& model, const SegmentCloud&
   if (starts.size() > 1 && best.status == RegistrationStatus::kOk) {
     best = RefineIcpWithTree(model_tree, segment.cloud, best.X_CM, icp);
     icp_ms += best.icp_ms;
+    without_correspondences += best.icp_without_correspondences;
   }
   best.icp_ms = icp_ms;
+  best.icp_without_correspondences = without_correspondences;  // every run's, not the best's
   if (best.status == RegistrationStatus::kOk && best.fitness < options.ransac.fast.min_fitness) {
     best.status = RegistrationStatus::kNeedsNewViewpoint;
   }

@@ -203,6 +203,7 @@ RegistrationResult RefineIcpWithTree(const CloudKdTree& model_tree_M, const Poin
     }
   }
   result.icp_iterations = outcome.iterations;
+  result.icp_without_correspondences = outcome.no_correspondences ? 1 : 0;
 
   if (outcome.diverged) {
     result.status = RegistrationStatus::kDiverged;

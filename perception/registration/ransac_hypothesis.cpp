@@ -22,6 +22,7 @@ RegistrationResult RefineHypothesis(const CloudKdTree& model_tree_M, const Point
   result.fitness = refined.fitness;
   result.inlier_rmse_m = refined.inlier_rmse_m;
   result.icp_iterations = refined.icp_iterations;
+  result.icp_without_correspondences = refined.icp_without_correspondences;
   result.icp_ms = refined.icp_ms;
   if (result.status == RegistrationStatus::kOk && result.fitness < min_fitness) {
     result.status = RegistrationStatus::kNeedsNewViewpoint;

@@ -39,6 +39,10 @@ struct RegistrationResult {
   int ransac_iterations = 0;
   int icp_iterations = 0;
   int correspondences = 0;  ///< feature correspondences RANSAC drew from
+  /// ICP runs of this registration that stopped for want of correspondences (PCL prints "Not
+  /// enough correspondences found" for each, on a console the tool keeps quiet): a start too far
+  /// off for the correspondence distance.
+  int icp_without_correspondences = 0;
   double ransac_ms = 0.0;
   double icp_ms = 0.0;
 };

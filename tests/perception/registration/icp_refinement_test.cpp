@@ -183,6 +183,8 @@ TEST(IcpRefinementTest, DegenerateInputsAreStatusesNotCrashes) {
     const RegistrationResult result = RefineIcp(model, far, Eigen::Isometry3d::Identity(), options);
     EXPECT_EQ(result.status, RegistrationStatus::kNeedsNewViewpoint) << Name(variant);
     EXPECT_TRUE(result.X_CM.isApprox(Eigen::Isometry3d::Identity())) << Name(variant);
+    // What PCL's quieted console would have said, counted.
+    EXPECT_EQ(result.icp_without_correspondences, 1) << Name(variant);
   }
   // Every correspondence the same point with the same normal: point-to-plane's 6x6 normal
   // equations have rank 1, PCL's LLS inverts them anyway and returns a NaN increment. That is a
