@@ -26,11 +26,12 @@ PACKAGES=(
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libbenchmark-dev clang-format
 )
-# The test command's sanitizer build and fuzz targets need clang and its runtimes, and its Slurm
-# test (cli_slurm_test: a one-node cluster on localhost) slurm-wlm and munge; the main job needs
-# none of them.
+# The test command's sanitizer build and fuzz targets need clang and its runtimes, its Slurm
+# test (cli_slurm_test: a one-node cluster on localhost) slurm-wlm and munge, and its browser
+# test of the HTML report (cli_report_browser_test) chromium and a font to render text with; the
+# main job needs none of them.
 if [ "$mode" = test ]; then
-  PACKAGES+=(clang libclang-rt-dev slurm-wlm munge)
+  PACKAGES+=(clang libclang-rt-dev slurm-wlm munge chromium fonts-liberation)
 fi
 
 missing=()
@@ -55,12 +56,14 @@ case "$mode" in
     if [ $# -gt 0 ]; then
       exec "$BUILD_DIR/bin/meshgrasp" "$@"
     fi
-    # The main job on built-in defaults: grasp trials of every object, Table 1 with grasp success.
-    exec "$BUILD_DIR/bin/meshgrasp" bench
+    # The main job on built-in defaults: grasp trials of every object, Table 1 with grasp success,
+    # and the HTML report (its path printed last).
+    exec "$BUILD_DIR/bin/meshgrasp" bench --report "$BUILD_DIR/report"
     ;;
   test)
-    # The Slurm test skips where slurm-wlm is missing; here it was installed, so it must run.
-    MESHGRASP_REQUIRE_SLURM=1 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    # The Slurm and browser tests skip where slurm-wlm or chromium is missing; here they were
+    # installed, so they must run.
+    MESHGRASP_REQUIRE_SLURM=1 MESHGRASP_REQUIRE_CHROMIUM=1 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
     # The sanitizer subset (`ctest -L sanitize`: the tests that need neither the tool nor more
     # than seconds) under ASan + UBSan, and the fuzz targets, from one clang build.
     sanitize_dir="${BUILD_DIR}-sanitize"

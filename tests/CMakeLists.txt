@@ -95,6 +95,11 @@ meshgrasp_add_test(cli_annotate_test SOURCES tools/cli_annotate_test.cpp
 target_compile_definitions(cli_annotate_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_annotate_test meshgrasp)
 
+# The headless Chromium driver of the HTML report's browser tests (Debian's chromium; skips
+# without it unless MESHGRASP_REQUIRE_CHROMIUM=1). OpenCV decodes the screenshots.
+meshgrasp_add_test(headless_chromium_test SOURCES tools/headless_chromium_test.cpp
+  LIBS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs LABELS "cli;browser" TIMEOUT 120)
+
 # Every third-party library of the stack compiles, links and does one real thing.
 meshgrasp_add_test(dependency_stack_test SOURCES dependency_stack_test.cpp
   LIBS PkgConfig::BULLET ${PCL_LIBRARIES} opencv_core opencv_imgcodecs OpenGL::EGL
@@ -192,6 +197,14 @@ meshgrasp_add_test(cli_bench_test SOURCES tools/cli_bench_test.cpp
   LIBS nlohmann_json::nlohmann_json LABELS cli grasp TIMEOUT 600 COST 180)
 target_compile_definitions(cli_bench_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
 add_dependencies(cli_bench_test meshgrasp)
+# The HTML report of a small bench in headless Chromium (Debian's chromium; `./setup.sh test`
+# installs it and requires the test to run).
+meshgrasp_add_test(cli_report_browser_test SOURCES tools/cli_report_browser_test.cpp
+  LIBS nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc
+  LABELS "cli;browser" TIMEOUT 300 COST 25)
+target_compile_definitions(cli_report_browser_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>"
+  MESHGRASP_BUILD_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(cli_report_browser_test meshgrasp)
 meshgrasp_add_test(cli_bench_resume_test SOURCES tools/cli_bench_resume_test.cpp
   LIBS meshgrasp_core nlohmann_json::nlohmann_json LABELS cli TIMEOUT 600 COST 40)
 target_compile_definitions(cli_bench_resume_test PRIVATE MESHGRASP_BINARY="$<TARGET_FILE:meshgrasp>")
