@@ -144,6 +144,7 @@ void ApplyGateFlags(const std::vector<Gate>& gates, const std::string& junit_out
   if (!junit_out.empty()) {
     WriteTextFileAtomically(junit_out, JunitXml(verdicts, "meshgrasp bench"));
   }
+  std::fflush(stdout);  // the table before the verdicts, wherever stdout and stderr go
   int failed = 0;
   for (const GateVerdict& verdict : verdicts) {
     if (verdict.passed) continue;
@@ -155,7 +156,7 @@ void ApplyGateFlags(const std::vector<Gate>& gates, const std::string& junit_out
                         " gates failed (--fail-under " + gates.front().spec +
                         (gates.size() > 1 ? ",..." : "") + ")"};
   }
-  std::fprintf(stderr, "gates: all %zu passed\n", verdicts.size());
+  std::printf("gates: all %zu passed\n", verdicts.size());
 }
 
 void AddBenchFlags(CLI::App* command, BenchFlags* flags) {

@@ -3,9 +3,11 @@
 // table one run gives; `trial` replays and saves one trial; bad input is refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -33,17 +35,36 @@ std::vector<json> ReadLines(const std::string& path) {
   return lines;
 }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << path;
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 // The table's classes without timing (timings differ between runs; nothing else may).
 json Classes(const json& table) { return table.at("classes"); }
 
 TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   const testing::TempDir dir;
-  // The gates are the proposed pipeline's: its column alone runs at full speed.
+  // The gates are the proposed pipeline's: its column alone runs at full speed. The issue's CI
+  // gates (its goals are 90% and 95%) are the bench's own --fail-under, as a user's CI sets them.
   const auto run = RunMeshgrasp("bench --trials-per-object 10 --seed 1 --methods proposed --json " +
                                 dir.File("table.json") + " --jsonl " + dir.File("trials.jsonl") +
-                                " --save-classifier " + dir.File("classifier.yml"));
+                                " --save-classifier " + dir.File("classifier.yml") +
+                                " --fail-under grasp=0.8,oracle=0.9 --junit " +
+                                dir.File("junit.xml") + " --report " + dir.File("report"));
   std::printf("%s\n", run.output.c_str());
   ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string junit = ReadText(dir.File("junit.xml"));
+  EXPECT_NE(junit.find("tests=\"10\" failures=\"0\""), std::string::npos) << junit;
+  EXPECT_NE(junit.find("classname=\"meshgrasp.bench.teapot\" name=\"grasp_success.oracle &gt;= "
+                       "0.900\"/>"),
+            std::string::npos)
+      << junit;
+  // The report's path is printed last.
+  EXPECT_NE(run.output.find("report: " + dir.File("report/index.html") + "\ngates: all 10 passed"),
+            std::string::npos)
+      << run.output;
 
   // The JSON contract, key by key.
   const json table = ReadJson(dir.File("table.json"));
@@ -77,9 +98,6 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
     EXPECT_TRUE(c.at("jaccard").contains("proposed")) << name;
     EXPECT_FALSE(c.at("grasp_success").contains("paper")) << name;
     EXPECT_TRUE(c.at("classification_accuracy").is_number()) << name;
-    // The issue's CI gates (its goals are 90% and 95%).
-    EXPECT_GE(c["grasp_success"]["proposed"].get<double>(), 0.8) << name;
-    EXPECT_GE(c["grasp_success"]["oracle"].get<double>(), 0.9) << name;
   }
 
   // One JSONL line per trial, each with its seed; every failure has a reason.
@@ -128,9 +146,18 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
       "bench --trials-per-object 1 --seed 3 --methods icp-withnormals "
       "--classifier " +
       dir.File("classifier.yml");
-  const auto quiet = RunMeshgrasp(icp + " --json " + dir.File("quiet.json"));
+  const auto quiet = RunMeshgrasp(icp + " --json " + dir.File("quiet.json") + " --jsonl " +
+                                  dir.File("quiet.jsonl"));
   ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
   EXPECT_EQ(quiet.output.find("[pcl::"), std::string::npos) << quiet.output;
+  // What PCL would have warned about is counted in the records instead.
+  int without_correspondences = 0;
+  for (const json& t : ReadLines(dir.File("quiet.jsonl"))) {
+    for (const json& m : t["methods"]) {
+      without_correspondences += m["icp_without_correspondences"].get<int>();
+    }
+  }
+  EXPECT_GT(without_correspondences, 0);
   const auto verbose = RunMeshgrasp(icp + " --verbose --json " + dir.File("verbose.json"));
   ASSERT_EQ(verbose.exit_code, 0) << verbose.output;
   EXPECT_NE(verbose.output.find("[pcl::"), std::string::npos) << "nothing to silence: a new case";
@@ -149,13 +176,45 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   EXPECT_NE(paper.output.find("--paper-classifier"), std::string::npos) << paper.output;
   EXPECT_FALSE(std::filesystem::exists(dir.File("p.json")));
 
-  // `trial` replays one trial of the bench and saves its frame, overlay and outcome.
-  const json& first = trials.front();
-  const auto replay =
-      RunMeshgrasp("trial --object " + first["object"].get<std::string>() + " --seed " +
-                   std::to_string(first["seed"].get<unsigned long long>()) + " --methods proposed" +
-                   " --classifier " + dir.File("classifier.yml") + " --save " + dir.File("replay"));
-  ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  // A failing gate: exit 1, a line per object, the JUnit file says which.
+  const auto failing = RunMeshgrasp("merge " + dir.File("trials.jsonl") +
+                                    " --fail-under oracle=1.01 --junit " + dir.File("fail.xml"));
+  EXPECT_EQ(failing.exit_code, 1) << failing.output;
+  EXPECT_NE(failing.output.find("gate failed: cup grasp_success.oracle "), std::string::npos)
+      << failing.output;
+  EXPECT_NE(ReadText(dir.File("fail.xml")).find("tests=\"5\" failures=\"5\""), std::string::npos);
+
+  // The report: Table 1's rows, the first trial of every object saved (the successes' sample),
+  // its frames copied by `report` from the bench's report into a site of their own.
+  const std::string html = ReadText(dir.File("report/index.html"));
+  EXPECT_NE(html.find("<table id=\"table1\">"), std::string::npos);
+  const auto report = RunMeshgrasp("report " + dir.File("trials.jsonl") + " --out " +
+                                   dir.File("report2") + " --frames " + dir.File("report"));
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  for (const char* name : {"overlay", "depth", "model"}) {
+    for (const std::string object : {"cup", "bottle"}) {
+      EXPECT_TRUE(std::filesystem::exists(
+          dir.File("report2/trials/" + object + "-0/" + name + "_thumb.png")))
+          << object << " " << name;
+    }
+  }
+
+  // `trial` replays one trial of the bench, with the command the report gives for it, and saves
+  // its frame, overlay and outcome.
+  // (The lines come in the order trials finished: the cup's first is not always the file's.)
+  const auto cup_first = std::find_if(trials.begin(), trials.end(), [](const json& t) {
+    return t["object"] == "cup" && t["index"] == 0;
+  });
+  ASSERT_NE(cup_first, trials.end());
+  const json& first = *cup_first;
+  const size_t card = html.find("id=\"" + first["object"].get<std::string>() + "-0\"");
+  ASSERT_NE(card, std::string::npos);
+  const size_t pre = html.find("<pre>meshgrasp trial ", card);
+  ASSERT_NE(pre, std::string::npos);
+  std::string command = html.substr(pre + 15, html.find("</pre>", pre) - pre - 15);
+  command = command.substr(0, command.rfind(" --save ")) + " --save " + dir.File("replay");
+  const auto replay = RunMeshgrasp(command);
+  ASSERT_EQ(replay.exit_code, 0) << command << "\n" << replay.output;
   for (const char* file :
        {"color.png", "depth.png", "overlay.png", "outcome.json", "camera.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.File(std::string("replay/") + file))) << file;
