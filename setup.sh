@@ -34,6 +34,26 @@ if [ "$mode" = test ]; then
   PACKAGES+=(clang libclang-rt-dev slurm-wlm munge chromium fonts-liberation)
 fi
 
+# The main job's console shows its progress and its table: in run mode the set-up's own output
+# (apt-get, cmake, the compiler) goes to a log, whose tail is printed if a step fails. The test
+# and build modes print everything, for CI's log.
+setup_log="$BUILD_DIR/setup.log"
+mkdir -p "$BUILD_DIR"
+: > "$setup_log"
+step() {
+  if [ "$mode" != run ]; then
+    "$@"
+    return
+  fi
+  local status=0
+  "$@" >> "$setup_log" 2>&1 || status=$?
+  if [ "$status" -ne 0 ]; then
+    echo "setup: failed: $* (the end of $setup_log follows)" >&2
+    tail -n 40 "$setup_log" >&2
+    exit "$status"
+  fi
+}
+
 missing=()
 for package in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
@@ -44,12 +64,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}" >&2
   sudo=""
   [ "$(id -u)" -ne 0 ] && sudo="sudo"
-  $sudo apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+  step $sudo apt-get update -q
+  step $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
+    "${missing[@]}"
 fi
 
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$BUILD_DIR" -j "$JOBS"
+[ "$mode" = run ] && echo "setup: configuring and building in $BUILD_DIR (log: $setup_log)" >&2
+step cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+step cmake --build "$BUILD_DIR" -j "$JOBS"
 
 case "$mode" in
   run)
