@@ -28,10 +28,10 @@ PACKAGES=(
 )
 # The test command's sanitizer build and fuzz targets need clang and its runtimes, its Slurm
 # test (cli_slurm_test: a one-node cluster on localhost) slurm-wlm and munge, and its browser
-# test of the HTML report (cli_report_browser_test) chromium and a font to render text with; the
-# main job needs none of them.
+# test of the HTML report (cli_report_browser_test) chromium and a font to render text with, and
+# the MuJoCo render benchmark (built, not run) libmujoco-dev; the main job needs none of them.
 if [ "$mode" = test ]; then
-  PACKAGES+=(clang libclang-rt-dev slurm-wlm munge chromium fonts-liberation)
+  PACKAGES+=(clang libclang-rt-dev slurm-wlm munge chromium fonts-liberation libmujoco-dev)
 fi
 
 # The main job's console shows its progress and its table: in run mode the set-up's own output

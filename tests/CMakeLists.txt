@@ -168,11 +168,19 @@ add_dependencies(cli_real_frames_test meshgrasp)
 if(MESHGRASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   meshgrasp_add_benchmark(rgbd_renderer_benchmark SOURCES sim/render/rgbd_renderer_benchmark.cpp
-    LIBS meshgrasp_sim)
+    LIBS meshgrasp_sim opencv_core opencv_imgproc opencv_imgcodecs)
   meshgrasp_add_benchmark(registration_benchmark SOURCES perception/registration/registration_benchmark.cpp
     LIBS meshgrasp_perception meshgrasp_sim)
   meshgrasp_add_benchmark(physics_world_benchmark SOURCES sim/physics/physics_world_benchmark.cpp
     LIBS meshgrasp_sim)
+  # MuJoCo's renderer on the same scene, where Debian's libmujoco-dev is installed (./setup.sh
+  # test installs it, so that the harness keeps compiling).
+  find_package(mujoco QUIET)
+  if(mujoco_FOUND)
+    meshgrasp_add_benchmark(mujoco_render_benchmark SOURCES sim/render/mujoco_render_benchmark.cpp
+      LIBS meshgrasp_model mujoco::mujoco OpenGL::EGL OpenGL::OpenGL opencv_core opencv_imgproc
+        opencv_imgcodecs)
+  endif()
 endif()
 
 # grasp

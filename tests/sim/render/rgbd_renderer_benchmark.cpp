@@ -2,6 +2,9 @@
 // a 1.2 x 0.8 x 0.04 m table and five objects of 5-9k triangles each, seen from about 45 degrees
 // above the table. The meshes are generated here so the number does not depend on which object
 // files are committed. Goal on the 2-core CPU-only machine (llvmpipe): >= 100 frames/s.
+// BM_RenderLibraryScene draws the object library instead (the built-ins and `--objects DIR`,
+// tests/sim/render/library_render_scene.h), bare and as a trial renders (with the depth sensor
+// model), the scene mujoco_render_benchmark draws with MuJoCo.
 
 #include <benchmark/benchmark.h>
 
@@ -17,7 +20,10 @@
 #endif
 
 #include "perception/model/mesh_primitives.h"
+#include "sim/render/camera_presets.h"
+#include "sim/render/depth_sensor_model.h"
 #include "sim/render/rgbd_renderer.h"
+#include "tests/sim/render/library_render_scene.h"
 
 namespace meshgrasp::sim {
 namespace {
@@ -201,5 +207,70 @@ BENCHMARK(BM_RenderTableWithFiveObjects)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+std::vector<std::string> g_objects_dirs;  // --objects, from main
+
+// The library's objects on the table; sensor 1 adds what a trial's render adds to the draw: the
+// grey levels and the depth sensor model of the default camera (realsense-f200), with noise.
+void BM_RenderLibraryScene(benchmark::State& state) {
+  const bool sensor = state.range(0) == 1;
+  KeepHeapPages();  // as the tool does (tools/meshgrasp_main.cpp)
+  bench::LibraryScene library;
+  bench::MakeLibraryScene(g_objects_dirs, &library);
+  const std::unique_ptr<RgbdRenderer> renderer = RgbdRenderer::Create();
+  RenderScene scene;
+  scene.intrinsics = library.intrinsics;
+  scene.X_WC = library.X_WC;
+  scene.background_rgb = {0.1f, 0.1f, 0.12f};
+  for (size_t i = 0; i < library.objects.size(); ++i) {
+    RenderInstance instance;
+    instance.mesh = renderer->AddMesh(*library.objects[i].mesh, {});
+    instance.X_WO = library.objects[i].X_WO;
+    instance.color_rgb = library.objects[i].color_rgb;
+    instance.instance_id = static_cast<std::uint16_t>(i + 1);
+    scene.instances.push_back(instance);
+  }
+  const CameraPreset camera = LoadCameraPreset(kDefaultCameraPreset);
+  RenderOutput output;
+  std::uint64_t frame = 0;
+  for (auto _ : state) {
+    renderer->RenderInto(scene, &output);
+    if (sensor) {
+      const std::vector<float> grey = GreyLevels(output.color_rgb);
+      DepthSensorOptions options;
+      options.seed = ++frame;
+      options.grey = &grey;
+      std::vector<float> depth = ApplyDepthSensorModel(
+          camera.sensor, scene.intrinsics, output.depth_m, output.cos_incidence, options);
+      benchmark::DoNotOptimize(depth.data());
+    }
+    benchmark::DoNotOptimize(output.depth_m.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["frames_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  bench::SaveFrameIfAsked("meshgrasp_library", output.width_px, output.height_px, output.color_rgb);
+  state.counters["triangles"] = static_cast<double>(library.triangles);
+  state.counters["objects"] = static_cast<double>(library.objects.size() - 1);
+  state.SetLabel(renderer->Description());
+}
+BENCHMARK(BM_RenderLibraryScene)
+    ->ArgNames({"sensor"})
+    ->Args({0})
+    ->Args({1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace
 }  // namespace meshgrasp::sim
+
+// `--objects DIR` (repeatable) adds a directory of objects to BM_RenderLibraryScene's library.
+int main(int argc, char** argv) {
+  return meshgrasp::bench::LibraryBenchmarkMain(
+      argc, argv, &meshgrasp::sim::g_objects_dirs, [](int count, char** arguments) {
+        benchmark::Initialize(&count, arguments);
+        if (benchmark::ReportUnrecognizedArguments(count, arguments)) return 1;
+        benchmark::RunSpecifiedBenchmarks();
+        benchmark::Shutdown();
+        return 0;
+      });
+}
