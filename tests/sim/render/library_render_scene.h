@@ -6,6 +6,8 @@
 // `--objects DIR` (ParseObjectsFlag), so that a scanned mesh of 16k triangles is measured as a
 // trial would draw it.
 
+#include <benchmark/benchmark.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdint>
@@ -110,11 +112,10 @@ inline void MakeLibraryScene(const std::vector<std::string>& objects_dirs, Libra
   scene.X_WC.translation() = eye;
 }
 
-/// The benchmarks' main: `--objects DIR` taken out of argv into `objects_dirs` and the library
-/// loaded once before any benchmark, so that a bad directory is an error message and exit status
-/// 2, not an exception inside a benchmark.
-template <typename Run>
-int LibraryBenchmarkMain(int argc, char** argv, std::vector<std::string>* objects_dirs, Run run) {
+/// The benchmarks' main: `--objects DIR` taken out of argv into `objects_dirs`, the library
+/// loaded once before any benchmark (a bad directory is an error message and exit status 2, not
+/// an exception inside a benchmark), then Google Benchmark on the rest of the arguments.
+inline int LibraryBenchmarkMain(int argc, char** argv, std::vector<std::string>* objects_dirs) {
   *objects_dirs = ParseObjectsFlag(&argc, argv);
   try {
     LibraryScene probe;
@@ -123,7 +124,11 @@ int LibraryBenchmarkMain(int argc, char** argv, std::vector<std::string>* object
     std::fprintf(stderr, "error: %s\n", error.what());
     return 2;
   }
-  return run(argc, argv);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
 }
 
 /// Where $MESHGRASP_BENCH_SAVE_DIR names a folder, writes `name`.png there (a benchmark's last

@@ -209,12 +209,5 @@ BENCHMARK(BM_MujocoRenderLibraryScene)
 }  // namespace meshgrasp::bench
 
 int main(int argc, char** argv) {
-  return meshgrasp::bench::LibraryBenchmarkMain(
-      argc, argv, &meshgrasp::bench::g_objects_dirs, [](int count, char** arguments) {
-        benchmark::Initialize(&count, arguments);
-        if (benchmark::ReportUnrecognizedArguments(count, arguments)) return 1;
-        benchmark::RunSpecifiedBenchmarks();
-        benchmark::Shutdown();
-        return 0;
-      });
+  return meshgrasp::bench::LibraryBenchmarkMain(argc, argv, &meshgrasp::bench::g_objects_dirs);
 }

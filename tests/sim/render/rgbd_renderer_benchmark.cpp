@@ -265,12 +265,5 @@ BENCHMARK(BM_RenderLibraryScene)
 
 // `--objects DIR` (repeatable) adds a directory of objects to BM_RenderLibraryScene's library.
 int main(int argc, char** argv) {
-  return meshgrasp::bench::LibraryBenchmarkMain(
-      argc, argv, &meshgrasp::sim::g_objects_dirs, [](int count, char** arguments) {
-        benchmark::Initialize(&count, arguments);
-        if (benchmark::ReportUnrecognizedArguments(count, arguments)) return 1;
-        benchmark::RunSpecifiedBenchmarks();
-        benchmark::Shutdown();
-        return 0;
-      });
+  return meshgrasp::bench::LibraryBenchmarkMain(argc, argv, &meshgrasp::sim::g_objects_dirs);
 }
