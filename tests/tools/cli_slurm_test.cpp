@@ -109,9 +109,9 @@ TEST(CliSlurmTest, AThreeTaskArrayMergesIntoTheOneProcessTable) {
   }
 
   const std::string run = dir.File("run");
-  const auto submit =
-      RunCommand("SLURM_CONF=" + cluster + "/slurm.conf " + kLauncher + " --shards 3 --out " + run +
-                 " --meshgrasp " + MESHGRASP_BINARY + " --wait --wait-timeout 300 -- " + bench);
+  const auto submit = RunCommand("SLURM_CONF=" + cluster + "/slurm.conf " + kLauncher +
+                                 " --shards 3 --out " + run + " --meshgrasp " + MESHGRASP_BINARY +
+                                 " --wait --wait-timeout 300 --report -- " + bench);
   ASSERT_EQ(submit.exit_code, 0) << submit.output;
   std::printf("%s\n", submit.output.c_str());
 
@@ -136,6 +136,13 @@ TEST(CliSlurmTest, AThreeTaskArrayMergesIntoTheOneProcessTable) {
   std::ifstream table(run + "/table.txt");
   const std::string text((std::istreambuf_iterator<char>(table)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("Table 1"), std::string::npos) << text;
+  // The merge job's report of all shards, with the frames each shard saved (every object's
+  // trial 0, the successes' sample) copied in.
+  EXPECT_TRUE(std::filesystem::exists(run + "/report/index.html")) << submit.output;
+  for (const char* object : {"cup", "can", "teapot", "box", "bottle"}) {
+    EXPECT_TRUE(std::filesystem::exists(run + "/report/trials/" + object + "-0/overlay_thumb.png"))
+        << object;
+  }
 }
 
 TEST(CliSlurmTest, TheLauncherRefusesWhatIsItsOwnToSet) {
