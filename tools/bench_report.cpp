@@ -105,16 +105,6 @@ std::string FailureList(const std::map<std::string, int>& counts) {
   return text.empty() ? std::string("none") : text;
 }
 
-// The pipelines that grasp: those of `methods` that have a grasp record, then the oracle.
-std::vector<std::string> GraspKeys(const std::vector<std::string>& methods) {
-  std::vector<std::string> keys;
-  for (const char* key : {"proposed", "paper"}) {
-    if (std::find(methods.begin(), methods.end(), key) != methods.end()) keys.push_back(key);
-  }
-  keys.push_back("oracle");
-  return keys;
-}
-
 // The scoring rules (README, "How Table 1 is scored"): Jaccard is the mean of the methods'
 // scored `jaccard` over the samples whose truth shows a region (0 for a sample the pipeline did
 // not segment); the others are counted apart, and the hidden regions of the scored ones are
@@ -198,6 +188,22 @@ ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& t
 
 }  // namespace
 
+std::vector<std::string> GraspKeys(const std::vector<std::string>& methods) {
+  std::vector<std::string> keys;
+  for (const char* key : {"proposed", "paper"}) {
+    if (std::find(methods.begin(), methods.end(), key) != methods.end()) keys.push_back(key);
+  }
+  keys.push_back("oracle");
+  return keys;
+}
+
+const std::vector<std::string>& BreakdownStages() {
+  static const std::vector<std::string> stages = {
+      "world",      "settle",         "draw",        "sensor",     "other_methods", "score",
+      "grasp_plan", "grasp_approach", "grasp_close", "grasp_lift", "paper_grasp",   "oracle"};
+  return stages;
+}
+
 std::vector<std::string> ClassFigures(const json& config) {
   const std::vector<std::string> methods = config.at("methods").get<std::vector<std::string>>();
   std::vector<std::string> figures = {
@@ -223,11 +229,6 @@ bool ProposedGraspAttempted(const json& t) {
   return grasp.contains("proposed") && grasp["proposed"].at("attempted").get<bool>();
 }
 
-// A trial's profile in the order it runs (TrialTiming).
-constexpr const char* kBreakdownStages[] = {
-    "world",      "settle",         "draw",        "sensor",     "other_methods", "score",
-    "grasp_plan", "grasp_approach", "grasp_close", "grasp_lift", "paper_grasp",   "oracle"};
-
 // The median of each stage's time over the trials (the grasp's over the trials that attempted
 // one), and the trials per second of their summed trial times.
 void StageTimings(const std::vector<json>& trials, json* timing, double* trials_per_second) {
@@ -249,14 +250,14 @@ void StageTimings(const std::vector<json>& trials, json* timing, double* trials_
   // before the breakdown existed do not): the grasp's phases over the attempted grasps, the
   // paper's and the oracle's over the trials that ran them.
   json breakdown = json::object();
-  for (const char* stage : kBreakdownStages) {
+  for (const std::string& stage : BreakdownStages()) {
     std::vector<double> values;
-    const bool grasp_phase = std::string(stage).rfind("grasp_", 0) == 0;
+    const bool grasp_phase = stage.rfind("grasp_", 0) == 0;
     for (const json& t : trials) {
       if (!t["timing_ms"].contains(stage)) continue;
       if (grasp_phase && !ProposedGraspAttempted(t)) continue;
       const double ms = t["timing_ms"][stage].get<double>();
-      if ((std::string(stage) == "oracle" || std::string(stage) == "paper_grasp") && ms <= 0.0) {
+      if ((stage == "oracle" || stage == "paper_grasp") && ms <= 0.0) {
         continue;
       }
       values.push_back(ms);
@@ -355,9 +356,9 @@ std::string FormatTable(const json& table, const std::vector<std::string>& metho
   if (!breakdown.empty()) {
     text += "  breakdown:";
     bool first = true;
-    for (const char* stage : kBreakdownStages) {
+    for (const std::string& stage : BreakdownStages()) {
       if (!breakdown.contains(stage)) continue;
-      std::snprintf(line, sizeof(line), "%s %s %.1f", first ? "" : ",", stage,
+      std::snprintf(line, sizeof(line), "%s %s %.1f", first ? "" : ",", stage.c_str(),
                     breakdown[stage].get<double>());
       text += line;
       first = false;

@@ -50,6 +50,14 @@ struct BenchTable {
 BenchTable AggregateTrials(std::vector<nlohmann::json> trials, const ObjectLibrary& library,
                            const nlohmann::json& config);
 
+/// The pipelines that grasp in a bench of `methods` (its configuration's "methods"): proposed and
+/// paper where they ran, then the oracle; the grasp_success block's keys, in the table's order.
+std::vector<std::string> GraspKeys(const std::vector<std::string>& methods);
+
+/// A trial's profile stages in the order a trial runs them (TrialTiming): the keys of a record's
+/// timing_ms beyond the six stages, and of the table's timing_ms.breakdown.
+const std::vector<std::string>& BreakdownStages();
+
 /// The numeric figures of a class entry of the table for a bench of `config` (its "methods"),
 /// as dotted paths ("jaccard.proposed", "grasp_success.oracle", "svm_accuracy").
 std::vector<std::string> ClassFigures(const nlohmann::json& config);

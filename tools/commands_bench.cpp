@@ -333,20 +333,19 @@ void RunBenchCommand(BenchFlags* flags) {
   if (flags->classifier.path.empty() && flags->classifier.train_scenes < 2) {
     throw InputError("", "--train-scenes", "must be at least 2");
   }
-  // A report's replay commands need the classifier the trials ran with: a trained one is kept
-  // in the report's directory unless --save-classifier names another place.
-  if (!flags->report_dir.empty() && flags->classifier.path.empty()) {
-    if (flags->save_classifier.empty()) {
-      flags->save_classifier = (fs::path(flags->report_dir) / "classifier.yml").string();
-    }
-    if (flags->classifier.paper && flags->save_paper_classifier.empty()) {
-      flags->save_paper_classifier =
-          (fs::path(flags->report_dir) / "paper-classifier.yml").string();
-    }
-  }
   if (!flags->report_dir.empty()) {
     PrepareReportDir(flags->report_dir, !flags->jsonl_out.empty() && fs::exists(flags->jsonl_out) &&
                                             fs::file_size(flags->jsonl_out) > 0);
+    // A report's replay commands need the classifier the trials ran with: a trained one is kept
+    // in the report's directory unless --save-classifier names another place.
+    const fs::path dir(flags->report_dir);
+    if (flags->classifier.path.empty() && flags->save_classifier.empty()) {
+      flags->save_classifier = (dir / "classifier.yml").string();
+    }
+    if (flags->classifier.path.empty() && flags->classifier.paper &&
+        flags->save_paper_classifier.empty()) {
+      flags->save_paper_classifier = (dir / "paper-classifier.yml").string();
+    }
   }
   ProgressReporter training("training scenes");
   flags->classifier.jobs = flags->bench.jobs;  // the training scenes on the trials' workers
@@ -639,23 +638,23 @@ void RegisterReportCommand(CLI::App& app) {
     std::vector<json> trials = ReadTrialLines(flags->inputs);
     const json config = trials.front()["config"];
     const BenchTable table = AggregateTrials(trials, library, config);
-    // Frames already in the report's own directory (report --out DIR --frames DIR) stay.
+    // Frames already in the report's own directory (report --out DIR --frames DIR) stay there;
+    // the others are copied in, so that the site stands alone.
+    std::vector<std::string> sources;
     bool frames_in_place = false;
     for (const std::string& dir : flags->frames_dirs) {
       std::error_code error;
-      frames_in_place = frames_in_place || fs::equivalent(dir, flags->out, error);
+      const bool in_place = fs::equivalent(dir, flags->out, error);
+      frames_in_place = frames_in_place || in_place;
+      if (!in_place) sources.push_back(dir);
     }
     PrepareReportDir(flags->out, /*resuming=*/frames_in_place);
-    // The site stands alone: each shown trial's frames are copied in from the shard that saved
-    // them.
     int copied = 0;
     for (const json& record : trials) {
-      for (const std::string& dir : flags->frames_dirs) {
+      for (const std::string& dir : sources) {
         const fs::path from = fs::path(dir) / TrialFramesPath(record);
         if (!fs::is_directory(from)) continue;
         const fs::path to = fs::path(flags->out) / TrialFramesPath(record);
-        std::error_code error;
-        if (fs::equivalent(dir, flags->out, error)) break;
         fs::create_directories(to);
         fs::copy(from, to, fs::copy_options::overwrite_existing | fs::copy_options::recursive);
         ++copied;

@@ -9,6 +9,7 @@
 
 #include "perception/core/atomic_file.h"
 #include "perception/core/error.h"
+#include "tools/bench_report.h"
 #include "tools/svg_plot.h"
 
 namespace meshgrasp::tools {
@@ -145,23 +146,8 @@ std::string HeaderCells(const std::vector<std::string>& keys) {
   return html;
 }
 
-// The pipelines that grasp in `table`'s classes (the grasp_success block's keys, in the table's
-// order: proposed, paper, oracle).
-std::vector<std::string> GraspKeys(const json& table) {
-  std::vector<std::string> keys;
-  for (const char* key : {"proposed", "paper", "oracle"}) {
-    for (const json& c : table["classes"]) {
-      if (c["grasp_success"].contains(key)) {
-        keys.push_back(key);
-        break;
-      }
-    }
-  }
-  return keys;
-}
-
 std::string TablesHtml(const json& table, const std::vector<std::string>& methods) {
-  const std::vector<std::string> graspers = GraspKeys(table);
+  const std::vector<std::string> graspers = GraspKeys(methods);
   std::string html =
       "<h2>Table 1</h2><p>Jaccard (Eq. 4) of the grasp regions per method: 0 for a misclassified "
       "or unsegmented sample, over the regions the truth shows.</p>"
@@ -211,18 +197,12 @@ std::string TimingHtml(const json& table) {
   for (const char* stage : stages) html += "<td>" + Fixed(timing.value(stage, 0.0), 1) + "</td>";
   html += "</tr></tbody></table><p>Median milliseconds per trial; " +
           Fixed(table.value("trials_per_second", 0.0), 2) + " trials per second per worker.</p>";
-  std::vector<std::pair<std::string, double>> parts;
-  if (timing.contains("breakdown")) {
-    for (const auto& [stage, ms] : timing["breakdown"].items()) parts.push_back({stage, ms});
-  }
   // The breakdown in the order a trial runs (the JSON's keys are sorted).
-  static const std::vector<std::string> order = {
-      "world",      "settle",         "draw",        "sensor",     "other_methods", "score",
-      "grasp_plan", "grasp_approach", "grasp_close", "grasp_lift", "paper_grasp",   "oracle"};
-  std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) {
-    return std::find(order.begin(), order.end(), a.first) <
-           std::find(order.begin(), order.end(), b.first);
-  });
+  std::vector<std::pair<std::string, double>> parts;
+  const json breakdown = timing.value("breakdown", json::object());
+  for (const std::string& stage : BreakdownStages()) {
+    if (breakdown.contains(stage)) parts.push_back({stage, breakdown[stage].get<double>()});
+  }
   if (!parts.empty()) {
     html += "<figure>" + StackedBarSvg("Median stage times of a trial", "ms", parts) + "</figure>";
   }
@@ -264,7 +244,8 @@ std::string SuccessByPlot(const json& table, const std::vector<json>& trials,
   high = std::max(high, low + 1e-6);
   std::vector<double> edges;
   for (int k = 0; k <= bins; ++k) edges.push_back(low + (high - low) * k / bins);
-  const std::vector<std::string> graspers = GraspKeys(table);
+  const std::vector<std::string> graspers =
+      GraspKeys(table.at("config").at("methods").get<std::vector<std::string>>());
   std::vector<SvgSeries> series;
   for (size_t k = 0; k < graspers.size(); ++k) series.push_back({graspers[k], SeriesColor(k)});
   std::vector<int> totals(bins, 0);
