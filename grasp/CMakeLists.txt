@@ -10,6 +10,7 @@ meshgrasp_add_library(meshgrasp_grasp
     grasp_planner.cpp
     grasp_trial.cpp
     parallel_jaw_gripper.cpp
+    re_view.cpp
   PUBLIC_LIBS meshgrasp_sim meshgrasp_pipeline meshgrasp_evaluation
   PRIVATE_LIBS PkgConfig::BULLET)
 

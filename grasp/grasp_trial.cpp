@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 
 #include "perception/core/error.h"
 #include "perception/core/random.h"
@@ -144,6 +145,7 @@ TrialSeeds TrialSeeds::From(std::uint64_t seed) {
   seeds.composition = streams.Fork();
   seeds.segmentation = streams.Fork();
   seeds.registration = streams.Fork();
+  seeds.views = streams.Fork();
   return seeds;
 }
 
@@ -196,6 +198,7 @@ void TrialOptions::Validate() const {
                        std::string("lists '") + ToString(methods[m]) + "' twice");
     }
   }
+  re_view.Validate();
   physics.Validate();
   detector.Validate();
   gripper.Validate();
@@ -266,10 +269,9 @@ TrialRunner::StagedScene TrialRunner::StageScene(const ObjectModel& target, cons
   return staged;
 }
 
-TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target,
-                                                       const TrialSeeds& seeds,
-                                                       const sim::SceneFrame& frame,
-                                                       TrialResult* result) {
+TrialRunner::TargetDetection TrialRunner::DetectTarget(
+    const ObjectModel& target, const TrialSeeds& seeds, const sim::SceneFrame& frame,
+    const std::vector<RegistrationMethod>& methods, TrialResult* result) {
   const RgbdFrame& rgbd = frame.frame;
   TargetDetection found;
   Clock::time_point start = Clock::now();
@@ -305,7 +307,7 @@ TrialRunner::TargetDetection TrialRunner::DetectTarget(const ObjectModel& target
   // same points.
   SegmentCloud joined;
   const SegmentCloud* shared = &cloud;
-  for (const RegistrationMethod method : options_.methods) {
+  for (const RegistrationMethod method : methods) {
     MethodOutcome outcome;
     outcome.method = method;
     Detection detection;
@@ -509,6 +511,265 @@ void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
   result->timing.oracle_ms = MillisecondsSince(start);
 }
 
+namespace {
+
+// The proposed registration among a detection's methods, or null.
+const Detection* ProposedDetection(const std::vector<MethodOutcome>& outcomes,
+                                   const std::vector<Detection>& methods) {
+  for (size_t m = 0; m < outcomes.size(); ++m) {
+    if (outcomes[m].method == RegistrationMethod::kProposed) return &methods[m];
+  }
+  return nullptr;
+}
+
+PointCloud RegionCloud(const RegionSamples& region) {
+  PointCloud cloud;
+  cloud.points = region.points_O;
+  if (region.normals_O.size() == region.points_O.size()) cloud.normals = region.normals_O;
+  return cloud;
+}
+
+// The centroid (world frame) of a segment's depth points; `found` false when it has none.
+Eigen::Vector3d SegmentCentroid(const RgbdFrame& frame, const Eigen::Isometry3d& X_WC,
+                                const std::vector<std::uint8_t>& mask, bool* found) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (int v = 0; v < frame.height(); ++v) {
+    for (int u = 0; u < frame.width(); ++u) {
+      const float z = frame.Depth(u, v);
+      if (!mask[static_cast<size_t>(v) * frame.width() + u] || !IsValidDepth(z)) continue;
+      sum += X_WC * frame.intrinsics.BackProject(u, v, z);
+      ++count;
+    }
+  }
+  *found = count > 0;
+  return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+}
+
+}  // namespace
+
+ViewEvidence TrialRunner::AssessView(const ObjectModel& target, const sim::SceneDescription& scene,
+                                     const sim::SceneFrame& frame, const TargetDetection& found,
+                                     const TrialResult& view, const Detection* proposed,
+                                     GraspScene* grasp_scene) const {
+  ViewEvidence evidence;
+  evidence.segmented = view.segmented;
+  evidence.classified = view.classified;
+  evidence.segment_pixels = view.segment_pixels;
+  if (!view.segmented || proposed == nullptr) return evidence;
+  *grasp_scene =
+      MakeGraspScene(scene, frame, found.detections.segmentation.segments[view.segment].mask,
+                     options_.seen_point_stride);
+  const RegistrationResult& registration = proposed->registration;
+  if (registration.status != RegistrationStatus::kOk) {
+    evidence.registration_failure = ToString(RegistrationFailure(registration.status));
+    return evidence;
+  }
+  evidence.fitness = registration.fitness;
+  const GraspPlan plan = PlanGrasp(target, frame.X_WC * registration.X_CM, *grasp_scene,
+                                   options_.gripper.geometry, options_.planner);
+  const GraspCandidate* best = plan.best();
+  evidence.feasible_grasp = best != nullptr;
+  if (best == nullptr) return evidence;
+  const int region = target.grasp_frames[best->frame].region;
+  const PreparedModel& prepared = database_->Get(target);
+  if (region < 0 || region >= static_cast<int>(prepared.regions.size())) {
+    evidence.region_points_confirmed = options_.re_view.min_region_points;  // nothing to check
+    return evidence;
+  }
+  const PointCloud samples = RegionCloud(prepared.regions[region]);
+  evidence.region_points_confirmed =
+      CountFreeSpace(frame.frame, samples, EveryPoint(static_cast<int>(samples.size())),
+                     registration.X_CM, options_.re_view.confirm_distance_m)
+          .supported;
+  return evidence;
+}
+
+void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, StagedScene* staged,
+                         const TargetDetection& first, TrialResult* result,
+                         TrialArtifacts* artifacts) {
+  const Clock::time_point start = Clock::now();
+  const ReViewOptions& options = options_.re_view;
+  ReViewOutcome& out = result->re_view;
+  out.ran = true;
+  const PreparedModel& prepared = database_->Get(target);
+  const double table_top_z = staged->scene.table.top_z_m;
+
+  // What each view saw; the first view's is the trial's own.
+  struct View {
+    const sim::SceneFrame* frame = nullptr;
+    const TargetDetection* found = nullptr;
+    const TrialResult* perceived = nullptr;
+    const Detection* proposed = nullptr;
+    GraspScene grasp_scene;
+    ViewEvidence evidence;
+  };
+  struct OwnView {
+    sim::SceneFrame frame;
+    TargetDetection found;
+    TrialResult perceived;
+  };
+  std::deque<OwnView> own;  // stable addresses for `views`
+  std::vector<View> views(1);
+  views[0].frame = &staged->frame;
+  views[0].found = &first;
+  views[0].perceived = result;
+  views[0].proposed = ProposedDetection(result->methods, first.methods);
+  const auto assess = [&](View* view, const sim::CameraPlacement& placement, double ms) {
+    view->evidence = AssessView(target, staged->scene, *view->frame, *view->found, *view->perceived,
+                                view->proposed, &view->grasp_scene);
+    out.views.push_back({placement, view->evidence, ReViewReason(view->evidence, options), ms});
+  };
+  assess(&views[0], staged->scene.camera_placement, 0.0);
+
+  // The first camera's look-at point: the camera knows where its optical axis points.
+  const sim::CameraPlacement& placed = staged->scene.camera_placement;
+  Eigen::Vector3d look_at =
+      staged->frame.X_WC.translation() + placed.distance_m * staged->frame.X_WC.linear().col(2);
+  std::vector<sim::CameraPlacement> used = {placed};
+  Random view_streams(seeds.views);
+  while (!out.views.back().reason.empty() && static_cast<int>(views.size()) < options.max_views) {
+    const Clock::time_point view_start = Clock::now();
+    // The estimate of the best view so far (most of the rule met) that has one.
+    int best = -1;
+    for (size_t v = 0; v < views.size(); ++v) {
+      if (!views[v].evidence.registration_failure.empty() || views[v].proposed == nullptr ||
+          !views[v].evidence.segmented) {
+        continue;
+      }
+      if (best < 0 || ReViewConditionsMet(views[v].evidence, options) >
+                          ReViewConditionsMet(views[best].evidence, options)) {
+        best = static_cast<int>(v);
+      }
+    }
+    ViewChoice choice;
+    choice.used = used;
+    choice.reason = out.views.back().reason;
+    choice.intrinsics = staged->scene.camera.intrinsics;
+    choice.model_M = &prepared.features.cloud;
+    Eigen::Isometry3d X_WO_estimate = Eigen::Isometry3d::Identity();
+    if (best >= 0) {
+      X_WO_estimate = views[best].frame->X_WC * views[best].proposed->registration.X_CM;
+      look_at = X_WO_estimate * ComputeBoundingBox(target.mesh).Center();
+    } else {
+      const View& last = views.back();
+      bool found = false;
+      if (last.perceived->segmented) {
+        const Eigen::Vector3d centroid = SegmentCentroid(
+            last.frame->frame, last.frame->X_WC,
+            last.found->detections.segmentation.segments[last.perceived->segment].mask, &found);
+        if (found) look_at = centroid;
+      }
+    }
+    std::vector<SeenView> seen;
+    for (const View& view : views) {
+      seen.push_back({&view.frame->frame, view.frame->X_WC});
+      const std::vector<Eigen::Vector3d>& points = view.grasp_scene.seen_points_W;
+      for (size_t p = 0; p < points.size(); p += 2) choice.obstacles_W.push_back(points[p]);
+    }
+    const std::vector<PoseHypothesis> hypotheses =
+        PoseHypotheses(target, prepared.features.cloud, best >= 0 ? &X_WO_estimate : nullptr,
+                       look_at, table_top_z);
+    choice.hypotheses =
+        best >= 0 ? OpenHypotheses(hypotheses, seen, prepared.features.cloud) : hypotheses;
+    for (const RegionSamples& region : prepared.regions) {
+      choice.region_points_O.insert(choice.region_points_O.end(), region.points_O.begin(),
+                                    region.points_O.end());
+      if (region.normals_O.size() == region.points_O.size()) {
+        choice.region_normals_O.insert(choice.region_normals_O.end(), region.normals_O.begin(),
+                                       region.normals_O.end());
+      }
+    }
+    if (choice.region_normals_O.size() != choice.region_points_O.size()) {
+      choice.region_normals_O.clear();
+    }
+    choice.look_at_W = look_at;
+    const sim::CameraPlacement placement = NextView(choice, options);
+    used.push_back(placement);
+
+    // Render the scene from there (its own sensor noise) and perceive it (the proposed alone).
+    const TrialSeeds view_seeds = TrialSeeds::From(view_streams.Fork());
+    sim::SceneDescription scene = staged->scene;
+    scene.seed = view_seeds.scene;
+    scene.camera_placement = placement;
+    sim::SettledScene settled = staged->settled;
+    settled.X_WC = sim::CameraPoseLookingAt(placement, look_at);
+    OwnView& view = own.emplace_back();
+    view.frame = renderer_->Render(scene, settled, library_);
+    view.perceived.object = target.name;
+    view.perceived.class_id = target.class_id;
+    view.found = DetectTarget(target, view_seeds, view.frame, {RegistrationMethod::kProposed},
+                              &view.perceived);
+    View& seen_view = views.emplace_back();
+    seen_view.frame = &view.frame;
+    seen_view.found = &view.found;
+    seen_view.perceived = &view.perceived;
+    seen_view.proposed = view.perceived.segmented
+                             ? ProposedDetection(view.found.outcomes, view.found.methods)
+                             : nullptr;
+    assess(&seen_view, placement, MillisecondsSince(view_start));
+  }
+
+  // The view grasped from: the first good one, else the one meeting most of the rule.
+  out.final_view = static_cast<int>(views.size()) - 1;
+  if (!out.views.back().reason.empty()) {
+    out.final_view = 0;
+    for (size_t v = 1; v < views.size(); ++v) {
+      const int met = ReViewConditionsMet(views[v].evidence, options);
+      const int best_met = ReViewConditionsMet(views[out.final_view].evidence, options);
+      if (met > best_met ||
+          (met == best_met && views[v].evidence.fitness > views[out.final_view].evidence.fitness)) {
+        out.final_view = static_cast<int>(v);
+      }
+    }
+  }
+  if (out.final_view == 0) {
+    out.proposed = result->proposed;
+    out.oracle = result->oracle;
+  } else {
+    const View& chosen = views[out.final_view];
+    const auto fresh_world = [&]() {
+      auto world = std::make_unique<sim::PhysicsWorld>(staged->scene.table, options_.physics,
+                                                       collision_geometry_);
+      sim::SettleSceneInto(staged->scene, library_, world.get());
+      return world;
+    };
+    if (!chosen.evidence.segmented) {
+      out.proposed.failure = GraspFailure::kNotSegmented;
+    } else if (!chosen.evidence.classified) {
+      out.proposed.failure = GraspFailure::kMisclassified;
+    } else if (chosen.proposed->registration.status != RegistrationStatus::kOk) {
+      out.proposed.failure = RegistrationFailure(chosen.proposed->registration.status);
+    } else {
+      const auto world = fresh_world();
+      out.proposed = AttemptGrasp(target, chosen.frame->X_WC * chosen.proposed->registration.X_CM,
+                                  chosen.grasp_scene, world.get(), options_);
+    }
+    if (chosen.evidence.segmented) {
+      const auto world = fresh_world();
+      out.oracle = AttemptGrasp(target, staged->settled.X_WO.front(), chosen.grasp_scene,
+                                world.get(), options_);
+    } else {
+      out.oracle.failure = GraspFailure::kNotSegmented;
+    }
+  }
+  if (artifacts != nullptr) {
+    for (OwnView& view : own) {
+      FrameDetections detections = std::move(view.found.detections);
+      if (const Detection* proposed = ProposedDetection(view.found.outcomes, view.found.methods)) {
+        if (proposed->registration.status == RegistrationStatus::kOk) {
+          Detection shown = *proposed;
+          shown.score = view.perceived.class_score;
+          detections.detections.push_back(std::move(shown));
+        }
+      }
+      artifacts->views.push_back(std::move(view.frame));
+      artifacts->view_detections.push_back(std::move(detections));
+    }
+  }
+  out.extra_ms = MillisecondsSince(start);
+}
+
 TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
                              TrialArtifacts* artifacts) {
   const Clock::time_point trial_start = Clock::now();
@@ -528,7 +789,7 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   for (const TruthRegion& r : truth) result.visible_regions += !r.hidden;
   result.timing.score_ms = MillisecondsSince(score_start);
 
-  TargetDetection found = DetectTarget(target, seeds, staged.frame, &result);
+  TargetDetection found = DetectTarget(target, seeds, staged.frame, options_.methods, &result);
   score_start = Clock::now();
   for (size_t m = 0; m < found.outcomes.size(); ++m) {
     MethodOutcome& outcome = found.outcomes[m];
@@ -545,6 +806,10 @@ TrialResult TrialRunner::Run(const std::string& object, std::uint64_t seed,
   const std::vector<std::uint8_t>* target_mask =
       result.segmented ? &found.detections.segmentation.segments[result.segment].mask : nullptr;
   GraspTarget(target, &staged, target_mask, found.paper_mask, &result);
+  if (options_.re_view.max_views > 1 &&
+      std::count(options_.methods.begin(), options_.methods.end(), RegistrationMethod::kProposed)) {
+    ReView(target, seeds, &staged, found, &result, artifacts);
+  }
   if (artifacts != nullptr) {
     for (size_t m = 0; m < found.methods.size(); ++m) {
       Detection& detection = found.methods[m];

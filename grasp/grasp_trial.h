@@ -25,6 +25,7 @@
 #include "grasp/grasp_failure.h"
 #include "grasp/grasp_planner.h"
 #include "grasp/parallel_jaw_gripper.h"
+#include "grasp/re_view.h"
 #include "perception/evaluation/detection_scoring.h"
 #include "perception/pipeline/detection_pipeline.h"
 #include "perception/transfer/pose_error.h"
@@ -58,6 +59,10 @@ struct TrialOptions {
   int min_truth_pixels = 20;
   /// The columns a trial scores, each at most once; kProposed and kPaper also grasp.
   std::vector<RegistrationMethod> methods;
+  /// Looking again when the first view is not good enough for the proposed pipeline's grasp
+  /// (TrialResult::re_view; max_views 1: never). Table 1 and the first-view grasps are the first
+  /// view's whatever this says.
+  ReViewOptions re_view;
 
   TrialOptions();
   void Validate() const;
@@ -112,6 +117,28 @@ struct GraspOutcome {
   GraspAttempt attempt;
   double wall_ms = 0.0;  ///< planning and simulation
   double plan_ms = 0.0;  ///< planning alone
+};
+
+/// One view of a trial's re-view; the first is the trial's own.
+struct ViewRecord {
+  sim::CameraPlacement placement;
+  ViewEvidence evidence;
+  std::string reason;  ///< ReViewReason: why it was not good enough; "" when it was
+  double ms = 0.0;     ///< choosing, rendering and perceiving it (0 for the first view)
+};
+
+/// The proposed pipeline's grasp with re-view: views are taken until one is good enough
+/// (ReViewReason) or ReViewOptions::max_views are used; the grasp is planned on the estimate of
+/// the first good view, else of the view meeting most of the rule's conditions (the best view's
+/// estimate is kept; the views' clouds are not fused). Where that is the first view the grasps
+/// are the first view's (TrialResult::proposed and oracle); else both run again, each in a fresh
+/// settled world, with the chosen view's depth points for the planner.
+struct ReViewOutcome {
+  bool ran = false;  ///< ReViewOptions::max_views > 1 and the proposed method ran
+  std::vector<ViewRecord> views;
+  int final_view = 0;  ///< index into views: the view grasped from
+  GraspOutcome proposed, oracle;
+  double extra_ms = 0.0;  ///< every view after the first, and the grasps again where they ran
 };
 
 struct TrialTiming {
@@ -174,6 +201,7 @@ struct TrialResult {
   /// The grasps on the proposed and the paper's estimates (when those methods ran), and on the
   /// truth.
   GraspOutcome proposed, paper, oracle;
+  ReViewOutcome re_view;
   TrialTiming timing;
 };
 
@@ -183,6 +211,9 @@ struct TrialArtifacts {
   sim::SettledScene settled;
   sim::SceneFrame frame;
   FrameDetections detections;  ///< the segmentation and the target's proposed detection
+  /// The re-view's further views (ReViewOutcome::views[1..]), each with its detections.
+  std::vector<sim::SceneFrame> views;
+  std::vector<FrameDetections> view_detections;
 };
 
 /// Every random stream of one trial, each forked (Random::Fork) from the trial's seed, so that
@@ -196,6 +227,7 @@ struct TrialSeeds {
   /// Registration (RansacOptions::seed): the segment's thinning, Algorithm 2's draws, class
   /// verification by model fit.
   std::uint64_t registration = 0;
+  std::uint64_t views = 0;  ///< the re-view's further views: each view's TrialSeeds forked from it
 
   /// The streams of trial seed `seed`, forked in the order above (a stream added later goes
   /// last, so that the others stay).
@@ -236,8 +268,11 @@ class TrialRunner {
   // (segmented, classified, registered by every method); then, in Run, each method scored; and
   // the grasp planned and executed on the estimate and on the truth.
   StagedScene StageScene(const ObjectModel& target, const TrialSeeds& seeds, TrialResult* result);
+  /// `methods`: the registrations to run (TrialOptions::methods, or the proposed alone for a
+  /// re-view's further view).
   TargetDetection DetectTarget(const ObjectModel& target, const TrialSeeds& seeds,
-                               const sim::SceneFrame& frame, TrialResult* result);
+                               const sim::SceneFrame& frame,
+                               const std::vector<RegistrationMethod>& methods, TrialResult* result);
   void ClassifyTarget(const ObjectModel& target, const RgbdFrame& frame,
                       const SegmentationResult& segmentation, const SegmentCloud& cloud,
                       const DetectorOptions& detector, TrialResult* result);
@@ -256,6 +291,17 @@ class TrialRunner {
   void GraspTarget(const ObjectModel& target, StagedScene* staged,
                    const std::vector<std::uint8_t>* target_mask,
                    const std::vector<std::uint8_t>& paper_mask, TrialResult* result);
+
+  /// The rule's evidence of one view: `view` holds its segmentation and classification,
+  /// `proposed` the proposed registration (null when not segmented); `grasp_scene` receives the
+  /// planner's view of it.
+  ViewEvidence AssessView(const ObjectModel& target, const sim::SceneDescription& scene,
+                          const sim::SceneFrame& frame, const TargetDetection& found,
+                          const TrialResult& view, const Detection* proposed,
+                          GraspScene* grasp_scene) const;
+  /// Views after the first until one is good enough (ReViewOutcome), then the grasps on it.
+  void ReView(const ObjectModel& target, const TrialSeeds& seeds, StagedScene* staged,
+              const TargetDetection& first, TrialResult* result, TrialArtifacts* artifacts);
 
   const ObjectLibrary& library_;
   const SegmentClassifier* classifier_;

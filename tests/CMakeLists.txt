@@ -192,6 +192,7 @@ meshgrasp_add_test(grasp_planner_test SOURCES grasp/grasp_planner_test.cpp
   LIBS meshgrasp_grasp LABELS grasp)
 meshgrasp_add_test(parallel_jaw_gripper_test SOURCES grasp/parallel_jaw_gripper_test.cpp
   LIBS meshgrasp_grasp LABELS grasp)
+meshgrasp_add_test(re_view_test SOURCES grasp/re_view_test.cpp LIBS meshgrasp_grasp)
 meshgrasp_add_test(grasp_trial_test SOURCES grasp/grasp_trial_test.cpp
   LIBS meshgrasp_bench LABELS grasp)
 meshgrasp_add_test(bench_test SOURCES grasp/bench_test.cpp LIBS meshgrasp_bench LABELS grasp)

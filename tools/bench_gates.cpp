@@ -31,7 +31,8 @@ std::string ExpandShortName(const std::string& name) {
       {"jaccard", "jaccard.proposed"},
       {"pose", "pose_success.proposed"},
       {"strict_pose", "strict_pose_success.proposed"},
-      {"accuracy", "classification_accuracy"}};
+      {"accuracy", "classification_accuracy"},
+      {"re_view_grasp", "re_view.grasp_success.proposed"}};
   const auto found = names.find(name);
   return found != names.end() ? found->second : name;
 }

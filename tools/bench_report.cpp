@@ -49,6 +49,33 @@ json GraspJson(const grasp::GraspOutcome& g) {
   return out;
 }
 
+// A trial's re-view: each view's camera and what the rule found of it, the view grasped from,
+// and the grasps on it.
+json ReViewJson(const grasp::ReViewOutcome& r) {
+  json views = json::array();
+  for (const grasp::ViewRecord& v : r.views) {
+    const grasp::ViewEvidence& e = v.evidence;
+    views.push_back({{"camera_distance_m", v.placement.distance_m},
+                     {"camera_elevation_deg", v.placement.elevation_rad * 180.0 / M_PI},
+                     {"camera_azimuth_deg", v.placement.azimuth_rad * 180.0 / M_PI},
+                     {"reason", v.reason},
+                     {"segmented", e.segmented},
+                     {"classified", e.classified},
+                     {"registration_failure", e.registration_failure},
+                     {"fitness", e.fitness},
+                     {"segment_pixels", e.segment_pixels},
+                     {"feasible_grasp", e.feasible_grasp},
+                     {"region_points_confirmed", e.region_points_confirmed},
+                     {"ms", v.ms}});
+  }
+  return {{"views", static_cast<int>(r.views.size())},
+          {"final_view", r.final_view},
+          {"steps", views},
+          {"proposed", GraspJson(r.proposed)},
+          {"oracle", GraspJson(r.oracle)},
+          {"extra_ms", r.extra_ms}};
+}
+
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -89,14 +116,6 @@ void SortTrials(const ObjectLibrary& library, std::vector<json>* trials) {
   }
 }
 
-// One object's trials summed up: its entry of the JSON contract's classes, its failure counts
-// and the classifier's own accuracy for the printed table.
-struct ClassSummary {
-  int samples = 0;
-  json entry;
-  std::string failures;  ///< "proposed <reason> <count>, ...; oracle ..."
-};
-
 std::string FailureList(const std::map<std::string, int>& counts) {
   std::string text;
   for (const auto& [reason, count] : counts) {
@@ -105,12 +124,87 @@ std::string FailureList(const std::map<std::string, int>& counts) {
   return text.empty() ? std::string("none") : text;
 }
 
+// One object's trials summed up: its entry of the JSON contract's classes, its failure counts
+// and the classifier's own accuracy for the printed table.
+struct ClassSummary {
+  int samples = 0;
+  json entry;
+  std::string failures;  ///< "proposed <reason> <count>, ...; oracle ..."
+  std::string re_view;   ///< the re-view's row of the printed table, "" without re-view
+  std::string re_view_failures;
+};
+
+// The re_view block of a class entry (the bench re-viewed: config "re_view"): grasp success
+// with re-view, the views used, the reasons the first view was not good enough, the failures
+// after re-view and the extra time; and its printed row.
+void SummariseReView(const std::string& name, const std::vector<const json*>& trials, int max_views,
+                     const json& first_view_success, ClassSummary* summary) {
+  int proposed = 0, oracle = 0, views = 0, re_viewed = 0;
+  double extra_ms = 0.0, extra_re_viewed_ms = 0.0;
+  std::map<std::string, int> failures, oracle_failures, reasons;
+  std::vector<int> histogram(max_views, 0);
+  for (const json* t : trials) {
+    // A record without the block (none is written without the proposed grasp) is its first view.
+    const json r = t->contains("re_view") ? t->at("re_view")
+                                          : json{{"views", 1},
+                                                 {"steps", json::array({json{{"reason", ""}}})},
+                                                 {"extra_ms", 0.0},
+                                                 {"proposed", t->at("grasp").at("proposed")},
+                                                 {"oracle", t->at("grasp").at("oracle")}};
+    const int used = r["views"].get<int>();
+    views += used;
+    if (used >= 1 && used <= max_views) ++histogram[used - 1];
+    const std::string first_reason = r["steps"][0]["reason"].get<std::string>();
+    if (!first_reason.empty()) ++reasons[first_reason];
+    if (used > 1) {
+      ++re_viewed;
+      extra_re_viewed_ms += r["extra_ms"].get<double>();
+    }
+    extra_ms += r["extra_ms"].get<double>();
+    proposed += r["proposed"]["success"].get<bool>();
+    oracle += r["oracle"]["success"].get<bool>();
+    if (!r["proposed"]["success"].get<bool>()) ++failures[r["proposed"]["failure"]];
+    if (!r["oracle"]["success"].get<bool>()) ++oracle_failures[r["oracle"]["failure"]];
+  }
+  const int n = static_cast<int>(trials.size());
+  if (n == 0) return;
+  json hist = json::object();
+  std::string hist_text;
+  for (int k = 0; k < max_views; ++k) {
+    hist[std::to_string(k + 1)] = histogram[k];
+    hist_text += (k ? "/" : "") + std::to_string(histogram[k]);
+  }
+  summary->entry["re_view"] = {
+      {"grasp_success",
+       {{"proposed", static_cast<double>(proposed) / n},
+        {"oracle", static_cast<double>(oracle) / n}}},
+      {"mean_views", static_cast<double>(views) / n},
+      {"views_histogram", hist},
+      {"re_viewed", re_viewed},
+      {"first_view_reasons", reasons},
+      {"failures", failures},
+      {"oracle_failures", oracle_failures},
+      {"extra_ms", extra_ms / n},
+      {"extra_ms_re_viewed", re_viewed > 0 ? extra_re_viewed_ms / re_viewed : 0.0}};
+  char row[256];
+  std::snprintf(
+      row, sizeof(row), "  %-8s %10s %10s %10s %10.2f %12s %10.1f %12.1f\n", name.c_str(),
+      first_view_success.is_number() ? Percent(first_view_success.get<double>()).c_str() : "-",
+      Percent(static_cast<double>(proposed) / n).c_str(),
+      Percent(static_cast<double>(oracle) / n).c_str(), static_cast<double>(views) / n,
+      hist_text.c_str(), extra_ms / n, re_viewed > 0 ? extra_re_viewed_ms / re_viewed : 0.0);
+  summary->re_view = row;
+  summary->re_view_failures = "  " + name + ": proposed " + FailureList(failures) + "; oracle " +
+                              FailureList(oracle_failures) + "; first view " +
+                              FailureList(reasons) + "\n";
+}
+
 // The scoring rules (README, "How Table 1 is scored"): Jaccard is the mean of the methods'
 // scored `jaccard` over the samples whose truth shows a region (0 for a sample the pipeline did
 // not segment); the others are counted apart, and the hidden regions of the scored ones are
 // counted as left out. Pose and grasp success are over every sample.
 ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& trials,
-                            const std::vector<std::string>& methods) {
+                            const std::vector<std::string>& methods, int re_view_max_views) {
   ClassSummary summary;
   int classified = 0, svm_classified = 0, scored = 0, without_region = 0, left_out = 0;
   const std::vector<std::string> graspers = GraspKeys(methods);
@@ -183,6 +277,14 @@ ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& t
     summary.failures +=
         (summary.failures.empty() ? "" : "; ") + who + " " + FailureList(failures[who]);
   }
+  if (re_view_max_views > 0) {
+    std::vector<const json*> re_viewed;
+    for (const json& t : trials) {
+      if (t["object"] == model.name) re_viewed.push_back(&t);
+    }
+    SummariseReView(model.name, re_viewed, re_view_max_views, grasp_json.value("proposed", json()),
+                    &summary);
+  }
   return summary;
 }
 
@@ -216,6 +318,12 @@ std::vector<std::string> ClassFigures(const json& config) {
   if (std::find(methods.begin(), methods.end(), "paper") != methods.end()) {
     figures.push_back("paper_pipeline.segmentation_accuracy");
     figures.push_back("paper_pipeline.classification_accuracy");
+  }
+  if (config.contains("re_view")) {
+    for (const char* figure : {"re_view.grasp_success.proposed", "re_view.grasp_success.oracle",
+                               "re_view.mean_views", "re_view.extra_ms"}) {
+      figures.push_back(figure);
+    }
   }
   return figures;
 }
@@ -420,59 +528,61 @@ json TrialJson(const grasp::TrialResult& t, int index, const json& config) {
     grasp["proposed"] = GraspJson(t.proposed);
   }
   if (std::find(run.begin(), run.end(), "paper") != run.end()) grasp["paper"] = GraspJson(t.paper);
-  return {{"object", t.object},
-          {"class_id", t.class_id},
-          {"index", index},
-          {"seed", t.seed},
-          {"config", config},
-          {"scene",
-           {{"other_objects", t.other_objects},
-            {"distractors", t.distractors},
-            {"lying", t.lying},
-            {"camera_distance_m", t.camera_distance_m},
-            {"camera_elevation_deg", t.camera_elevation_rad * 180.0 / M_PI},
-            {"visible_pixels", t.visible_pixels}}},
-          {"segmentation",
-           {{"segmented", t.segmented},
-            {"segment", t.segment},
-            {"pixels", t.segment_pixels},
-            {"purity", t.segment_purity},
-            {"merged_segments", t.merged_segments}}},
-          {"classification",
-           {{"predicted", t.predicted_name},
-            {"predicted_class_id", t.predicted_class},
-            {"score", t.class_score},
-            {"ranking", ranking},
-            {"verified", fits},
-            {"svm_correct", t.svm_classified},
-            {"pose_check",
-             {{"passed", t.pose_check.passed},
-              {"reason", t.pose_check.reason},
-              {"seen_through", t.pose_check.seen_through},
-              {"segment_extent_m", t.pose_check.segment_extent_m}}},
-            {"correct", t.classified}}},
-          {"truth", {{"regions", t.regions}, {"visible_regions", t.visible_regions}}},
-          {"methods", methods},
-          {"grasp", grasp},
-          {"timing_ms",
-           {{"render", t.timing.render_ms},
-            {"segment", t.timing.segment_ms},
-            {"classify", t.timing.classify_ms},
-            {"register", t.timing.register_ms},
-            {"grasp", t.timing.grasp_ms},
-            {"trial", t.timing.trial_ms},
-            {"world", t.timing.world_ms},
-            {"settle", t.timing.settle_ms},
-            {"draw", t.timing.draw_ms},
-            {"sensor", t.timing.sensor_ms},
-            {"other_methods", t.timing.other_methods_ms},
-            {"score", t.timing.score_ms},
-            {"grasp_plan", t.timing.grasp_plan_ms},
-            {"grasp_approach", t.timing.grasp_approach_ms},
-            {"grasp_close", t.timing.grasp_close_ms},
-            {"grasp_lift", t.timing.grasp_lift_ms},
-            {"paper_grasp", t.timing.paper_grasp_ms},
-            {"oracle", t.timing.oracle_ms}}}};
+  json record = {{"object", t.object},
+                 {"class_id", t.class_id},
+                 {"index", index},
+                 {"seed", t.seed},
+                 {"config", config},
+                 {"scene",
+                  {{"other_objects", t.other_objects},
+                   {"distractors", t.distractors},
+                   {"lying", t.lying},
+                   {"camera_distance_m", t.camera_distance_m},
+                   {"camera_elevation_deg", t.camera_elevation_rad * 180.0 / M_PI},
+                   {"visible_pixels", t.visible_pixels}}},
+                 {"segmentation",
+                  {{"segmented", t.segmented},
+                   {"segment", t.segment},
+                   {"pixels", t.segment_pixels},
+                   {"purity", t.segment_purity},
+                   {"merged_segments", t.merged_segments}}},
+                 {"classification",
+                  {{"predicted", t.predicted_name},
+                   {"predicted_class_id", t.predicted_class},
+                   {"score", t.class_score},
+                   {"ranking", ranking},
+                   {"verified", fits},
+                   {"svm_correct", t.svm_classified},
+                   {"pose_check",
+                    {{"passed", t.pose_check.passed},
+                     {"reason", t.pose_check.reason},
+                     {"seen_through", t.pose_check.seen_through},
+                     {"segment_extent_m", t.pose_check.segment_extent_m}}},
+                   {"correct", t.classified}}},
+                 {"truth", {{"regions", t.regions}, {"visible_regions", t.visible_regions}}},
+                 {"methods", methods},
+                 {"grasp", grasp},
+                 {"timing_ms",
+                  {{"render", t.timing.render_ms},
+                   {"segment", t.timing.segment_ms},
+                   {"classify", t.timing.classify_ms},
+                   {"register", t.timing.register_ms},
+                   {"grasp", t.timing.grasp_ms},
+                   {"trial", t.timing.trial_ms},
+                   {"world", t.timing.world_ms},
+                   {"settle", t.timing.settle_ms},
+                   {"draw", t.timing.draw_ms},
+                   {"sensor", t.timing.sensor_ms},
+                   {"other_methods", t.timing.other_methods_ms},
+                   {"score", t.timing.score_ms},
+                   {"grasp_plan", t.timing.grasp_plan_ms},
+                   {"grasp_approach", t.timing.grasp_approach_ms},
+                   {"grasp_close", t.timing.grasp_close_ms},
+                   {"grasp_lift", t.timing.grasp_lift_ms},
+                   {"paper_grasp", t.timing.paper_grasp_ms},
+                   {"oracle", t.timing.oracle_ms}}}};
+  if (t.re_view.ran) record["re_view"] = ReViewJson(t.re_view);
+  return record;
 }
 
 json TrialMethodKeys(const std::vector<RegistrationMethod>& methods) {
@@ -591,13 +701,17 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
     throw InputError("", "config.methods", "missing: not a bench configuration");
   }
   for (const json& key : config["methods"]) methods.push_back(key.get<std::string>());
+  const int re_view_max_views =
+      config.contains("re_view") ? config["re_view"].at("max_views").get<int>() : 0;
   json classes = json::array();
-  std::string failures_text;
+  std::string failures_text, re_view_text, re_view_failures;
   for (const ObjectModel& model : library.objects()) {
-    const ClassSummary summary = SummariseClass(model, trials, methods);
+    const ClassSummary summary = SummariseClass(model, trials, methods, re_view_max_views);
     if (summary.samples == 0) continue;
     classes.push_back(summary.entry);
     failures_text += "  " + model.name + ": " + summary.failures + "\n";
+    re_view_text += summary.re_view;
+    re_view_failures += summary.re_view_failures;
   }
   json timing;
   double trials_per_second = 0.0;
@@ -609,6 +723,16 @@ BenchTable AggregateTrials(std::vector<json> trials, const ObjectLibrary& librar
                 {"timing_ms", timing},
                 {"trials_per_second", trials_per_second}};
   table.text = FormatTable(table.json, methods, failures_text);
+  if (!re_view_text.empty()) {
+    char head[256];
+    std::snprintf(head, sizeof(head),
+                  "\nWith re-view (policy %s, at most %d views; the proposed grasp):\n"
+                  "  %-8s %10s %10s %10s %10s %12s %10s %12s\n",
+                  config["re_view"].value("policy", "").c_str(), re_view_max_views, "class",
+                  "1st view", "re-view", "oracle", "mean views", "views 1/2/..", "extra ms",
+                  "ms/re-view");
+    table.text += head + re_view_text + "Failures after re-view:\n" + re_view_failures;
+  }
   return table;
 }
 

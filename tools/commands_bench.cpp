@@ -83,6 +83,22 @@ void AddMethodFlags(CLI::App* command, std::string* methods, std::string* baseli
       ->capture_default_str();
 }
 
+// --max-views and --re-view, shared by bench and trial.
+void AddReViewFlags(CLI::App* command, grasp::ReViewOptions* re_view, std::string* policy) {
+  command
+      ->add_option("--max-views", re_view->max_views,
+                   "Views of the target at most, the first included: the camera moves and looks "
+                   "again while a view is not good enough to grasp from (ReViewReason); 1 = the "
+                   "first view only")
+      ->capture_default_str();
+  command
+      ->add_option("--re-view", *policy,
+                   "How the camera moves for another view: nbv (the candidate view where the "
+                   "open pose hypotheses differ most, the grasp region shows and the target is "
+                   "large) or simple (orbit by 60 degrees, or step closer)")
+      ->capture_default_str();
+}
+
 // Applies --methods and --baseline-start to `trial`.
 void ApplyMethodFlags(const std::string& methods, const std::string& baseline_start,
                       grasp::TrialOptions* trial) {
@@ -102,17 +118,19 @@ struct BenchFlags {
   grasp::BenchClassifierOptions classifier;
   std::string save_classifier, save_paper_classifier;
   std::string methods = "all", baseline_start = "upright";
+  std::string re_view = "nbv";
   std::string fail_under, junit_out;
   std::string report_dir;
 };
 
 // --fail-under and --junit, shared by bench and merge (a sharded bench is gated after merge).
 void AddGateFlags(CLI::App* command, std::string* fail_under, std::string* junit_out) {
-  command->add_option("--fail-under", *fail_under,
-                      "Exit 1 where an object's figure is under its floor: comma-separated "
-                      "[OBJECT:]NAME=FLOOR, NAME a figure of the JSON's classes "
-                      "(grasp_success.oracle) or grasp, oracle, jaccard, pose, strict_pose, "
-                      "accuracy (e.g. grasp=0.9,jaccard=0.8)");
+  command->add_option(
+      "--fail-under", *fail_under,
+      "Exit 1 where an object's figure is under its floor: comma-separated "
+      "[OBJECT:]NAME=FLOOR, NAME a figure of the JSON's classes "
+      "(grasp_success.oracle) or grasp, oracle, jaccard, pose, strict_pose, re_view_grasp, "
+      "accuracy (e.g. grasp=0.9,jaccard=0.8)");
   command->add_option("--junit", *junit_out,
                       "Write the --fail-under verdicts as JUnit XML here (a test case per object "
                       "and gate)");
@@ -196,6 +214,7 @@ void AddBenchFlags(CLI::App* command, BenchFlags* flags) {
   command->add_option("--save-paper-classifier", flags->save_paper_classifier,
                       "Write the paper column's trained grey-HOG classifier here");
   AddMethodFlags(command, &flags->methods, &flags->baseline_start);
+  AddReViewFlags(command, &trial.re_view, &flags->re_view);
   AddGateFlags(command, &flags->fail_under, &flags->junit_out);
   command->add_option("--report", flags->report_dir,
                       "Write an HTML report into this directory (created): Table 1, plots, and a "
@@ -255,6 +274,10 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
                  {"methods", TrialMethodKeys(trial.methods)}};
   // Only when on, so that the JSONL files written before the option resume and merge as before.
   if (trial.stable_poses) config["stable_poses"] = true;
+  if (trial.re_view.max_views > 1 && Runs(trial, RegistrationMethod::kProposed)) {
+    config["re_view"] = {{"max_views", trial.re_view.max_views},
+                         {"policy", grasp::ToString(trial.re_view.policy)}};
+  }
   json objects = json::array();
   for (const ObjectModel& model : library.objects()) objects.push_back(model.name);
   config["objects"] = objects;
@@ -314,6 +337,7 @@ void RunBenchCommand(BenchFlags* flags) {
   }
   flags->bench.shard = grasp::ParseBenchShard(flags->shard, "--shard");
   ApplyMethodFlags(flags->methods, flags->baseline_start, &flags->bench.trial);
+  flags->bench.trial.re_view.policy = grasp::ParseReViewPolicy(flags->re_view, "--re-view");
   flags->classifier.paper = Runs(flags->bench.trial, RegistrationMethod::kPaper);
   const ObjectLibrary library = LoadDefaultObjectLibrary(flags->objects_dirs);
   flags->bench.trial.camera = flags->classifier.camera = flags->camera;
@@ -490,6 +514,25 @@ void PrintTrial(const grasp::TrialResult& result, const json& record) {
   for (const char* who : {"proposed", "paper", "oracle"}) {
     if (record["grasp"].contains(who)) grasp_line(who, record["grasp"][who]);
   }
+  if (!record.contains("re_view")) return;
+  const json& re_view = record["re_view"];
+  const json& steps = re_view["steps"];
+  for (size_t v = 0; v < steps.size(); ++v) {
+    const json& step = steps[v];
+    const std::string reason = step["reason"].get<std::string>();
+    std::printf(
+        "view %zu: camera %.2f m at %.0f deg, azimuth %.0f deg; %d pixels, fitness %.2f: %s\n",
+        v + 1, step["camera_distance_m"].get<double>(), step["camera_elevation_deg"].get<double>(),
+        step["camera_azimuth_deg"].get<double>(), step["segment_pixels"].get<int>(),
+        step["fitness"].get<double>(),
+        reason.empty() ? "good enough" : ("look again (" + reason + ")").c_str());
+  }
+  if (steps.size() > 1) {
+    std::printf("re-view: grasped from view %d, %.0f ms more\n",
+                re_view["final_view"].get<int>() + 1, re_view["extra_ms"].get<double>());
+    grasp_line("re-view proposed", re_view["proposed"]);
+    grasp_line("re-view oracle", re_view["oracle"]);
+  }
 }
 
 }  // namespace
@@ -507,7 +550,7 @@ void RegisterBenchCommand(CLI::App& app) {
 void RegisterTrialCommand(CLI::App& app) {
   struct Flags {
     std::string object, save, classifier, paper_classifier, camera = sim::kDefaultCameraPreset;
-    std::string methods = "all", baseline_start = "upright";
+    std::string methods = "all", baseline_start = "upright", re_view = "nbv";
     std::uint64_t seed = 0;
     std::vector<std::string> objects_dirs;
     grasp::TrialOptions trial;
@@ -526,6 +569,7 @@ void RegisterTrialCommand(CLI::App& app) {
                       "The paper column's grey-HOG classifier (bench --save-paper-classifier); "
                       "without it the paper column uses --classifier");
   AddMethodFlags(command, &flags->methods, &flags->baseline_start);
+  AddReViewFlags(command, &flags->trial.re_view, &flags->re_view);
   AddPerceptionFlags(command, &flags->trial.detector);
   AddAppearanceFlags(command, &flags->trial.appearance);
   command->add_flag("--stable-poses", flags->trial.stable_poses,
@@ -546,6 +590,7 @@ void RegisterTrialCommand(CLI::App& app) {
     library.Get(flags->object, "--object");
     flags->trial.camera = flags->camera;
     ApplyMethodFlags(flags->methods, flags->baseline_start, &flags->trial);
+    flags->trial.re_view.policy = grasp::ParseReViewPolicy(flags->re_view, "--re-view");
     std::optional<HogSvmClassifier> classifier, paper_classifier;
     if (!flags->classifier.empty()) {
       classifier.emplace(HogSvmClassifier::Load(flags->classifier));
@@ -576,6 +621,18 @@ void RegisterTrialCommand(CLI::App& app) {
           frame, artifacts.detections, &runner.database(), &library, library.Find(flags->object));
       WriteColorPng((fs::path(flags->save) / "overlay.png").string(), frame.width(), frame.height(),
                     overlay);
+      for (size_t v = 0; v < artifacts.views.size(); ++v) {
+        // The re-view's further views, each in its own directory with its overlay.
+        const std::string dir =
+            (fs::path(flags->save) / ("view-" + std::to_string(v + 2))).string();
+        const sim::SceneFrame& view = artifacts.views[v];
+        WriteRenderedFrame(artifacts.scene, artifacts.settled, view, library,
+                           runner.RendererDescription(), dir);
+        WriteColorPng(
+            (fs::path(dir) / "overlay.png").string(), view.frame.width(), view.frame.height(),
+            DrawDetectionOverlay(view.frame, artifacts.view_detections[v], &runner.database(),
+                                 &library, library.Find(flags->object)));
+      }
       WriteTextFileAtomically((fs::path(flags->save) / "outcome.json").string(),
                               record.dump(2) + "\n");
       std::printf("saved %s\n", flags->save.c_str());

@@ -185,6 +185,36 @@ std::string TablesHtml(const json& table, const std::vector<std::string>& method
             std::to_string(c["regions_left_out"].get<int>()) + "</td><td>" +
             std::to_string(c["samples_without_visible_region"].get<int>()) + "</td></tr>";
   }
+  html += "</tbody></table>";
+  if (!table["config"].contains("re_view")) return html;
+  const json& re_view = table["config"]["re_view"];
+  html += "<h2>With re-view</h2><p>The proposed grasp when the camera may look again (policy " +
+          EscapeHtml(re_view.value("policy", "")) + ", at most " +
+          std::to_string(re_view.value("max_views", 1)) +
+          " views) while a view is not good enough to grasp from.</p><table id=\"re_view\">"
+          "<thead><tr><th>Category</th><th>First view</th><th>Re-view</th><th>Oracle</th>"
+          "<th>Mean views</th><th>Views used (1/2/...)</th><th>Extra ms per trial</th>"
+          "<th>Failures after re-view</th></tr></thead><tbody>";
+  for (const json& c : table["classes"]) {
+    if (!c.contains("re_view")) continue;
+    const json& r = c["re_view"];
+    std::string histogram, failures;
+    for (int views = 1; views <= re_view.value("max_views", 1); ++views) {
+      histogram += (views > 1 ? "/" : "") +
+                   std::to_string(r["views_histogram"].value(std::to_string(views), 0));
+    }
+    for (const auto& [reason, count] : r["failures"].items()) {
+      failures += (failures.empty() ? "" : ", ") + reason + " " + std::to_string(count.get<int>());
+    }
+    html += "<tr><th>" + EscapeHtml(c["name"].get<std::string>()) + "</th><td>" +
+            (c["grasp_success"].contains("proposed") ? Percent(c["grasp_success"]["proposed"])
+                                                     : std::string("-")) +
+            "</td><td>" + Percent(r["grasp_success"]["proposed"]) + "</td><td>" +
+            Percent(r["grasp_success"]["oracle"]) + "</td><td>" +
+            Fixed(r["mean_views"].get<double>(), 2) + "</td><td>" + histogram + "</td><td>" +
+            Fixed(r["extra_ms"].get<double>(), 1) + "</td><td>" +
+            EscapeHtml(failures.empty() ? "none" : failures) + "</td></tr>";
+  }
   return html + "</tbody></table>";
 }
 

@@ -75,6 +75,16 @@ void ExpectSameTrial(const TrialResult& a, const TrialResult& b) {
   ExpectSameGrasp(a.proposed, b.proposed, "proposed");
   ExpectSameGrasp(a.paper, b.paper, "paper");
   ExpectSameGrasp(a.oracle, b.oracle, "oracle");
+  EXPECT_EQ(a.re_view.ran, b.re_view.ran);
+  ASSERT_EQ(a.re_view.views.size(), b.re_view.views.size());
+  for (size_t v = 0; v < a.re_view.views.size(); ++v) {
+    EXPECT_EQ(a.re_view.views[v].reason, b.re_view.views[v].reason) << v;
+    EXPECT_EQ(a.re_view.views[v].placement.azimuth_rad, b.re_view.views[v].placement.azimuth_rad);
+    EXPECT_EQ(a.re_view.views[v].evidence.fitness, b.re_view.views[v].evidence.fitness) << v;
+  }
+  EXPECT_EQ(a.re_view.final_view, b.re_view.final_view);
+  ExpectSameGrasp(a.re_view.proposed, b.re_view.proposed, "re-view proposed");
+  ExpectSameGrasp(a.re_view.oracle, b.re_view.oracle, "re-view oracle");
 }
 
 TEST_F(GraspTrialTest, TheSameSeedGivesTheSameTrialAndAnotherSeedAnotherScene) {
@@ -199,6 +209,41 @@ TEST_F(GraspTrialTest, OnlyTheChosenMethodsRun) {
   EXPECT_TRUE(t.proposed.attempted || t.proposed.failure != GraspFailure::kNone);
 }
 
+// A cup seen far and from above (bench seed 5's cup trial 19) registers with a fitness under the
+// rule's: the trial looks again, from a reachable viewpoint, grasps from the view that was good
+// enough, and keeps the first view's own outcome apart; with one view at most it does not.
+TEST_F(GraspTrialTest, ATrialLooksAgainWhenTheFirstViewIsNotGoodEnough) {
+  TrialOptions options;
+  options.methods = {RegistrationMethod::kProposed};
+  for (const ReViewPolicy policy : {ReViewPolicy::kNextBestView, ReViewPolicy::kSimple}) {
+    options.re_view.policy = policy;
+    TrialRunner runner(*library_, nullptr, options);
+    TrialArtifacts artifacts;
+    const TrialResult t = runner.Run("cup", Seed("cup", 19), &artifacts);
+    const ReViewOutcome& r = t.re_view;
+    ASSERT_TRUE(r.ran);
+    ASSERT_GE(r.views.size(), 2u) << "the first view's fitness was 0.65";
+    EXPECT_EQ(r.views[0].reason, "low_fitness");
+    EXPECT_LE(r.views.size(), 3u);
+    EXPECT_EQ(artifacts.views.size(), r.views.size() - 1);
+    for (size_t v = 1; v < r.views.size(); ++v) {
+      const sim::CameraPlacement& p = r.views[v].placement;
+      EXPECT_GE(p.distance_m, options.re_view.distance_min_m - 1e-12) << v;
+      EXPECT_LE(p.distance_m, options.re_view.distance_max_m + 1e-12) << v;
+      EXPECT_GE(p.elevation_rad, options.re_view.elevation_min_rad - 1e-12) << v;
+      EXPECT_LE(p.elevation_rad, options.re_view.elevation_max_rad + 1e-12) << v;
+      EXPECT_GT(artifacts.views[v - 1].X_WC.translation().z(), 0.1) << "above the table";
+    }
+    EXPECT_EQ(r.views[r.final_view].reason, "");
+    EXPECT_GT(r.final_view, 0);
+    EXPECT_TRUE(r.proposed.success) << ToString(r.proposed.failure);
+    EXPECT_FALSE(t.proposed.success) << "the first view's grasp stays the first view's";
+  }
+  options.re_view.max_views = 1;
+  TrialRunner one_view(*library_, nullptr, options);
+  EXPECT_FALSE(one_view.Run("cup", Seed("cup", 19)).re_view.ran);
+}
+
 TEST(TrialSeedsTest, EveryStreamIsForkedFromTheTrialSeed) {
   const std::uint64_t seed = 13310672014091455266ULL;
   const TrialSeeds seeds = TrialSeeds::From(seed);
@@ -207,16 +252,17 @@ TEST(TrialSeedsTest, EveryStreamIsForkedFromTheTrialSeed) {
   EXPECT_EQ(seeds.composition, streams.Fork());
   EXPECT_EQ(seeds.segmentation, streams.Fork());
   EXPECT_EQ(seeds.registration, streams.Fork());
+  EXPECT_EQ(seeds.views, streams.Fork());
   const TrialSeeds again = TrialSeeds::From(seed), next = TrialSeeds::From(seed + 1);
   const std::uint64_t all[] = {seeds.scene, seeds.composition, seeds.segmentation,
-                               seeds.registration};
+                               seeds.registration, seeds.views};
   const std::uint64_t all_again[] = {again.scene, again.composition, again.segmentation,
-                                     again.registration};
+                                     again.registration, again.views};
   const std::uint64_t all_next[] = {next.scene, next.composition, next.segmentation,
-                                    next.registration};
-  for (int i = 0; i < 4; ++i) {
+                                    next.registration, next.views};
+  for (int i = 0; i < 5; ++i) {
     EXPECT_EQ(all[i], all_again[i]) << i;
-    for (int j = 0; j < 4; ++j) {
+    for (int j = 0; j < 5; ++j) {
       if (j != i) {
         EXPECT_NE(all[i], all[j]) << i << " " << j;
       }

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "perception/core/json_file.h"
+#include "tests/support/bench_tables.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
@@ -98,7 +99,8 @@ TEST(CliBenchResumeTest, StoppedOrKilledBenchResumesWithoutLosingATrial) {
   }
   const json whole = ReadJsonFile(dir.File("whole.json"));
   const json again = ReadJsonFile(dir.File("resumed.json"));
-  EXPECT_EQ(whole["classes"], again["classes"]);
+  EXPECT_EQ(testing::ClassesWithoutTimings(whole["classes"]),
+            testing::ClassesWithoutTimings(again["classes"]));
   EXPECT_EQ(whole["config"], again["config"]);
   // Every trial once, each line whole.
   std::ifstream in(jsonl);

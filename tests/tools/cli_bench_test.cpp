@@ -12,6 +12,7 @@
 #include <set>
 #include <string>
 
+#include "tests/support/bench_tables.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
@@ -42,7 +43,8 @@ std::string ReadText(const std::string& path) {
 }
 
 // The table's classes without timing (timings differ between runs; nothing else may).
-json Classes(const json& table) { return table.at("classes"); }
+// The classes as runs of the same trials agree on them (the re-view's wall times left out).
+json Classes(const json& table) { return testing::ClassesWithoutTimings(table.at("classes")); }
 
 TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
   const testing::TempDir dir;
@@ -98,7 +100,25 @@ TEST(CliBenchTest, TenTrialsPerObjectReachTheGraspSuccessGates) {
     EXPECT_TRUE(c.at("jaccard").contains("proposed")) << name;
     EXPECT_FALSE(c.at("grasp_success").contains("paper")) << name;
     EXPECT_TRUE(c.at("classification_accuracy").is_number()) << name;
+    // The re-view's block (up to 3 views by default): with re-view at least the first view's
+    // success, every trial in the histogram, no trial left needing a new viewpoint.
+    const json& r = c.at("re_view");
+    EXPECT_GE(r.at("grasp_success").at("proposed").get<double>(),
+              c["grasp_success"]["proposed"].get<double>())
+        << name;
+    EXPECT_TRUE(r.at("grasp_success").at("oracle").is_number()) << name;
+    int histogram = 0;
+    for (const char* views : {"1", "2", "3"})
+      histogram += r.at("views_histogram").at(views).get<int>();
+    EXPECT_EQ(histogram, 10) << name;
+    EXPECT_GE(r.at("mean_views").get<double>(), 1.0) << name;
+    EXPECT_LE(r.at("mean_views").get<double>(), 3.0) << name;
+    EXPECT_FALSE(r.at("failures").contains("needs_new_viewpoint")) << name;
+    EXPECT_GE(r.at("extra_ms").get<double>(), 0.0) << name;
   }
+  EXPECT_EQ(table["config"]["re_view"]["max_views"], 3);
+  EXPECT_EQ(table["config"]["re_view"]["policy"], "nbv");
+  EXPECT_NE(run.output.find("With re-view (policy nbv"), std::string::npos) << run.output;
 
   // One JSONL line per trial, each with its seed; every failure has a reason.
   const std::vector<json> trials = ReadLines(dir.File("trials.jsonl"));

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/bench_tables.h"
 #include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
@@ -131,7 +132,8 @@ TEST(CliSlurmTest, AThreeTaskArrayMergesIntoTheOneProcessTable) {
   EXPECT_EQ(trials, 10);
   const json merged = ReadJson(run + "/table.json");
   const json one = ReadJson(dir.File("whole.json"));
-  EXPECT_EQ(merged.at("classes"), one.at("classes"));
+  EXPECT_EQ(testing::ClassesWithoutTimings(merged.at("classes")),
+            testing::ClassesWithoutTimings(one.at("classes")));
   EXPECT_EQ(merged.at("config"), one.at("config"));
   std::ifstream table(run + "/table.txt");
   const std::string text((std::istreambuf_iterator<char>(table)), std::istreambuf_iterator<char>());
