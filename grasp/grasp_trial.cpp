@@ -684,7 +684,9 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
       choice.region_normals_O.clear();
     }
     choice.look_at_W = look_at;
+    const Clock::time_point choose_start = Clock::now();
     const sim::CameraPlacement placement = NextView(choice, options);
+    const double choose_ms = MillisecondsSince(choose_start);
     used.push_back(placement);
 
     // Render the scene from there (its own sensor noise) and perceive it (the proposed alone).
@@ -708,6 +710,7 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
                              ? ProposedDetection(view.found.outcomes, view.found.methods)
                              : nullptr;
     assess(&seen_view, placement, MillisecondsSince(view_start));
+    out.views.back().choose_ms = choose_ms;
   }
 
   // The view grasped from: the first good one, else the one meeting most of the rule.

@@ -84,7 +84,10 @@ void Splat(CoarseImage* image, const Eigen::Vector3d& p_C, double spacing_m) {
   if (!(p_C.z() > 0.0)) return;
   const Eigen::Vector2d uv = image->K.Project(p_C);
   const long u0 = std::lround(uv.x()), v0 = std::lround(uv.y());
-  const int r = static_cast<int>(std::lround(0.5 * spacing_m * image->K.fx_px / p_C.z()));
+  // At least a pixel each way: a surface whose points fall under a pixel apart still leaves
+  // holes in a one-pixel splat, and holes would read as the hypotheses' disagreement.
+  const int r =
+      std::max(1, static_cast<int>(std::ceil(0.5 * spacing_m * image->K.fx_px / p_C.z())));
   const float z = static_cast<float>(p_C.z());
   for (long v = v0 - r; v <= v0 + r; ++v) {
     for (long u = u0 - r; u <= u0 + r; ++u) {

@@ -66,7 +66,8 @@ json ReViewJson(const grasp::ReViewOutcome& r) {
                      {"segment_pixels", e.segment_pixels},
                      {"feasible_grasp", e.feasible_grasp},
                      {"region_points_confirmed", e.region_points_confirmed},
-                     {"ms", v.ms}});
+                     {"ms", v.ms},
+                     {"choose_ms", v.choose_ms}});
   }
   return {{"views", static_cast<int>(r.views.size())},
           {"final_view", r.final_view},
