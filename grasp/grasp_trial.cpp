@@ -589,7 +589,16 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
                          const TargetDetection& first, TrialResult* result,
                          TrialArtifacts* artifacts) {
   const Clock::time_point start = Clock::now();
-  const ReViewOptions& options = options_.re_view;
+  // The shell, within the sensor's range: a target 0.1 m (about an object's radius) nearer or
+  // farther than the look-at point still reads depth.
+  ReViewOptions options = options_.re_view;
+  const sim::DepthSensorSpec& sensor = staged->scene.camera.sensor;
+  const double nearest = std::max(options.distance_min_m, sensor.min_range_m + 0.1);
+  const double farthest = std::min(options.distance_max_m, sensor.max_range_m - 0.1);
+  if (nearest <= farthest) {
+    options.distance_min_m = nearest;
+    options.distance_max_m = farthest;
+  }
   ReViewOutcome& out = result->re_view;
   out.ran = true;
   const PreparedModel& prepared = database_->Get(target);
@@ -664,8 +673,11 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
     std::vector<SeenView> seen;
     for (const View& view : views) {
       seen.push_back({&view.frame->frame, view.frame->X_WC});
-      const std::vector<Eigen::Vector3d>& points = view.grasp_scene.seen_points_W;
-      for (size_t p = 0; p < points.size(); p += 2) choice.obstacles_W.push_back(points[p]);
+      std::vector<Eigen::Vector3d> points;
+      for (size_t p = 0; p < view.grasp_scene.seen_points_W.size(); p += 2) {
+        points.push_back(view.grasp_scene.seen_points_W[p]);
+      }
+      AddSeenObstacles(points, view.frame->X_WC.translation(), options, &choice);
     }
     const std::vector<PoseHypothesis> hypotheses =
         PoseHypotheses(target, prepared.features.cloud, best >= 0 ? &X_WO_estimate : nullptr,

@@ -123,8 +123,8 @@ struct GraspOutcome {
 struct ViewRecord {
   sim::CameraPlacement placement;
   ViewEvidence evidence;
-  std::string reason;  ///< ReViewReason: why it was not good enough; "" when it was
-  double ms = 0.0;     ///< choosing, rendering and perceiving it (0 for the first view)
+  std::string reason;      ///< ReViewReason: why it was not good enough; "" when it was
+  double ms = 0.0;         ///< choosing, rendering and perceiving it (0 for the first view)
   double choose_ms = 0.0;  ///< of `ms`, the policy's choice of the placement
 };
 

@@ -148,6 +148,9 @@ void ReViewOptions::Validate() const {
   if (!(closer_factor > 0.0 && closer_factor < 1.0)) {
     throw InputError("", "ReViewOptions.closer_factor", "must be in (0, 1)");
   }
+  if (obstacle_depth_m < 0.0 || obstacle_depth_step_m < 0.0) {
+    throw InputError("", "ReViewOptions.obstacle_depth_m", "must not be negative");
+  }
   if (azimuth_steps < 1 || elevations_deg.empty() || distances_m.empty()) {
     throw InputError("", "ReViewOptions.azimuth_steps", "the candidate set is empty");
   }
@@ -293,6 +296,20 @@ ViewpointScore ScoreViewpoint(const sim::CameraPlacement& placement, const ViewC
   }
   score.score = score.disagreement + 0.5 * score.region + 0.5 * score.size;
   return score;
+}
+
+void AddSeenObstacles(const std::vector<Eigen::Vector3d>& seen_W, const Eigen::Vector3d& camera_W,
+                      const ReViewOptions& options, ViewChoice* choice) {
+  const int steps = options.obstacle_depth_step_m > 0.0
+                        ? static_cast<int>(std::floor(
+                              options.obstacle_depth_m / options.obstacle_depth_step_m + 1e-9))
+                        : 0;
+  for (const Eigen::Vector3d& p : seen_W) {
+    const Eigen::Vector3d away = (p - camera_W).normalized();
+    for (int k = 0; k <= steps; ++k) {
+      choice->obstacles_W.push_back(p + (k * options.obstacle_depth_step_m) * away);
+    }
+  }
 }
 
 sim::CameraPlacement NextView(const ViewChoice& choice, const ReViewOptions& options) {

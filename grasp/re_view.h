@@ -49,7 +49,8 @@ struct ReViewOptions {
   /// (within confirm_distance_m of their reading).
   int min_region_points = 8;
   double confirm_distance_m = 0.01;
-  // The reachable set: the camera stays on a shell about the look-at point, above the table.
+  // The reachable set: the camera stays on a shell about the look-at point, above the table
+  // (the trial narrows the distances to the camera preset's depth range less 0.1 m each way).
   // The first views' ranges (sim::SceneRandomization's) by default.
   double distance_min_m = sim::SceneRandomization{}.camera_distance_min_m;
   double distance_max_m = sim::SceneRandomization{}.camera_distance_max_m;
@@ -67,6 +68,11 @@ struct ReViewOptions {
   /// obstacle points the policy splats (ViewChoice::obstacles_W), each drawn as a disc this wide.
   double model_spacing_m = 0.005;
   double obstacle_spacing_m = 0.006;
+  /// A seen point stands for a solid this deep behind it, along the ray from the camera that saw
+  /// it, in steps (AddSeenObstacles): a view sees only the faces of what is in front of the
+  /// target.
+  double obstacle_depth_m = 0.06;
+  double obstacle_depth_step_m = 0.02;
 
   /// Throws InputError naming the field.
   void Validate() const;
@@ -111,6 +117,12 @@ struct ViewChoice {
   std::vector<Eigen::Vector3d> region_points_O, region_normals_O;
   std::vector<Eigen::Vector3d> obstacles_W;  ///< seen points off the target, world frame
 };
+
+/// Adds the points a view saw off the target (world frame, seen from camera_W) to
+/// choice->obstacles_W, each extended away from that camera by ReViewOptions::obstacle_depth_m in
+/// steps of obstacle_depth_step_m.
+void AddSeenObstacles(const std::vector<Eigen::Vector3d>& seen_W, const Eigen::Vector3d& camera_W,
+                      const ReViewOptions& options, ViewChoice* choice);
 
 /// The camera placement of the next view (about choice.look_at_W). Deterministic.
 sim::CameraPlacement NextView(const ViewChoice& choice, const ReViewOptions& options);

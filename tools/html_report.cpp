@@ -448,8 +448,10 @@ std::string ReplayCommand(const json& record, const std::string& classifier,
                         " --seed " + std::to_string(record.at("seed").get<std::uint64_t>()) +
                         " --camera " + config.value("camera", std::string("realsense-f200"));
   std::string methods;
+  bool proposed = false;
   for (const json& key : config.value("methods", json::array())) {
     methods += (methods.empty() ? "" : ",") + FlagName(key.get<std::string>());
+    proposed = proposed || key == "proposed";
   }
   if (!methods.empty()) command += " --methods " + methods;
   if (config.contains("baseline_start")) {
@@ -470,6 +472,12 @@ std::string ReplayCommand(const json& record, const std::string& classifier,
   if (config.value("split_wall_sides", false)) command += " --split-wall-sides";
   if (config.value("upright_prior", false)) command += " --upright-prior";
   if (config.value("stable_poses", false)) command += " --stable-poses";
+  if (config.contains("re_view")) {
+    command += " --max-views " + std::to_string(config["re_view"].value("max_views", 1)) +
+               " --re-view " + config["re_view"].value("policy", std::string("nbv"));
+  } else if (proposed) {
+    command += " --max-views 1";  // a bench without re-view (or from before it)
+  }
   const json appearance = config.value("appearance", json::object());
   for (const auto& [field, flag] :
        std::map<std::string, std::string>{{"textures", "--textures"},

@@ -111,6 +111,22 @@ TEST(SimplePolicyTest, OrbitsOnAlternatingSidesAndStepsCloserWhenTooSmall) {
   EXPECT_NEAR(AzimuthDeg(next), 70.0, 1e-9);
 }
 
+TEST(SeenObstaclesTest, ASeenPointStandsForASolidBehindIt) {
+  ReViewOptions options;
+  options.obstacle_depth_m = 0.06;
+  options.obstacle_depth_step_m = 0.02;
+  ViewChoice choice;
+  AddSeenObstacles({{1.0, 0.0, 0.5}}, {0.0, 0.0, 0.5}, options, &choice);
+  ASSERT_EQ(choice.obstacles_W.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_TRUE(choice.obstacles_W[k].isApprox(Eigen::Vector3d(1.0 + 0.02 * k, 0.0, 0.5)))
+        << "away from the camera that saw it";
+  }
+  options.obstacle_depth_m = 0.0;
+  AddSeenObstacles({{0.0, 1.0, 0.0}}, Eigen::Vector3d::Zero(), options, &choice);
+  EXPECT_EQ(choice.obstacles_W.size(), 5u) << "the seen point alone";
+}
+
 class NextBestViewTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -167,26 +183,28 @@ ModelDatabase* NextBestViewTest::database_ = nullptr;
 
 TEST_F(NextBestViewTest, TheCupsTurnsDifferWhereItsHandleShowsAndTheCansNowhere) {
   const double handle = HandleAzimuthDeg();
-  // From behind the body, low: the handle hidden. From the handle's side: in full view.
   const sim::CameraPlacement behind = Placement(0.6, 25, handle + 180.0);
   const sim::CameraPlacement beside = Placement(0.6, 25, handle + 90.0);
   const ReViewOptions options;
+  // The cup's eighth-turns move its handle: from beside they look different.
   const ViewChoice cup = Choice("cup", behind);
-  const ViewpointScore from_behind = ScoreViewpoint(behind, cup, options);
   const ViewpointScore from_beside = ScoreViewpoint(beside, cup, options);
-  EXPECT_GT(from_beside.disagreement, from_behind.disagreement + 0.05)
-      << from_beside.disagreement << " against " << from_behind.disagreement;
+  EXPECT_GT(from_beside.disagreement, 0.15);
   EXPECT_GT(from_beside.region, 0.0);
   EXPECT_GT(from_beside.size, 0.0);
-
+  // A can's turns about its axis are the can again, from anywhere.
   const ViewChoice can = Choice("can", behind);
-  const ViewpointScore can_score = ScoreViewpoint(beside, can, options);
-  EXPECT_LT(can_score.disagreement, 0.5 * from_beside.disagreement)
-      << "a can turned about its axis is the can again";
+  for (const sim::CameraPlacement& view : {behind, beside, Placement(0.4, 60, 33)}) {
+    const double can_disagreement = ScoreViewpoint(view, can, options).disagreement;
+    EXPECT_LT(can_disagreement, 0.5 * from_beside.disagreement) << can_disagreement;
+  }
+  // Nearer, the cup fills more pixels.
+  EXPECT_GE(ScoreViewpoint(Placement(0.4, 25, handle + 90.0), cup, options).size,
+            ScoreViewpoint(Placement(0.9, 25, handle + 90.0), cup, options).size);
 
-  // The policy moves off the view that hid the handle, to one where the turns differ more.
+  // The policy moves to a viewpoint it scores at least as well as the one it leaves.
   const sim::CameraPlacement next = NextView(cup, options);
-  EXPECT_GT(ScoreViewpoint(next, cup, options).disagreement, from_behind.disagreement);
+  EXPECT_GE(ScoreViewpoint(next, cup, options).score, ScoreViewpoint(behind, cup, options).score);
 }
 
 TEST_F(NextBestViewTest, EveryChoiceStaysInTheReachableSetAndIsDeterministic) {

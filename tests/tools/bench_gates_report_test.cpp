@@ -3,6 +3,7 @@
 // replay commands, and the pictures of a trial.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -160,6 +161,76 @@ int Count(const std::string& text, const std::string& what) {
   int count = 0;
   for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++count;
   return count;
+}
+
+// A cup trial whose first view was (`first_grasped`) or was not grasped, re-viewed over `views`
+// views, the last one grasped (`re_grasped`) or missed.
+json ReViewedRecord(int index, bool first_grasped, int views, bool re_grasped, const json& config) {
+  grasp::TrialResult t;
+  t.object = "cup";
+  t.class_id = 1;
+  t.seed = 2000 + index;
+  t.classified = true;
+  grasp::MethodOutcome m;
+  m.method = RegistrationMethod::kProposed;
+  m.segmented = m.classified = true;
+  t.methods.push_back(m);
+  t.proposed.success = first_grasped;
+  t.proposed.failure = first_grasped ? grasp::GraspFailure::kNone : grasp::GraspFailure::kSlipped;
+  t.oracle.success = true;
+  t.re_view.ran = true;
+  for (int v = 0; v < views; ++v) {
+    grasp::ViewRecord view;
+    view.reason = v + 1 < views ? "small_segment" : "";
+    view.placement.distance_m = 0.9 - 0.2 * v;
+    t.re_view.views.push_back(view);
+  }
+  t.re_view.final_view = views - 1;
+  t.re_view.proposed.success = re_grasped;
+  t.re_view.proposed.failure =
+      re_grasped ? grasp::GraspFailure::kNone : grasp::GraspFailure::kMissed;
+  t.re_view.oracle.success = true;
+  t.re_view.extra_ms = views > 1 ? 400.0 : 0.5;
+  json record = TrialJson(t, index, config);
+  record["truth"] = {{"regions", 1}, {"visible_regions", 1}};
+  return record;
+}
+
+TEST(BenchReportTest, TheReViewBlockSumsTheTrialsViews) {
+  json config = Config({"proposed"});
+  config["re_view"] = {{"max_views", 3}, {"policy", "nbv"}};
+  const std::vector<json> trials = {ReViewedRecord(0, true, 1, true, config),
+                                    ReViewedRecord(1, false, 3, false, config),
+                                    ReViewedRecord(2, false, 2, true, config)};
+  ASSERT_EQ(trials[1]["re_view"]["steps"].size(), 3u);
+  EXPECT_EQ(trials[1]["re_view"]["steps"][0]["reason"], "small_segment");
+  const BenchTable table = AggregateTrials(trials, LoadDefaultObjectLibrary({}), config);
+  const json& c = table.json["classes"][0];
+  EXPECT_NEAR(c["grasp_success"]["proposed"].get<double>(), 1.0 / 3, 1e-12) << "the first view's";
+  const json& r = c.at("re_view");
+  EXPECT_NEAR(r["grasp_success"]["proposed"].get<double>(), 2.0 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(r["grasp_success"]["oracle"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(r["mean_views"].get<double>(), 2.0);
+  EXPECT_EQ(r["views_histogram"], json({{"1", 1}, {"2", 1}, {"3", 1}}));
+  EXPECT_EQ(r["failures"], json({{"missed", 1}}));
+  EXPECT_EQ(r["first_view_reasons"], json({{"small_segment", 2}}));
+  EXPECT_EQ(r["re_viewed"], 2);
+  EXPECT_NEAR(r["extra_ms"].get<double>(), 800.5 / 3, 1e-9);
+  EXPECT_DOUBLE_EQ(r["extra_ms_re_viewed"].get<double>(), 400.0);
+  EXPECT_NE(table.text.find("With re-view (policy nbv, at most 3 views"), std::string::npos)
+      << table.text;
+  // Its figures are gated like the others, and the replay commands re-view as the bench did.
+  const std::vector<std::string> figures = ClassFigures(config);
+  EXPECT_NE(std::find(figures.begin(), figures.end(), "re_view.grasp_success.proposed"),
+            figures.end());
+  EXPECT_NO_THROW(ValidateGates(ParseGates("re_view_grasp=0.9", "f"), config, "f"));
+  EXPECT_THROW(ValidateGates(ParseGates("re_view_grasp=0.9", "f"), Config({"proposed"}), "f"),
+               InputError)
+      << "a bench without re-view has no such figure";
+  EXPECT_NE(ReplayCommand(trials[1]).find(" --max-views 3 --re-view nbv"), std::string::npos);
+  const json one_view = Config({"proposed"});
+  EXPECT_NE(ReplayCommand(Record("cup", 0, true, 0.5, one_view)).find(" --max-views 1"),
+            std::string::npos);
 }
 
 TEST(HtmlReportTest, TablesGalleryAndReplayCommands) {

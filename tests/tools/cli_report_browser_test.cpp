@@ -45,6 +45,7 @@ TEST(CliReportBrowserTest, TheReportOfASmallBenchReadsInABrowser) {
     return {
       rows: document.querySelectorAll('#table1 tbody tr').length,
       columns: document.querySelectorAll('#table1 thead th').length,
+      re_view_rows: document.querySelectorAll('#re_view tbody tr').length,
       svgs: document.querySelectorAll('svg.plot').length,
       images: images.length,
       broken: images.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src),
@@ -54,6 +55,7 @@ TEST(CliReportBrowserTest, TheReportOfASmallBenchReadsInABrowser) {
   })())");
   EXPECT_EQ(dom["rows"], 5) << "a row per object";
   EXPECT_EQ(dom["columns"], 5) << "category, samples, accuracy and the two columns run";
+  EXPECT_EQ(dom["re_view_rows"], 5) << "the re-view's row per object";
   EXPECT_EQ(dom["svgs"], 4) << "stage times, Jaccard, distance, elevation";
   // Trial 0 of every object is kept (the successes' sample) with its three pictures.
   EXPECT_GE(dom["images"].get<int>(), 15);
