@@ -130,15 +130,20 @@ ReViewPolicy ParseReViewPolicy(const std::string& text, const std::string& field
 }
 
 void ReViewOptions::Validate() const {
-  if (max_views < 1) throw InputError("", "--max-views", "must be at least 1");
+  if (max_views < 1) {
+    throw InputError("", "--max-views", "must be at least 1, not " + std::to_string(max_views));
+  }
   if (!(min_fitness >= 0.0 && min_fitness <= 1.0)) {
-    throw InputError("", "ReViewOptions.min_fitness", "must be in [0, 1]");
+    throw InputError("", "ReViewOptions.min_fitness",
+                     "must be in [0, 1], not " + std::to_string(min_fitness));
   }
   if (min_segment_pixels < 0 || min_region_points < 0) {
     throw InputError("", "ReViewOptions.min_segment_pixels", "counts must not be negative");
   }
   if (!(distance_min_m > 0.0 && distance_min_m <= distance_max_m)) {
-    throw InputError("", "ReViewOptions.distance_min_m", "invalid distance range");
+    throw InputError("", "ReViewOptions.distance_min_m",
+                     "the distances " + std::to_string(distance_min_m) + ".." +
+                         std::to_string(distance_max_m) + " m are not a range above 0");
   }
   if (!(elevation_min_rad > 0.0 && elevation_min_rad <= elevation_max_rad &&
         elevation_max_rad < M_PI / 2)) {
@@ -146,7 +151,8 @@ void ReViewOptions::Validate() const {
                      "invalid elevation range (the camera stays above the table)");
   }
   if (!(closer_factor > 0.0 && closer_factor < 1.0)) {
-    throw InputError("", "ReViewOptions.closer_factor", "must be in (0, 1)");
+    throw InputError("", "ReViewOptions.closer_factor",
+                     "must be in (0, 1), not " + std::to_string(closer_factor));
   }
   if (obstacle_depth_m < 0.0 || obstacle_depth_step_m < 0.0) {
     throw InputError("", "ReViewOptions.obstacle_depth_m", "must not be negative");

@@ -330,6 +330,13 @@ TEST(CliBenchTest, BadInputIsRefusedBeforeAnyWork) {
   EXPECT_EQ(start.exit_code, 2);
   EXPECT_NE(start.output.find("--baseline-start"), std::string::npos) << start.output;
 
+  const auto views = RunMeshgrasp("bench --max-views 0");
+  EXPECT_EQ(views.exit_code, 2);
+  EXPECT_NE(views.output.find("--max-views"), std::string::npos) << views.output;
+  const auto policy = RunMeshgrasp("bench --re-view orbit");
+  EXPECT_EQ(policy.exit_code, 2);
+  EXPECT_NE(policy.output.find("--re-view"), std::string::npos) << policy.output;
+
   const auto merge = RunMeshgrasp("merge " + dir.Write("broken.jsonl", "{\"object\": \"can\"}\n"));
   EXPECT_EQ(merge.exit_code, 2);
   EXPECT_NE(merge.output.find("broken.jsonl"), std::string::npos) << merge.output;
