@@ -453,15 +453,17 @@ const MethodOutcome* FindMethod(const std::vector<MethodOutcome>& methods,
 
 }  // namespace
 
+std::unique_ptr<sim::PhysicsWorld> TrialRunner::FreshWorld(const StagedScene& staged) const {
+  auto world = std::make_unique<sim::PhysicsWorld>(staged.scene.table, options_.physics,
+                                                   collision_geometry_);
+  sim::SettleSceneInto(staged.scene, library_, world.get());
+  return world;
+}
+
 void TrialRunner::GraspTarget(const ObjectModel& target, StagedScene* staged,
                               const std::vector<std::uint8_t>* target_mask,
                               const std::vector<std::uint8_t>& paper_mask, TrialResult* result) {
-  const auto fresh_world = [&]() {
-    auto world = std::make_unique<sim::PhysicsWorld>(staged->scene.table, options_.physics,
-                                                     collision_geometry_);
-    sim::SettleSceneInto(staged->scene, library_, world.get());
-    return world;
-  };
+  const auto fresh_world = [&]() { return FreshWorld(*staged); };
   // The proposed grasp: the decided class and the proposed pose, in the settled world. Without
   // the trial's segment there is neither it nor the oracle's (which shares its planner's view).
   const bool runs_proposed = std::count(options_.methods.begin(), options_.methods.end(),
@@ -636,6 +638,18 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
   Eigen::Vector3d look_at =
       staged->frame.X_WC.translation() + placed.distance_m * staged->frame.X_WC.linear().col(2);
   std::vector<sim::CameraPlacement> used = {placed};
+  // What the policy weighs of the model, the same for every view: every grasp region's samples
+  // (with their normals when all have them) and the model's centre, the look-at point of a pose.
+  std::vector<Eigen::Vector3d> region_points_O, region_normals_O;
+  for (const RegionSamples& region : prepared.regions) {
+    region_points_O.insert(region_points_O.end(), region.points_O.begin(), region.points_O.end());
+    if (region.normals_O.size() == region.points_O.size()) {
+      region_normals_O.insert(region_normals_O.end(), region.normals_O.begin(),
+                              region.normals_O.end());
+    }
+  }
+  if (region_normals_O.size() != region_points_O.size()) region_normals_O.clear();
+  const Eigen::Vector3d centre_O = ComputeBoundingBox(target.mesh).Center();
   Random view_streams(seeds.views);
   while (!out.views.back().reason.empty() && static_cast<int>(views.size()) < options.max_views) {
     const Clock::time_point view_start = Clock::now();
@@ -659,7 +673,7 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
     Eigen::Isometry3d X_WO_estimate = Eigen::Isometry3d::Identity();
     if (best >= 0) {
       X_WO_estimate = views[best].frame->X_WC * views[best].proposed->registration.X_CM;
-      look_at = X_WO_estimate * ComputeBoundingBox(target.mesh).Center();
+      look_at = X_WO_estimate * centre_O;
     } else {
       const View& last = views.back();
       bool found = false;
@@ -684,17 +698,8 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
                        look_at, table_top_z);
     choice.hypotheses =
         best >= 0 ? OpenHypotheses(hypotheses, seen, prepared.features.cloud) : hypotheses;
-    for (const RegionSamples& region : prepared.regions) {
-      choice.region_points_O.insert(choice.region_points_O.end(), region.points_O.begin(),
-                                    region.points_O.end());
-      if (region.normals_O.size() == region.points_O.size()) {
-        choice.region_normals_O.insert(choice.region_normals_O.end(), region.normals_O.begin(),
-                                       region.normals_O.end());
-      }
-    }
-    if (choice.region_normals_O.size() != choice.region_points_O.size()) {
-      choice.region_normals_O.clear();
-    }
+    choice.region_points_O = region_points_O;
+    choice.region_normals_O = region_normals_O;
     choice.look_at_W = look_at;
     const Clock::time_point choose_start = Clock::now();
     const sim::CameraPlacement placement = NextView(choice, options);
@@ -743,12 +748,7 @@ void TrialRunner::ReView(const ObjectModel& target, const TrialSeeds& seeds, Sta
     out.oracle = result->oracle;
   } else {
     const View& chosen = views[out.final_view];
-    const auto fresh_world = [&]() {
-      auto world = std::make_unique<sim::PhysicsWorld>(staged->scene.table, options_.physics,
-                                                       collision_geometry_);
-      sim::SettleSceneInto(staged->scene, library_, world.get());
-      return world;
-    };
+    const auto fresh_world = [&]() { return FreshWorld(*staged); };
     if (!chosen.evidence.segmented) {
       out.proposed.failure = GraspFailure::kNotSegmented;
     } else if (!chosen.evidence.classified) {

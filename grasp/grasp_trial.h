@@ -300,6 +300,9 @@ class TrialRunner {
                           const sim::SceneFrame& frame, const TargetDetection& found,
                           const TrialResult& view, const Detection* proposed,
                           GraspScene* grasp_scene) const;
+  /// A fresh physics world of the staged scene, settled as the trial's was (the same bits), for
+  /// a grasp after the first.
+  std::unique_ptr<sim::PhysicsWorld> FreshWorld(const StagedScene& staged) const;
   /// Views after the first until one is good enough (ReViewOutcome), then the grasps on it.
   void ReView(const ObjectModel& target, const TrialSeeds& seeds, StagedScene* staged,
               const TargetDetection& first, TrialResult* result, TrialArtifacts* artifacts);

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "perception/core/error.h"
 #include "perception/registration/alignment_score.h"
+#include "perception/registration/registration.h"
 #include "sim/scene/scene_simulation.h"
 
 namespace meshgrasp::grasp {
@@ -162,22 +164,33 @@ void ReViewOptions::Validate() const {
   }
 }
 
+namespace {
+
+// The rule's conditions in order, each with the reason a view that fails it is given.
+std::vector<std::pair<bool, std::string>> ReViewConditions(const ViewEvidence& view,
+                                                           const ReViewOptions& options) {
+  return {{view.segmented, "not_segmented"},
+          {view.classified, "misclassified"},
+          {view.registration_failure.empty(), view.registration_failure},
+          {view.fitness >= options.min_fitness, "low_fitness"},
+          {view.segment_pixels >= options.min_segment_pixels, "small_segment"},
+          {view.feasible_grasp, "no_feasible_grasp"},
+          {view.region_points_confirmed >= options.min_region_points, "grasp_region_unseen"}};
+}
+
+}  // namespace
+
 std::string ReViewReason(const ViewEvidence& view, const ReViewOptions& options) {
-  if (!view.segmented) return "not_segmented";
-  if (!view.classified) return "misclassified";
-  if (!view.registration_failure.empty()) return view.registration_failure;
-  if (view.fitness < options.min_fitness) return "low_fitness";
-  if (view.segment_pixels < options.min_segment_pixels) return "small_segment";
-  if (!view.feasible_grasp) return "no_feasible_grasp";
-  if (view.region_points_confirmed < options.min_region_points) return "grasp_region_unseen";
+  for (const auto& [met, reason] : ReViewConditions(view, options)) {
+    if (!met) return reason;
+  }
   return "";
 }
 
 int ReViewConditionsMet(const ViewEvidence& view, const ReViewOptions& options) {
-  return view.segmented + view.classified + view.registration_failure.empty() +
-         (view.fitness >= options.min_fitness) +
-         (view.segment_pixels >= options.min_segment_pixels) + view.feasible_grasp +
-         (view.region_points_confirmed >= options.min_region_points);
+  int met = 0;
+  for (const auto& condition : ReViewConditions(view, options)) met += condition.first;
+  return met;
 }
 
 Eigen::Vector3d TurnCentre(const ObjectModel& model, const PointCloud& model_M) {
@@ -229,8 +242,7 @@ std::vector<PoseHypothesis> OpenHypotheses(const std::vector<PoseHypothesis>& hy
                                            const std::vector<SeenView>& views,
                                            const PointCloud& model_M) {
   if (hypotheses.empty()) return {};
-  std::vector<int> every(model_M.size());
-  for (size_t i = 0; i < every.size(); ++i) every[i] = static_cast<int>(i);
+  const std::vector<int> every = EveryPoint(static_cast<int>(model_M.size()));
   const auto seen_through = [&](const PoseHypothesis& h, const SeenView& view) {
     const FreeSpaceCounts counts =
         CountFreeSpace(*view.frame, model_M, every, view.X_WC.inverse() * h.X_WO, 0.01);

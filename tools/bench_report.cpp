@@ -117,14 +117,6 @@ void SortTrials(const ObjectLibrary& library, std::vector<json>* trials) {
   }
 }
 
-std::string FailureList(const std::map<std::string, int>& counts) {
-  std::string text;
-  for (const auto& [reason, count] : counts) {
-    text += (text.empty() ? "" : ", ") + reason + " " + std::to_string(count);
-  }
-  return text.empty() ? std::string("none") : text;
-}
-
 // One object's trials summed up: its entry of the JSON contract's classes, its failure counts
 // and the classifier's own accuracy for the printed table.
 struct ClassSummary {
@@ -290,6 +282,14 @@ ClassSummary SummariseClass(const ObjectModel& model, const std::vector<json>& t
 }
 
 }  // namespace
+
+std::string FailureList(const std::map<std::string, int>& counts) {
+  std::string text;
+  for (const auto& [reason, count] : counts) {
+    text += (text.empty() ? "" : ", ") + reason + " " + std::to_string(count);
+  }
+  return text.empty() ? std::string("none") : text;
+}
 
 std::vector<std::string> GraspKeys(const std::vector<std::string>& methods) {
   std::vector<std::string> keys;

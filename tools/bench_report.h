@@ -4,6 +4,7 @@
 // stage timings) is always aggregated from those lines, so `bench` and `merge` of its shards
 // give the same table by construction.
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -53,6 +54,10 @@ BenchTable AggregateTrials(std::vector<nlohmann::json> trials, const ObjectLibra
 /// The pipelines that grasp in a bench of `methods` (its configuration's "methods"): proposed and
 /// paper where they ran, then the oracle; the grasp_success block's keys, in the table's order.
 std::vector<std::string> GraspKeys(const std::vector<std::string>& methods);
+
+/// Failure counts as the printed table shows them: "reason count, ..." in the reasons' order,
+/// or "none".
+std::string FailureList(const std::map<std::string, int>& counts);
 
 /// A trial's profile stages in the order a trial runs them (TrialTiming): the keys of a record's
 /// timing_ms beyond the six stages, and of the table's timing_ms.breakdown.

@@ -198,22 +198,20 @@ std::string TablesHtml(const json& table, const std::vector<std::string>& method
   for (const json& c : table["classes"]) {
     if (!c.contains("re_view")) continue;
     const json& r = c["re_view"];
-    std::string histogram, failures;
+    std::string histogram;
     for (int views = 1; views <= re_view.value("max_views", 1); ++views) {
       histogram += (views > 1 ? "/" : "") +
                    std::to_string(r["views_histogram"].value(std::to_string(views), 0));
     }
-    for (const auto& [reason, count] : r["failures"].items()) {
-      failures += (failures.empty() ? "" : ", ") + reason + " " + std::to_string(count.get<int>());
-    }
+    const std::string failures = FailureList(r["failures"].get<std::map<std::string, int>>());
     html += "<tr><th>" + EscapeHtml(c["name"].get<std::string>()) + "</th><td>" +
             (c["grasp_success"].contains("proposed") ? Percent(c["grasp_success"]["proposed"])
                                                      : std::string("-")) +
             "</td><td>" + Percent(r["grasp_success"]["proposed"]) + "</td><td>" +
             Percent(r["grasp_success"]["oracle"]) + "</td><td>" +
             Fixed(r["mean_views"].get<double>(), 2) + "</td><td>" + histogram + "</td><td>" +
-            Fixed(r["extra_ms"].get<double>(), 1) + "</td><td>" +
-            EscapeHtml(failures.empty() ? "none" : failures) + "</td></tr>";
+            Fixed(r["extra_ms"].get<double>(), 1) + "</td><td>" + EscapeHtml(failures) +
+            "</td></tr>";
   }
   return html + "</tbody></table>";
 }
