@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
 
@@ -138,8 +139,31 @@ void WriteClassifierModelFile(const ClassifierModel& model, const std::string& p
       ".yml");
 }
 
+namespace {
+
+// A classifier file is YAML text. OpenCV's YAML parser (4.6) loops forever on some files with NUL
+// bytes in them (found by fuzz_classifier_file), so control characters are refused before it
+// reads the file.
+void CheckIsText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open the classifier file");
+  std::streamoff offset = 0;
+  for (char c; in.get(c); ++offset) {
+    const unsigned char byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 && byte != '\t' && byte != '\n' && byte != '\r') {
+      throw InputError(path, "",
+                       "not a classifier file: byte " + std::to_string(offset) +
+                           " is a control character (" + std::to_string(byte) +
+                           "), and a classifier file is YAML text");
+    }
+  }
+}
+
+}  // namespace
+
 ClassifierModel ReadClassifierModelFile(const std::string& path) {
   if (!fs::exists(path)) throw InputError(path, "", "classifier file does not exist");
+  CheckIsText(path);
   try {
     cv::FileStorage storage(path, cv::FileStorage::READ);
     if (!storage.isOpened()) throw InputError(path, "", "not a readable classifier file");
