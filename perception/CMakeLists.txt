@@ -30,6 +30,7 @@ meshgrasp_add_library(meshgrasp_frame
 # segmentation: Algorithm 1 with the support-plane extension.
 meshgrasp_add_library(meshgrasp_segmentation
   SOURCES segmentation/depth_segmentation.cpp segmentation/support_plane.cpp
+    segmentation/colour_holes.cpp
   PUBLIC_LIBS meshgrasp_frame
   PRIVATE_LIBS ${MESHGRASP_OPENCV})
 

@@ -35,6 +35,8 @@ meshgrasp_add_test(depth_segmentation_scene_test
   SOURCES perception/segmentation/depth_segmentation_scene_test.cpp LIBS meshgrasp_perception)
 meshgrasp_add_test(support_plane_test SOURCES perception/segmentation/support_plane_test.cpp
   LIBS meshgrasp_perception)
+meshgrasp_add_test(colour_holes_test SOURCES perception/segmentation/colour_holes_test.cpp
+  LIBS meshgrasp_segmentation)
 # registration: one test per file pair of perception/registration/.
 meshgrasp_add_test(point_cloud_test SOURCES perception/registration/point_cloud_test.cpp
   LIBS meshgrasp_registration)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -66,6 +67,12 @@ void AddPerceptionFlags(CLI::App* command, DetectorOptions* detector) {
   command->add_flag("--upright-prior", detector->upright_prior,
                     "The proposed method fits objects without a symmetry standing upright on the "
                     "support plane only (DetectorOptions::upright_prior)");
+  command->add_flag(
+      "--colour-holes", detector->colour_holes,
+      "The proposed method also reads the colour image where depth is missing: a pose is "
+      "marked down for the target-coloured pixels without depth it leaves uncovered (a handle in "
+      "the projector's shadow) and the background-coloured ones it covers "
+      "(DetectorOptions::colour_holes)");
 }
 
 // --methods and --baseline-start, shared by bench and trial.
@@ -274,6 +281,7 @@ json BenchConfig(const BenchFlags& flags, const ObjectLibrary& library) {
                  {"methods", TrialMethodKeys(trial.methods)}};
   // Only when on, so that the JSONL files written before the option resume and merge as before.
   if (trial.stable_poses) config["stable_poses"] = true;
+  if (trial.detector.colour_holes) config["colour_holes"] = true;
   if (trial.re_view.max_views > 1 && Runs(trial, RegistrationMethod::kProposed)) {
     config["re_view"] = {{"max_views", trial.re_view.max_views},
                          {"policy", grasp::ToString(trial.re_view.policy)}};

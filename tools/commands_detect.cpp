@@ -123,6 +123,12 @@ void RegisterDetectCommand(CLI::App& app) {
   command->add_flag(
       "--no-pose-check", [flags](std::int64_t) { flags->detector.pose_check.enabled = false; },
       "A classified class stands whatever its registered pose (DetectorOptions::pose_check)");
+  command->add_flag(
+      "--colour-holes", flags->detector.colour_holes,
+      "The proposed method also reads the colour image where depth is missing: a pose is "
+      "marked down for the target-coloured pixels without depth it leaves uncovered (a handle in "
+      "the projector's shadow) and the background-coloured ones it covers "
+      "(DetectorOptions::colour_holes)");
   command->callback([flags]() {
     if (flags->object.empty() == flags->classifier.empty()) {
       throw InputError("", "--object/--classifier", "give exactly one of them");

@@ -470,6 +470,7 @@ std::string ReplayCommand(const json& record, const std::string& classifier,
   if (config.value("split_wall_sides", false)) command += " --split-wall-sides";
   if (config.value("upright_prior", false)) command += " --upright-prior";
   if (config.value("stable_poses", false)) command += " --stable-poses";
+  if (config.value("colour_holes", false)) command += " --colour-holes";
   if (config.contains("re_view")) {
     command += " --max-views " + std::to_string(config["re_view"].value("max_views", 1)) +
                " --re-view " + config["re_view"].value("policy", std::string("nbv"));

@@ -97,6 +97,7 @@ void DetectorOptions::Validate() const {
   icp.Validate();
   transfer.Validate();
   pose_check.Validate();
+  colour_hole_options.Validate("DetectorOptions.colour_hole_options");
   if (model_samples < 100) throw InputError("", "DetectorOptions.model_samples", "at least 100");
   if (region_samples < 10) throw InputError("", "DetectorOptions.region_samples", "at least 10");
   if (min_segment_points < 3)
@@ -382,8 +383,16 @@ RegistrationResult RegisterProposedCompleted(const PreparedModel& model, const S
                                              const DetectorOptions& options,
                                              std::vector<int>* merged) {
   if (merged != nullptr) merged->clear();
-  const RegistrationView view =
+  RegistrationView view =
       WithUprightPrior({&frame}, *model.model, segmentation, options.upright_prior);
+  // One mask for the segment's own registration and the joined one: the parts a join adds are
+  // the object's too, and their holes lie inside the same margin.
+  const std::vector<std::uint8_t> holes =
+      options.colour_holes
+          ? ColourSupportedHoles(frame, segmentation.segments[segment], options.colour_hole_options)
+          : std::vector<std::uint8_t>();
+  if (!holes.empty()) view.colour_holes = &holes;
+  view.segment_pixels = segmentation.segments[segment].pixel_count;
   RegistrationResult first =
       RegisterModel(model, cloud, RegistrationMethod::kProposed, options, view);
   if (!options.complete_segments || first.status != RegistrationStatus::kOk) return first;

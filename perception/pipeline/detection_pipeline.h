@@ -13,6 +13,7 @@
 #include "perception/model/object_library.h"
 #include "perception/pipeline/pose_check.h"
 #include "perception/registration/fpfh_ransac_registration.h"
+#include "perception/segmentation/colour_holes.h"
 #include "perception/segmentation/depth_segmentation.h"
 #include "perception/transfer/grasp_region_transfer.h"
 
@@ -92,6 +93,14 @@ struct DetectorOptions {
   /// that Algorithm 1 split into segments of their own join its segment when the joined cloud is
   /// better explained. false: the segment alone, as in the paper.
   bool complete_segments = true;
+  /// The proposed method's judge also reads the colour image where depth is missing
+  /// (ColourSupportedHoles, HypothesisJudge::ColourExplained): a pose is marked down for the
+  /// object-coloured pixels without depth its silhouette leaves uncovered (a handle in the
+  /// projector's shadow) and for the background-coloured ones it covers. Off by default: on a real
+  /// frame (the red mug of shared/data/real-rgbd) it turned a right fit into one the pose check
+  /// refused (DEVELOPERS.md, issue 15).
+  bool colour_holes = false;
+  ColourHoleOptions colour_hole_options;
   /// The ICP baselines' start, on which the paper is silent. kCentroid: identity rotation in C,
   /// the model's centroid on the segment's (CentroidInitialGuess). kUpright: the best start the
   /// paper allows without features: the model's up axis (z) along the support plane's normal

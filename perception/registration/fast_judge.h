@@ -2,7 +2,8 @@
 // The fast form's judge: how well a pose of the model explains the view. Scene-to-model fitness
 // on a probe of the scene, times the agreement of the model's seen side with the view (the
 // free-space test against the depth image when the frame is given, else coverage of the
-// segment), times the upright prior's plausibility.
+// segment), times the upright prior's plausibility, times (with the view's colour holes) the
+// share of the object's pixels without depth that the posed model's silhouette explains.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -47,6 +48,17 @@ class HypothesisJudge {
   /// probe (a spread sample of 2 x probe_points).
   double Agreement(const Eigen::Isometry3d& X_CM, bool all) const;
 
+  /// With the view's colour_holes (pixels without depth that the colour image gives to the
+  /// object: a cup's handle in the projector's shadow): 1 - (the hole pixels the model's
+  /// silhouette under X_CM leaves uncovered) / (the segment's points + the hole pixels). The
+  /// silhouette is every model point, splatted over the pixels its share of the surface spans.
+  /// Depth says nothing of a part that is in the shadow; a pose that leaves the colour image's
+  /// object pixels there unexplained (the handle turned behind the body) loses to one that puts
+  /// the part where the camera sees it. 1 without colour holes.
+  double ColourExplained(const Eigen::Isometry3d& X_CM) const;
+  /// The view has colour holes that ColourExplained reads.
+  bool HasColourHoles() const { return !object_holes_.empty(); }
+
   /// The upright prior: 1 for a pose whose model z axis is within upright_tolerance_rad of the
   /// view's upright axis (or with no axis given), else 0.
   double Plausible(const Eigen::Isometry3d& X_CM) const;
@@ -57,8 +69,8 @@ class HypothesisJudge {
     return probe_fitness * Agreement(X_CM, false) * Plausible(X_CM);
   }
 
-  /// A refined result's score: its fitness x Agreement (every model point) x Plausible; -1 unless
-  /// its status is kOk.
+  /// A refined result's score: its fitness x Agreement (every model point) x Plausible x
+  /// ColourExplained; -1 unless its status is kOk.
   double Judge(const RegistrationResult& refined) const;
 
   /// The probe: indices into FastProblem::scene_C.
@@ -72,6 +84,12 @@ class HypothesisJudge {
   std::vector<int> model_probe_;  ///< into problem_.model_M
   std::vector<int> all_model_points_;
   bool use_view_ = false;
+  /// The view's colour holes: their pixels (row-major indices) and bounding box; the model
+  /// cloud's mean point spacing (m), which sets the silhouette's splat.
+  std::vector<int> object_holes_, background_holes_;
+  int holes_x0_ = 0, holes_y0_ = 0, holes_w_ = 0, holes_h_ = 0;
+  const PointCloud* silhouette_ = nullptr;
+  double silhouette_spacing_m_ = 0.0;
   bool has_up_ = false;
   Eigen::Vector3d up_ = Eigen::Vector3d::UnitZ();
   double min_up_cos_ = 1.0;

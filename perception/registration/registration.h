@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <vector>
 
 #include "perception/frame/camera.h"
@@ -97,6 +98,13 @@ struct RegistrationView {
   /// The frame the scene cloud came from (same camera frame C), for the free-space test
   /// (FastRansacOptions::free_space_check); null = none.
   const RgbdFrame* frame = nullptr;
+  /// With the frame: its pixels without depth that the colour image gives to the segment's
+  /// object (ColourSupportedHoles, width * height); the free-space test counts a model point
+  /// there as seen. Null = none.
+  const std::vector<std::uint8_t>* colour_holes = nullptr;
+  /// The segment's pixels in the frame, the scale the colour holes are counted on; 0 = the scene
+  /// cloud's points.
+  int segment_pixels = 0;
   /// The up direction in C (the support plane's normal, towards the camera) for an object that
   /// can only stand upright: poses whose model z axis leans more than
   /// FastRansacOptions::upright_tolerance_rad from it score nothing, so an upside-down or toppled

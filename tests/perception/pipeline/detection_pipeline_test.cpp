@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iterator>
@@ -193,6 +194,46 @@ TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry
     EXPECT_GE(right[1], views - 2) << name;
     EXPECT_GE(right[1], right[0]) << name;
   }
+}
+
+// Colour where depth is missing (DetectorOptions::colour_holes): on 12 cup views a cup's handle
+// often lies in the projector's shadow, where only the colour image sees it. With the colour holes
+// the judge finds its turn (within 10 degrees) at least as often as without, and the segment's
+// colour holes are found where the depth image has gaps beside the cup.
+TEST_F(DetectionPipelineTest, ColourHolesFindAHandleInTheProjectorsShadow) {
+  const int views = 12;
+  const ObjectModel& cup = *library_->Find("cup");
+  int right[2] = {0, 0};  // [depth alone, with the colour holes]
+  int views_with_holes = 0;
+  for (int k = 0; k < views; ++k) {
+    const RenderedView view = Render({cup.name}, 2000 + k);
+    for (int colour = 0; colour < 2; ++colour) {
+      DetectorOptions options;
+      options.ransac.seed = k;
+      options.colour_holes = colour == 1;
+      const FrameDetections result = DetectObject(view.frame.frame, cup, database_, options);
+      if (result.detections.empty() ||
+          result.detections.front().registration.status != RegistrationStatus::kOk) {
+        continue;
+      }
+      if (colour == 1) {
+        const Detection& detection = result.detections.front();
+        const std::vector<std::uint8_t> holes =
+            ColourSupportedHoles(view.frame.frame, result.segmentation.segments[detection.segment]);
+        views_with_holes += std::count(holes.begin(), holes.end(), kObjectHole) > 0;
+      }
+      const PoseError error =
+          ComputePoseError(cup, database_->Get(cup).error_points_O,
+                           result.detections.front().registration.X_CM, view.frame.X_CO[0]);
+      right[colour] += error.rotation_rad < 10.0 * M_PI / 180.0;
+    }
+  }
+  std::printf(
+      "[ figures  ] cup rotation within 10 deg in %d views: %d by depth alone, %d with the "
+      "colour holes (%d views have some)\n",
+      views, right[0], right[1], views_with_holes);
+  EXPECT_GE(right[1], right[0]);
+  EXPECT_GT(views_with_holes, 0);
 }
 
 TEST_F(DetectionPipelineTest, SegmentationSeparatesThreeObjectsOnATable) {

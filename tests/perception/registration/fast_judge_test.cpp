@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
+
+#include "perception/frame/hole_labels.h"
 
 namespace meshgrasp {
 namespace {
@@ -144,6 +147,47 @@ TEST_F(FastJudgeTest, JudgeScoresOnlyFits) {
   EXPECT_DOUBLE_EQ(judge.ProbeScore(X_true_, 0.5), 0.5 * judge.Agreement(X_true_, false));
   refined.status = RegistrationStatus::kNeedsNewViewpoint;
   EXPECT_EQ(judge.Judge(refined), -1.0);
+}
+
+// Pixels without depth that the colour image gives to the object (a handle in the projector's
+// shadow): the plate's right half (u 40..45) is such a gap, the table past it (u 47..60) a gap of
+// the background's colour. The true pose explains the object's gap and covers no background; moved
+// 1 cm left it leaves the gap unexplained, moved 1 cm right it covers the background.
+TEST_F(FastJudgeTest, ColourHolesScoreTheSilhouetteWhereDepthIsMissing) {
+  const FastProblem problem(model_, scene_, options_, 0);
+  RgbdFrame frame = frame_;
+  std::vector<std::uint8_t> holes(frame.depth_m.size(), 0);
+  for (int v = 20; v < 40; ++v) {
+    for (int u = 40; u <= 60; ++u) {
+      frame.depth_m[v * 80 + u] = 0.0f;
+      if (v >= 24 && v <= 35)
+        holes[v * 80 + u] = u <= 45 ? kObjectHole : u >= 47 ? kBackgroundHole : 0;
+    }
+  }
+  RegistrationView view;
+  view.frame = &frame;
+  const HypothesisJudge without(problem, view, 0);
+  EXPECT_FALSE(without.HasColourHoles());
+  EXPECT_EQ(without.ColourExplained(X_true_), 1.0);
+  view.colour_holes = &holes;
+  view.segment_pixels = 144;
+  const HypothesisJudge judge(problem, view, 0);
+  ASSERT_TRUE(judge.HasColourHoles());
+  const double truth = judge.ColourExplained(X_true_);
+  EXPECT_GT(truth, 0.99);
+  // 1 cm is 2 px here: two of the gap's six columns uncovered, or two of the background's covered.
+  EXPECT_LT(judge.ColourExplained(Moved({-0.01, 0.0, 0.0})), truth - 0.05);
+  EXPECT_LT(judge.ColourExplained(Moved({0.01, 0.0, 0.0})), truth - 0.05);
+  RegistrationResult refined;
+  refined.X_CM = X_true_;
+  refined.fitness = 1.0;
+  refined.status = RegistrationStatus::kOk;
+  EXPECT_DOUBLE_EQ(judge.Judge(refined), judge.Agreement(X_true_, true) * truth);
+  // Holes of the background's colour alone give no evidence to weigh.
+  std::vector<std::uint8_t> background = holes;
+  for (std::uint8_t& label : background) label = label == kObjectHole ? 0 : label;
+  view.colour_holes = &background;
+  EXPECT_FALSE(HypothesisJudge(problem, view, 0).HasColourHoles());
 }
 
 // The probe is a seeded spread sample: the same seed draws the same points.
