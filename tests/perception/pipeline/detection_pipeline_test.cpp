@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -45,6 +46,23 @@ class DetectionPipelineTest : public ::testing::Test {
     view.frame = renderer_->Render(view.scene, sim::SettleScene(view.scene, *library_, &geometry),
                                    *library_);
     return view;
+  }
+
+  // The rotation error (rad) of the best detection of `object` in `view` under `options`, when it
+  // registered; `result` (may be null) receives the detections.
+  static std::optional<double> RotationError(const RenderedView& view, const ObjectModel& object,
+                                             const DetectorOptions& options,
+                                             FrameDetections* result = nullptr) {
+    FrameDetections detected = DetectObject(view.frame.frame, object, database_, options);
+    std::optional<double> error;
+    if (!detected.detections.empty() &&
+        detected.detections.front().registration.status == RegistrationStatus::kOk) {
+      error = ComputePoseError(object, database_->Get(object).error_points_O,
+                               detected.detections.front().registration.X_CM, view.frame.X_CO[0])
+                  .rotation_rad;
+    }
+    if (result != nullptr) *result = std::move(detected);
+    return error;
   }
 
   static const Segment& LargestSegment(const SegmentationResult& segmentation) {
@@ -176,15 +194,8 @@ TEST_F(DetectionPipelineTest, FreeSpaceCheckFindsTheTurnOfObjectsWithoutSymmetry
         DetectorOptions options;
         options.ransac.seed = k;
         options.ransac.fast.free_space_check = check == 1;
-        const FrameDetections result = DetectObject(view.frame.frame, object, database_, options);
-        if (result.detections.empty() ||
-            result.detections.front().registration.status != RegistrationStatus::kOk) {
-          continue;
-        }
-        const PoseError error =
-            ComputePoseError(object, database_->Get(object).error_points_O,
-                             result.detections.front().registration.X_CM, view.frame.X_CO[0]);
-        right[check] += error.rotation_rad < 30.0 * M_PI / 180.0;
+        const std::optional<double> error = RotationError(view, object, options);
+        right[check] += error && *error < 30.0 * M_PI / 180.0;
       }
     }
     std::printf(
@@ -211,21 +222,16 @@ TEST_F(DetectionPipelineTest, ColourHolesFindAHandleInTheProjectorsShadow) {
       DetectorOptions options;
       options.ransac.seed = k;
       options.colour_holes = colour == 1;
-      const FrameDetections result = DetectObject(view.frame.frame, cup, database_, options);
-      if (result.detections.empty() ||
-          result.detections.front().registration.status != RegistrationStatus::kOk) {
-        continue;
-      }
+      FrameDetections result;
+      const std::optional<double> error = RotationError(view, cup, options, &result);
+      if (!error) continue;
       if (colour == 1) {
         const Detection& detection = result.detections.front();
         const std::vector<std::uint8_t> holes =
             ColourSupportedHoles(view.frame.frame, result.segmentation.segments[detection.segment]);
         views_with_holes += std::count(holes.begin(), holes.end(), kObjectHole) > 0;
       }
-      const PoseError error =
-          ComputePoseError(cup, database_->Get(cup).error_points_O,
-                           result.detections.front().registration.X_CM, view.frame.X_CO[0]);
-      right[colour] += error.rotation_rad < 10.0 * M_PI / 180.0;
+      right[colour] += *error < 10.0 * M_PI / 180.0;
     }
   }
   std::printf(
