@@ -152,12 +152,15 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
       valid[row + u] = lit ? 1 : 0;
     }
   }
-  // 2. Grazing incidence and depth edges.
+  // 2. Grazing incidence and depth edges. The incidence angle of every pixel lit here is kept
+  // for step 3, which reads it for the pixel and for its lateral source (lit here too).
+  std::vector<double> incidence(count, 0.0);
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       const size_t i = static_cast<size_t>(v) * width + u;
       if (!valid[i]) continue;
       const double theta = std::acos(std::clamp(static_cast<double>(cos_incidence[i]), 0.0, 1.0));
+      incidence[i] = theta;
       if (theta >= spec.grazing_full_rad) {
         valid[i] = 0;
         continue;
@@ -218,7 +221,7 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
     for (int u = 0; u < width; ++u) {
       const size_t i = at(u, v);
       if (!valid[i]) continue;
-      const double theta = std::acos(std::clamp(static_cast<double>(cos_incidence[i]), 0.0, 1.0));
+      const double theta = incidence[i];
       const double sigma_l = spec.lateral_noise_scale * LateralNoiseSigmaPx(theta);
       const double x =
           std::clamp(u + sigma_l * (correlated ? u_field[i] : random.Normal()), 0.0, width - 1.0);
@@ -244,8 +247,7 @@ std::vector<float> ApplyDepthSensorModel(const DepthSensorSpec& spec,
                        clean_depth_m[c[3]]);
         }
       }
-      const double theta_source =
-          std::acos(std::clamp(static_cast<double>(cos_incidence[source]), 0.0, 1.0));
+      const double theta_source = incidence[source];
       const double deviate = correlated ? axial_field[i] : random.Normal();
       const double noisy = z + spec.axial_noise_scale * AxialNoiseSigma(z, theta_source) * deviate;
       if (noisy > 0.0) measured[i] = quantise(noisy);
