@@ -28,6 +28,9 @@ void RegisterMergeCommand(CLI::App& app);
 void RegisterReportCommand(CLI::App& app);
 void RegisterEvaluateCommand(CLI::App& app);
 
+/// --colour-holes (DetectorOptions::colour_holes), which bench, trial and detect share.
+void AddColourHolesFlag(CLI::App* command, DetectorOptions* detector);
+
 /// The domain-randomisation switches (sim::AppearanceRandomization) as flags: --textures,
 /// --extra-lights, --camera-effects, --room and --randomize-appearance (all four).
 void AddAppearanceFlags(CLI::App* command, sim::AppearanceRandomization* appearance);

@@ -67,12 +67,7 @@ void AddPerceptionFlags(CLI::App* command, DetectorOptions* detector) {
   command->add_flag("--upright-prior", detector->upright_prior,
                     "The proposed method fits objects without a symmetry standing upright on the "
                     "support plane only (DetectorOptions::upright_prior)");
-  command->add_flag(
-      "--colour-holes", detector->colour_holes,
-      "The proposed method also reads the colour image where depth is missing: a pose is "
-      "marked down for the target-coloured pixels without depth it leaves uncovered (a handle in "
-      "the projector's shadow) and the background-coloured ones it covers "
-      "(DetectorOptions::colour_holes)");
+  AddColourHolesFlag(command, detector);
 }
 
 // --methods and --baseline-start, shared by bench and trial.

@@ -75,6 +75,15 @@ nlohmann::json DetectionsJson(const FrameDetections& detections) {
   return list;
 }
 
+void AddColourHolesFlag(CLI::App* command, DetectorOptions* detector) {
+  command->add_flag(
+      "--colour-holes", detector->colour_holes,
+      "The proposed method also reads the colour image where depth is missing: a pose is "
+      "marked down for the target-coloured pixels without depth it leaves uncovered (a handle in "
+      "the projector's shadow) and the background-coloured ones it covers "
+      "(DetectorOptions::colour_holes)");
+}
+
 void RegisterDetectCommand(CLI::App& app) {
   struct Flags {
     std::string color, depth, camera, object, classifier, method = "proposed", json, overlay,
@@ -123,12 +132,7 @@ void RegisterDetectCommand(CLI::App& app) {
   command->add_flag(
       "--no-pose-check", [flags](std::int64_t) { flags->detector.pose_check.enabled = false; },
       "A classified class stands whatever its registered pose (DetectorOptions::pose_check)");
-  command->add_flag(
-      "--colour-holes", flags->detector.colour_holes,
-      "The proposed method also reads the colour image where depth is missing: a pose is "
-      "marked down for the target-coloured pixels without depth it leaves uncovered (a handle in "
-      "the projector's shadow) and the background-coloured ones it covers "
-      "(DetectorOptions::colour_holes)");
+  AddColourHolesFlag(command, &flags->detector);
   command->callback([flags]() {
     if (flags->object.empty() == flags->classifier.empty()) {
       throw InputError("", "--object/--classifier", "give exactly one of them");

@@ -2,8 +2,8 @@
 // The fast form's judge: how well a pose of the model explains the view. Scene-to-model fitness
 // on a probe of the scene, times the agreement of the model's seen side with the view (the
 // free-space test against the depth image when the frame is given, else coverage of the
-// segment), times the upright prior's plausibility, times (with the view's colour holes) the
-// share of the object's pixels without depth that the posed model's silhouette explains.
+// segment), times the upright prior's plausibility, times (with the view's colour holes) how well
+// the posed model's silhouette explains the pixels without depth that the colour image labels.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -49,9 +49,10 @@ class HypothesisJudge {
   double Agreement(const Eigen::Isometry3d& X_CM, bool all) const;
 
   /// With the view's colour_holes (pixels without depth that the colour image gives to the
-  /// object: a cup's handle in the projector's shadow): 1 - (the hole pixels the model's
-  /// silhouette under X_CM leaves uncovered) / (the segment's points + the hole pixels). The
-  /// silhouette is every model point, splatted over the pixels its share of the surface spans.
+  /// object, a cup's handle in the projector's shadow, or to the background): 1 - (the object
+  /// holes the model's silhouette under X_CM leaves uncovered + the background holes it covers)
+  /// / (the segment's pixels + the object holes), at least 0. The silhouette is every point of
+  /// the dense surface (else of the model cloud), splatted over the pixels its spacing spans.
   /// Depth says nothing of a part that is in the shadow; a pose that leaves the colour image's
   /// object pixels there unexplained (the handle turned behind the body) loses to one that puts
   /// the part where the camera sees it. 1 without colour holes.
@@ -84,8 +85,8 @@ class HypothesisJudge {
   std::vector<int> model_probe_;  ///< into problem_.model_M
   std::vector<int> all_model_points_;
   bool use_view_ = false;
-  /// The view's colour holes: their pixels (row-major indices) and bounding box; the model
-  /// cloud's mean point spacing (m), which sets the silhouette's splat.
+  /// The view's colour holes: their pixels (row-major indices) and bounding box; the silhouette's
+  /// points and their mean spacing (m), which sets the splat.
   std::vector<int> object_holes_, background_holes_;
   int holes_x0_ = 0, holes_y0_ = 0, holes_w_ = 0, holes_h_ = 0;
   const PointCloud* silhouette_ = nullptr;

@@ -98,9 +98,9 @@ struct RegistrationView {
   /// The frame the scene cloud came from (same camera frame C), for the free-space test
   /// (FastRansacOptions::free_space_check); null = none.
   const RgbdFrame* frame = nullptr;
-  /// With the frame: its pixels without depth that the colour image gives to the segment's
-  /// object (ColourSupportedHoles, width * height); the free-space test counts a model point
-  /// there as seen. Null = none.
+  /// With the frame: its pixels without depth that the colour image labels as the segment's
+  /// object or as background (ColourSupportedHoles, width * height), which the fast form's judge
+  /// scores the pose's silhouette against (HypothesisJudge::ColourExplained). Null = none.
   const std::vector<std::uint8_t>* colour_holes = nullptr;
   /// The segment's pixels in the frame, the scale the colour holes are counted on; 0 = the scene
   /// cloud's points.

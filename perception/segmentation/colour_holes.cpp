@@ -66,15 +66,21 @@ std::vector<std::uint8_t> ColourSupportedHoles(const RgbdFrame& frame, const Seg
     }
   }
   if (object_total == 0) return holes;
-  const auto object_coloured = [&](size_t i) {
-    const int b = bin(i);
-    const double p_object = static_cast<double>(object[b]) / object_total;
-    if (p_object < options.min_object_share) return false;
-    // A background without a sample of this colour: one pseudo-count keeps the ratio finite.
-    const double p_background =
-        (background[b] + 1.0) / (background_total + static_cast<double>(object.size()));
-    return p_object >= options.min_ratio * p_background;
-  };
+  // Each hole pixel in the box tested once: object-coloured or not.
+  std::vector<std::uint8_t> object_coloured(count, 0);
+  for (int v = y0; v <= y1; ++v) {
+    for (int u = x0; u <= x1; ++u) {
+      const size_t i = static_cast<size_t>(v) * width + u;
+      if (IsValidDepth(frame.depth_m[i]) || segment.mask[i]) continue;
+      const int b = bin(i);
+      const double p_object = static_cast<double>(object[b]) / object_total;
+      // A background without a sample of this colour: one pseudo-count keeps the ratio finite.
+      const double p_background =
+          (background[b] + 1.0) / (background_total + static_cast<double>(object.size()));
+      object_coloured[i] =
+          p_object >= options.min_object_share && p_object >= options.min_ratio * p_background;
+    }
+  }
   // Breadth first from the segment through object-coloured hole pixels (8-connected), each
   // step's length its own (1 or sqrt 2), up to reach_px.
   holes.assign(count, 0);
@@ -98,7 +104,7 @@ std::vector<std::uint8_t> ColourSupportedHoles(const RgbdFrame& frame, const Seg
         const size_t j = static_cast<size_t>(nv) * width + nu;
         const float d = distance[i] + (du != 0 && dv != 0 ? 1.4142f : 1.0f);
         if (d >= distance[j] || d > reach_px) continue;
-        if (segment.mask[j] || IsValidDepth(frame.depth_m[j]) || !object_coloured(j)) continue;
+        if (!object_coloured[j]) continue;  // a pixel with depth, the segment's or not its colour
         if (!holes[j]) holes[j] = kObjectHole, ++marked;
         distance[j] = d;
         queue.push_back(j);
@@ -128,7 +134,7 @@ std::vector<std::uint8_t> ColourSupportedHoles(const RgbdFrame& frame, const Seg
   for (int v = y0; v <= y1; ++v) {
     for (int u = x0; u <= x1; ++u) {
       const size_t i = static_cast<size_t>(v) * width + u;
-      if (!holes[i] && !segment.mask[i] && !IsValidDepth(frame.depth_m[i]) && !object_coloured(i) &&
+      if (!holes[i] && !segment.mask[i] && !IsValidDepth(frame.depth_m[i]) && !object_coloured[i] &&
           !near_object(u, v)) {
         holes[i] = kBackgroundHole;
       }

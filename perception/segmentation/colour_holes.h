@@ -4,7 +4,7 @@
 // (sim/render/depth_sensor_model.h; a real F200 or Kinect does the same), and thin, dark or shiny
 // parts drop out of real depth. ColourSupportedHoles marks those pixels from the segment's own
 // colours, so that a pose which puts the model's surface there can be told from one that hides it
-// (CountFreeSpace's colour_supported). The project's extension; the paper reads depth alone.
+// (HypothesisJudge::ColourExplained). The project's extension; the paper reads depth alone.
 //
 // The test is a colour histogram's likelihood ratio (a back-projection): the segment's pixels with
 // depth are the object's sample, the other pixels with depth around it the background's. A hole
